@@ -1,0 +1,43 @@
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'quad_damping'
+
+data_files = [
+    ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+    ('share/' + package_name, ['package.xml']),
+]
+
+# On a colcon build the suite's config and launch files go to share/quad_damping so that
+# `ros2 run` finds them; an editable (source) install reads them from the repository.
+_here = os.path.dirname(os.path.abspath(__file__))
+_cfg = os.path.join(_here, '..', '..', 'config')
+data_files += [
+    ('share/' + package_name + '/config', sorted(glob(os.path.join(_cfg, '*.yaml')))),
+    ('share/' + package_name + '/launch', sorted(glob(os.path.join(_here, 'launch', '*.xml')))),
+]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['data/*']},
+    data_files=data_files,
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad damping suite maintainers',
+    maintainer_email='suspensions@example.org',
+    description='Damping control laws, design studies, damping node, supervisor and bring-up for multi-stage suspensions.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'quad-design = quad_damping.design_cli:main',
+            'quad-damping = quad_damping.damping_node:main',
+            'quad-supervisor = quad_damping.supervisor_node:main',
+            'quad-bringup = quad_damping.bringup:main',
+        ],
+    },
+)

@@ -1,0 +1,33 @@
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'quad_msgs_tools'
+
+data_files = [
+    ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+    ('share/' + package_name, ['package.xml']),
+]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['data/*']},
+    data_files=data_files,
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad damping suite maintainers',
+    maintainer_email='suspensions@example.org',
+    description='Conventions, message helpers, rosbag2 I/O, recorder, replay bridge and offline review for the quad damping suite.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'quad-record = quad_msgs_tools.recorder_node:main',
+            'quad-replay = quad_msgs_tools.replay_node:main',
+            'quad-review = quad_msgs_tools.review.cli:main',
+        ],
+    },
+)

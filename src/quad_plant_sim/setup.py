@@ -1,0 +1,34 @@
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'quad_plant_sim'
+
+data_files = [
+    ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+    ('share/' + package_name, ['package.xml']),
+]
+
+data_files += [('share/' + package_name + '/data', sorted(glob(os.path.join(os.path.dirname(os.path.abspath(__file__)), package_name, 'data', '*'))))]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['data/*']},
+    data_files=data_files,
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad damping suite maintainers',
+    maintainer_email='suspensions@example.org',
+    description='Rigid-body model, noise models and plant simulator node for multi-stage mirror suspensions.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'quad-model = quad_plant_sim.cli:main',
+            'quad-sim = quad_plant_sim.sim_node:main',
+        ],
+    },
+)
