@@ -1,0 +1,470 @@
+"""Suspension supervisor: a pure state machine over gain states, with watchdog and metrics.
+
+Modelled on the automation that runs LIGO's suspensions. States:
+
+``SAFE``
+    damping off; left on request or, with ``engage_after_s``, automatically.
+``DAMPING``
+    fast, high-gain damping; becomes ``DAMPED`` once the band-limited OSEM rms of every
+    channel has stayed below ``settle_rms_m`` for ``settle_hold_s``.
+``DAMPED``
+    low-noise gains; back to ``DAMPING`` if the rms rises above ``redamp_rms_m``.
+``TRIPPED``
+    damping off; entered from any damping state when the watchdog fires (band-limited
+    OSEM rms above ``trip_rms_m`` on any channel, or the fraction of saturated drive
+    samples above ``trip_saturation_fraction``). Back to ``DAMPING`` once the watchdog
+    has stayed clear (rms below ``clear_fraction * trip_rms_m`` and saturation below
+    ``clear_fraction * trip_saturation_fraction``) for ``trip_holdoff_s``.
+
+Band-limited rms: each OSEM channel is band-passed (Butterworth, ``band_hz``) and its
+square averaged by a one-pole low-pass of time constant ``rms_time_s``; the saturation
+fraction is the same average of the indicator ``any(|drive| >= saturation_level *
+output_limit_n)``. Both are computed on blocks with carried filter state, so the result
+does not depend on how samples are grouped.
+
+No ROS here: ``supervisor_node`` feeds blocks of samples, forwards events and applies the
+transitions this class returns.
+"""
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+
+import numpy as np
+from scipy import signal
+
+from quad_msgs_tools.conventions import OSEM_NAMES
+
+__all__ = ["STATES", "SupervisorConfig", "Transition", "Supervisor"]
+
+#: Supervisor states.
+STATES = ("SAFE", "DAMPING", "DAMPED", "TRIPPED")
+
+
+@dataclass
+class SupervisorConfig:
+    """Thresholds and timings of the supervisor (SI units; see the module docstring).
+
+    Attributes
+    ----------
+    fs : float
+        Sample rate of the OSEM and drive streams [Hz].
+    band_hz : tuple of float
+        Pass band of the band-limited rms [Hz], ``(low, high)``, ``0 < low < high < fs/2``.
+    band_order : int
+        Butterworth order of each band edge.
+    rms_time_s : float
+        Averaging time constant of the mean square [s].
+    settle_rms_m : float
+        DAMPING -> DAMPED threshold on every channel's band-limited rms [m].
+    settle_hold_s : float
+        How long the rms must stay below ``settle_rms_m`` [s].
+    redamp_rms_m : float
+        DAMPED -> DAMPING threshold [m] (``inf`` disables).
+    trip_rms_m : float
+        Watchdog threshold on any channel's band-limited rms [m].
+    output_limit_n : float
+        Drive limit of the damping node [N].
+    saturation_level : float
+        A drive sample counts as saturated at ``|u| >= saturation_level * output_limit_n``.
+    trip_saturation_fraction : float
+        Watchdog threshold on the averaged saturated fraction, in (0, 1].
+    clear_fraction : float
+        Hysteresis: the watchdog clears below this fraction of its thresholds, in (0, 1].
+    trip_holdoff_s : float
+        How long the watchdog must stay clear before TRIPPED -> DAMPING [s].
+    engage_after_s : float
+        SAFE -> DAMPING automatically this long after start [s] (``inf``: only on request).
+    initial_state : str
+        State at ``reset()``.
+    auto_recover : bool
+        Whether TRIPPED returns to DAMPING by itself.
+    """
+
+    fs: float = 256.0
+    band_hz: tuple = (0.1, 10.0)
+    band_order: int = 2
+    rms_time_s: float = 2.0
+    settle_rms_m: float = 1e-6
+    settle_hold_s: float = 5.0
+    redamp_rms_m: float = math.inf
+    trip_rms_m: float = 1e-4
+    output_limit_n: float = 1.0
+    saturation_level: float = 0.999
+    trip_saturation_fraction: float = 0.5
+    clear_fraction: float = 0.5
+    trip_holdoff_s: float = 5.0
+    engage_after_s: float = 1.0
+    initial_state: str = "SAFE"
+    auto_recover: bool = True
+
+    def __post_init__(self):
+        self.band_hz = tuple(float(b) for b in self.band_hz)
+        self.validate()
+
+    def validate(self):
+        """Raise ``ValueError`` with a reason if any setting is unusable."""
+        def positive(name, allow_inf=False):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or math.isnan(v) or v <= 0 \
+                    or (math.isinf(v) and not allow_inf):
+                raise ValueError(f"{name} must be a positive{' ' if allow_inf else ' finite '}"
+                                 f"number, got {v!r}")
+        for name in ("fs", "rms_time_s", "settle_rms_m", "trip_rms_m", "output_limit_n"):
+            positive(name)
+        for name in ("redamp_rms_m", "engage_after_s"):
+            positive(name, allow_inf=True)
+        for name in ("settle_hold_s", "trip_holdoff_s"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        for name in ("saturation_level", "trip_saturation_fraction", "clear_fraction"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not 0 < v <= 1:
+                raise ValueError(f"{name} must be in (0, 1], got {v!r}")
+        lo, hi = self.band_hz if len(self.band_hz) == 2 else (None, None)
+        if lo is None or not 0 < lo < hi < self.fs / 2:
+            raise ValueError(f"band_hz must be (low, high) with 0 < low < high < fs/2 = "
+                             f"{self.fs / 2}, got {self.band_hz!r}")
+        if not isinstance(self.band_order, int) or not 1 <= self.band_order <= 8:
+            raise ValueError(f"band_order must be an integer in 1..8, got {self.band_order!r}")
+        if self.settle_rms_m >= self.trip_rms_m:
+            raise ValueError(f"settle_rms_m ({self.settle_rms_m}) must be below trip_rms_m "
+                             f"({self.trip_rms_m})")
+        if self.initial_state not in STATES:
+            raise ValueError(f"initial_state must be one of {STATES}, got {self.initial_state!r}")
+
+    @classmethod
+    def from_dict(cls, d):
+        """Build from a mapping; unknown keys are an error (``ValueError``)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"unknown supervisor settings {unknown}; known: {sorted(known)}")
+        return cls(**dict(d))
+
+
+@dataclass
+class Transition:
+    """One state change: time [s] on the sample clock, old and new state, reason."""
+
+    t: float
+    from_state: str
+    to_state: str
+    reason: str
+
+    def to_event(self):
+        """The ``events``-topic JSON object of this change (docs/architecture.md)."""
+        return {"type": "state", "t": self.t, "from": self.from_state, "to": self.to_state,
+                "reason": self.reason}
+
+
+@dataclass
+class _Disturbance:
+    t: float
+    kind: str
+    detail: dict = field(default_factory=dict)
+    settle_time_s: float = None
+
+
+class Supervisor:
+    """The supervisor state machine with its watchdog and metrics.
+
+    Parameters
+    ----------
+    config : SupervisorConfig or dict
+    channels : sequence of str
+        Names of the OSEM channels, in the column order of the blocks fed to
+        :meth:`update_osem` (default ``OSEM_NAMES``).
+
+    Examples
+    --------
+    >>> sup = Supervisor(SupervisorConfig(fs=256.0))
+    >>> changes = sup.update_osem(t, Y)      # t (k,) [s], Y (k, 6) [m]
+    >>> changes += sup.update_drive(t, U)    # U (k, 6) [N]
+    >>> sup.state, sup.metrics()
+    """
+
+    def __init__(self, config, channels=OSEM_NAMES):
+        if isinstance(config, dict):
+            config = SupervisorConfig.from_dict(config)
+        self.config = config
+        self.channels = tuple(channels)
+        c = config
+        self._sos = signal.butter(c.band_order, c.band_hz, btype="bandpass", fs=c.fs,
+                                  output="sos")
+        # One-pole mean-square average: y[k] = a y[k-1] + (1 - a) x[k].
+        self._a = math.exp(-1.0 / (c.fs * c.rms_time_s))
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self):
+        """Back to ``initial_state`` at t = 0 with empty filters and metrics."""
+        n = len(self.channels)
+        self.state = self.config.initial_state
+        self._zi = np.zeros((self._sos.shape[0], 2, n))
+        self._ms = np.zeros(n)              # band-limited mean square per channel [m^2]
+        self._sat = 0.0                     # averaged saturated fraction
+        self._t = None                      # last sample time seen [s]
+        self._t0 = None
+        self._state_since = None
+        self._below_since = None            # settle criterion true since [s]
+        self._clear_since = None            # watchdog clear since [s]
+        self._time_in = {s: 0.0 for s in STATES}
+        self._trips = []
+        self._switches = []
+        self._transitions = []
+        self._disturbances = []
+        self._pending_request = None
+        self._sum = np.zeros(n)
+        self._sumsq = np.zeros(n)
+        self._count = 0
+        self._peak_rms = np.zeros(n)
+        self._truth_names = None
+        self._truth_sum = None
+        self._truth_sumsq = None
+        self._truth_count = 0
+
+    @property
+    def blrms(self):
+        """Current band-limited rms per channel, (n,) [m]."""
+        return np.sqrt(self._ms)
+
+    @property
+    def saturation_fraction(self):
+        """Current averaged fraction of saturated drive samples."""
+        return self._sat
+
+    def request(self, state, t=None):
+        """Ask for ``state`` (SAFE, DAMPING or DAMPED); applied at the next update.
+
+        Raises
+        ------
+        ValueError
+            For an unknown state or TRIPPED (only the watchdog trips).
+        """
+        if state not in STATES:
+            raise ValueError(f"unknown state {state!r}; expected one of {STATES}")
+        if state == "TRIPPED":
+            raise ValueError("TRIPPED cannot be requested; only the watchdog trips")
+        self._pending_request = state
+
+    def note_event(self, event):
+        """Take a JSON event of the ``events`` topic (dict) into the metrics.
+
+        ``kick`` events open a disturbance whose settling time is measured;
+        ``law_switch`` and ``gain_state`` events are counted. Other types are ignored.
+        """
+        kind = event.get("type")
+        t = event.get("t")
+        if kind == "kick" and isinstance(t, (int, float)):
+            self._disturbances.append(_Disturbance(float(t), "kick", {
+                k: event[k] for k in ("dof", "size", "kind") if k in event}))
+        elif kind in ("law_switch", "gain_state"):
+            self._switches.append({k: event.get(k) for k in ("type", "t", "from", "to")})
+
+    # ---------------------------------------------------------------- updates
+    def update_osem(self, t, Y):
+        """Feed a block of OSEM samples and run the state machine.
+
+        Parameters
+        ----------
+        t : array_like, shape (k,)
+            Sample times [s], increasing.
+        Y : array_like, shape (k, n)
+            OSEM readings [m].
+
+        Returns
+        -------
+        list of Transition
+            State changes caused by this block (usually empty).
+
+        Raises
+        ------
+        ValueError
+            On wrong shapes, non-finite values or times not after the previous block.
+        """
+        t, Y = self._check_block(t, Y, "OSEM")
+        if self._t0 is None:
+            self._t0 = float(t[0])
+            self._state_since = float(t[0])
+        self._accumulate(Y)
+        filt, self._zi = signal.sosfilt(self._sos, Y, axis=0, zi=self._zi)
+        ms, _ = signal.lfilter([1 - self._a], [1, -self._a], filt ** 2, axis=0,
+                               zi=(self._a * self._ms)[None, :])
+        self._ms = ms[-1].copy()
+        rms_trace = np.sqrt(ms)
+        self._peak_rms = np.maximum(self._peak_rms, rms_trace.max(axis=0))
+        return self._evaluate(t, rms_trace)
+
+    def update_drive(self, t, U):
+        """Feed a block of coil drives [N], shape (k, 6), for the saturation watchdog.
+
+        Returns
+        -------
+        list of Transition
+        """
+        t, U = self._check_block(t, U, "drive", check_time=False)
+        limit = self.config.saturation_level * self.config.output_limit_n
+        sat = np.any(np.abs(U) >= limit, axis=1).astype(float)
+        avg, _ = signal.lfilter([1 - self._a], [1, -self._a], sat, zi=[self._a * self._sat])
+        self._sat = float(avg[-1])
+        return []
+
+    def update_truth(self, names, X):
+        """Accumulate the rms of truth channels (simulator ``truth``), X (k, m) [m, rad]."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != len(names) or not np.all(np.isfinite(X)):
+            raise ValueError(f"truth block must be finite with shape (k, {len(names)}), "
+                             f"got {X.shape}")
+        if self._truth_names is None:
+            self._truth_names = tuple(names)
+            self._truth_sum = np.zeros(len(names))
+            self._truth_sumsq = np.zeros(len(names))
+        elif tuple(names) != self._truth_names:
+            raise ValueError("truth channel names changed during the run")
+        self._truth_sum += X.sum(axis=0)
+        self._truth_sumsq += (X ** 2).sum(axis=0)
+        self._truth_count += X.shape[0]
+
+    def _check_block(self, t, Y, what, check_time=True):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        Y = np.asarray(Y, dtype=float)
+        if Y.ndim == 1:
+            Y = Y[None, :]
+        n = len(self.channels)
+        if Y.shape != (t.size, n):
+            raise ValueError(f"{what} block must have shape ({t.size}, {n}), got {Y.shape}")
+        if not (np.all(np.isfinite(Y)) and np.all(np.isfinite(t))):
+            raise ValueError(f"{what} block holds non-finite values")
+        if t.size and np.any(np.diff(t) <= 0):
+            raise ValueError(f"{what} sample times must increase")
+        if check_time and self._t is not None and t.size and t[0] <= self._t:
+            raise ValueError(f"{what} block starts at t={t[0]} s, not after the last "
+                             f"sample at t={self._t} s")
+        return t, Y
+
+    def _accumulate(self, Y):
+        self._sum += Y.sum(axis=0)
+        self._sumsq += (Y ** 2).sum(axis=0)
+        self._count += Y.shape[0]
+
+    # ---------------------------------------------------------- state machine
+    def _goto(self, t, new, reason, out):
+        if new == self.state:
+            return
+        self._time_in[self.state] += t - self._state_since
+        tr = Transition(t, self.state, new, reason)
+        self._transitions.append(tr)
+        out.append(tr)
+        self.state = new
+        self._state_since = t
+        self._clear_since = None
+
+    def _evaluate(self, t_block, rms_trace):
+        c = self.config
+        out = []
+        t = float(t_block[-1])
+        rms = rms_trace[-1]
+        worst = int(np.argmax(rms))
+        self._t = t
+        if self._pending_request is not None:
+            req, self._pending_request = self._pending_request, None
+            self._goto(t, req, "requested", out)
+        # Settle criterion: every channel below settle_rms_m since _below_since.
+        above = np.flatnonzero(np.any(rms_trace >= c.settle_rms_m, axis=1))
+        if above.size and above[-1] == len(t_block) - 1:
+            self._below_since = None
+        elif above.size:
+            self._below_since = float(t_block[above[-1] + 1])
+        elif self._below_since is None:
+            self._below_since = float(t_block[0])
+        settled = self._below_since is not None and t - self._below_since >= c.settle_hold_s
+        for d in self._disturbances:
+            if d.settle_time_s is None and settled and t - d.t >= c.settle_hold_s:
+                d.settle_time_s = max(0.0, self._below_since - d.t)
+
+        watchdog = None
+        if np.any(rms > c.trip_rms_m):
+            watchdog = ("osem_blrms", self.channels[worst], float(rms[worst]))
+        elif self._sat > c.trip_saturation_fraction:
+            watchdog = ("drive_saturation", None, float(self._sat))
+
+        if self.state in ("DAMPING", "DAMPED") and watchdog is not None:
+            reason, channel, value = watchdog
+            self._trips.append({"t": t, "reason": reason, "channel": channel, "value": value})
+            self._goto(t, "TRIPPED", reason, out)
+        elif self.state == "SAFE":
+            if self._t0 is not None and t - self._t0 >= c.engage_after_s \
+                    and not self._transitions:
+                self._goto(t, "DAMPING", "engage", out)
+        elif self.state == "DAMPING":
+            if settled and t - self._state_since >= c.settle_hold_s:
+                self._goto(t, "DAMPED", "settled", out)
+        elif self.state == "DAMPED":
+            if np.any(rms > c.redamp_rms_m):
+                self._goto(t, "DAMPING", "disturbed", out)
+        elif self.state == "TRIPPED":
+            clear = bool(np.all(rms < c.clear_fraction * c.trip_rms_m)) and \
+                self._sat < c.clear_fraction * c.trip_saturation_fraction
+            if not clear:
+                self._clear_since = None
+            elif self._clear_since is None:
+                self._clear_since = t
+            if clear and c.auto_recover and t - self._clear_since >= c.trip_holdoff_s \
+                    and t - self._state_since >= c.trip_holdoff_s:
+                self._goto(t, "DAMPING", "watchdog clear", out)
+        return out
+
+    # ---------------------------------------------------------------- metrics
+    def metrics(self):
+        """JSON-serialisable metrics of the run so far.
+
+        Returns
+        -------
+        dict
+            ``state``, ``t`` [s], ``time_in_state_s`` per state, ``trips`` (list),
+            ``n_trips``, ``law_switches`` (list of law/gain events), ``n_law_switches``,
+            ``disturbances`` (kicks with ``settle_time_s``, None while not settled),
+            ``transitions``, ``osem_rms_m`` (whole-run rms about the mean per channel),
+            ``osem_blrms_m`` (current), ``osem_peak_blrms_m``, ``truth_rms``
+            (per truth channel, about the mean, when fed), ``saturation_fraction``,
+            ``config``.
+        """
+        time_in = dict(self._time_in)
+        if self._t is not None and self._state_since is not None:
+            time_in[self.state] += self._t - self._state_since
+
+        def std(s, ss, n):
+            if not n:
+                return None
+            return np.sqrt(np.maximum(ss / n - (s / n) ** 2, 0.0))
+
+        osem_rms = std(self._sum, self._sumsq, self._count)
+        truth = None
+        if self._truth_names is not None:
+            tr = std(self._truth_sum, self._truth_sumsq, self._truth_count)
+            truth = {n: float(v) for n, v in zip(self._truth_names, tr)}
+        cfg = asdict(self.config)
+        cfg = {k: (list(v) if isinstance(v, tuple) else
+                   (None if isinstance(v, float) and math.isinf(v) else v))
+               for k, v in cfg.items()}
+        return {
+            "state": self.state,
+            "t": self._t,
+            "time_in_state_s": time_in,
+            "trips": list(self._trips),
+            "n_trips": len(self._trips),
+            "law_switches": [s for s in self._switches if s["type"] == "law_switch"],
+            "gain_changes": [s for s in self._switches if s["type"] == "gain_state"],
+            "n_law_switches": sum(1 for s in self._switches if s["type"] == "law_switch"),
+            "disturbances": [{"t": d.t, "kind": d.kind, **d.detail,
+                              "settle_time_s": d.settle_time_s} for d in self._disturbances],
+            "transitions": [tr.to_event() for tr in self._transitions],
+            "osem_rms_m": None if osem_rms is None else
+            {n: float(v) for n, v in zip(self.channels, osem_rms)},
+            "osem_blrms_m": {n: float(v) for n, v in zip(self.channels, self.blrms)},
+            "osem_peak_blrms_m": {n: float(v) for n, v in zip(self.channels, self._peak_rms)},
+            "truth_rms": truth,
+            "saturation_fraction": self._sat,
+            "config": cfg,
+        }

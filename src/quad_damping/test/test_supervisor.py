@@ -1,0 +1,206 @@
+"""Unit tests of the pure supervisor state machine (no ROS)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from quad_damping.supervisor import STATES, Supervisor, SupervisorConfig
+
+FS = 256.0
+
+
+def feed(sup, t, Y, U=None, block=64):
+    changes = []
+    for i in range(0, len(t), block):
+        sl = slice(i, i + block)
+        if U is not None:
+            changes += sup.update_drive(t[sl], U[sl])
+        changes += sup.update_osem(t[sl], Y[sl])
+    return changes
+
+
+def times(t0, t1):
+    n = int(round((t1 - t0) * FS))
+    return t0 + np.arange(n) / FS
+
+
+def cfg(**kw):
+    base = dict(fs=FS, band_hz=(0.1, 10.0), rms_time_s=1.0, settle_rms_m=1e-6,
+                settle_hold_s=2.0, trip_rms_m=1e-4, trip_holdoff_s=3.0, engage_after_s=1.0,
+                output_limit_n=1.0)
+    base.update(kw)
+    return SupervisorConfig(**base)
+
+
+def test_blrms_of_in_band_sine_is_amplitude_over_sqrt2_and_out_of_band_is_rejected():
+    sup = Supervisor(cfg(rms_time_s=2.0))
+    t = times(0, 40)
+    a = 3e-6
+    Y = np.zeros((t.size, 6))
+    Y[:, 0] = a * np.sin(2 * np.pi * 1.0 * t)          # in band
+    Y[:, 1] = a * np.sin(2 * np.pi * 60.0 * t)         # far above the 10 Hz edge
+    feed(sup, t, Y)
+    rms = sup.blrms
+    assert rms[0] == pytest.approx(a / math.sqrt(2), rel=0.03)
+    # 2nd-order Butterworth edge: |H(60 Hz)| ~ (10/60)^2 = 0.028
+    assert rms[1] < 0.05 * a / math.sqrt(2)
+    assert np.all(rms[2:] == 0)
+
+
+def test_engage_then_settle_after_decaying_kick_with_predicted_settling_time():
+    c = cfg()
+    sup = Supervisor(c)
+    assert sup.state == "SAFE"
+    t = times(0, 60)
+    A, tau, t_kick = 1e-5, 3.0, 5.0
+    Y = np.zeros((t.size, 6))
+    after = t >= t_kick
+    Y[after, 2] = A * np.exp(-(t[after] - t_kick) / tau) * np.sin(2 * np.pi * 0.8 * (t[after] - t_kick))
+    sup.note_event({"type": "kick", "t": t_kick, "dof": "V", "size": 1.0, "kind": "impulse"})
+    changes = feed(sup, t, Y)
+    states = [(tr.from_state, tr.to_state) for tr in changes]
+    assert states[0] == ("SAFE", "DAMPING")
+    assert changes[0].t == pytest.approx(c.engage_after_s, abs=64 / FS)
+    assert ("DAMPING", "DAMPED") in states
+    m = sup.metrics()
+    (d,) = m["disturbances"]
+    # envelope rms A e^{-t/tau}/sqrt(2) crosses 1e-6 at tau ln(A / (sqrt2 1e-6)) = 5.98 s;
+    # the mean-square average lags by about rms_time_s / 2.
+    t_pred = tau * math.log(A / (math.sqrt(2) * c.settle_rms_m))
+    assert t_pred <= d["settle_time_s"] <= t_pred + 2 * c.rms_time_s
+    json.dumps(m)  # serialisable
+    total = sum(m["time_in_state_s"].values())
+    assert total == pytest.approx(t[-1] - t[0], abs=1e-9)
+    assert m["n_trips"] == 0
+
+
+def test_results_do_not_depend_on_block_size():
+    rng = np.random.default_rng(1)
+    t = times(0, 30)
+    Y = 2e-6 * rng.standard_normal((t.size, 6))
+    U = 0.6 * rng.standard_normal((t.size, 6))
+    out = []
+    for block in (1, 7, 256):
+        sup = Supervisor(cfg())
+        feed(sup, t[:2000], Y[:2000], U[:2000], block=block)
+        out.append((sup.blrms.copy(), sup.saturation_fraction, sup.state))
+    for blrms, sat, state in out[1:]:
+        np.testing.assert_allclose(blrms, out[0][0], rtol=1e-10)
+        assert sat == pytest.approx(out[0][1], rel=1e-10)
+        assert state == out[0][2]
+
+
+def test_trip_on_blrms_then_recover_after_holdoff():
+    c = cfg()
+    sup = Supervisor(c)
+    t = times(0, 40)
+    Y = np.zeros((t.size, 6))
+    fault = (t >= 10) & (t < 15)
+    Y[fault, 4] = 1e-3 * np.sin(2 * np.pi * 2.0 * t[fault])    # an injected sensor fault
+    changes = feed(sup, t, Y)
+    seq = [tr.to_state for tr in changes]
+    assert seq[:2] == ["DAMPING", "DAMPED"]
+    assert "TRIPPED" in seq
+    i = seq.index("TRIPPED")
+    assert seq[i + 1] == "DAMPING"
+    trip_t, back_t = changes[i].t, changes[i + 1].t
+    assert 10 <= trip_t < 10.5
+    assert changes[i].reason == "osem_blrms"
+    # clears only after the fault stops and the average decays, then waits the hold-off
+    assert back_t >= 15 + c.trip_holdoff_s
+    m = sup.metrics()
+    assert m["n_trips"] == 1 and m["trips"][0]["channel"] == "RT"
+    assert seq[-1] == "DAMPED"
+
+
+def test_trip_on_drive_saturation():
+    sup = Supervisor(cfg(trip_saturation_fraction=0.3))
+    t = times(0, 20)
+    Y = np.zeros((t.size, 6))
+    U = np.zeros((t.size, 6))
+    U[t >= 8, 0] = 1.0                 # stuck at the output limit
+    changes = feed(sup, t, Y, U)
+    trips = [tr for tr in changes if tr.to_state == "TRIPPED"]
+    assert trips and trips[0].reason == "drive_saturation"
+    # fraction average with tau = 1 s crosses 0.3 at -ln(0.7) = 0.36 s after onset
+    assert 8.3 <= trips[0].t <= 8.7
+
+
+def test_no_auto_recover_stays_tripped():
+    sup = Supervisor(cfg(auto_recover=False))
+    t = times(0, 30)
+    Y = np.zeros((t.size, 6))
+    Y[(t > 5) & (t < 6), 0] = 1e-2
+    changes = feed(sup, t, Y)
+    assert changes[-1].to_state == "TRIPPED" and sup.state == "TRIPPED"
+
+
+def test_requests():
+    sup = Supervisor(cfg(engage_after_s=math.inf))
+    t = times(0, 3)
+    Y = np.zeros((t.size, 6))
+    assert feed(sup, t[:256], Y[:256]) == []          # no auto engage
+    sup.request("DAMPED")
+    (tr,) = sup.update_osem(t[256:300], Y[256:300])
+    assert (tr.from_state, tr.to_state, tr.reason) == ("SAFE", "DAMPED", "requested")
+    sup.request("SAFE")
+    assert sup.update_osem(t[300:310], Y[300:310])[0].to_state == "SAFE"
+    with pytest.raises(ValueError, match="TRIPPED cannot be requested"):
+        sup.request("TRIPPED")
+    with pytest.raises(ValueError, match="unknown state"):
+        sup.request("ASLEEP")
+    assert sup.state == "SAFE"
+
+
+def test_bad_blocks_are_rejected_and_change_nothing():
+    sup = Supervisor(cfg())
+    t = times(0, 1)
+    Y = np.zeros((t.size, 6))
+    sup.update_osem(t[:100], Y[:100])
+    before = (sup.blrms.copy(), sup.state, sup.metrics()["t"])
+    bad = Y[100:120].copy()
+    bad[3, 2] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        sup.update_osem(t[100:120], bad)
+    with pytest.raises(ValueError, match="shape"):
+        sup.update_osem(t[100:120], Y[100:120, :5])
+    with pytest.raises(ValueError, match="not after the last"):
+        sup.update_osem(t[50:60], Y[50:60])
+    with pytest.raises(ValueError, match="must increase"):
+        sup.update_osem(t[120:110:-1], Y[110:120])
+    after = (sup.blrms, sup.state, sup.metrics()["t"])
+    np.testing.assert_array_equal(before[0], after[0])
+    assert before[1:] == after[1:]
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(fs=-1.0), "fs"),
+    (dict(band_hz=(20.0, 5.0)), "band_hz"),
+    (dict(band_hz=(1.0, 200.0)), "band_hz"),
+    (dict(settle_rms_m=1e-3, trip_rms_m=1e-4), "below trip_rms_m"),
+    (dict(trip_saturation_fraction=1.5), "trip_saturation_fraction"),
+    (dict(settle_hold_s=float("nan")), "settle_hold_s"),
+    (dict(initial_state="ON"), "initial_state"),
+])
+def test_config_validation(kw, match):
+    with pytest.raises(ValueError, match=match):
+        cfg(**kw)
+
+
+def test_config_from_dict_rejects_unknown_keys():
+    with pytest.raises(ValueError, match="unknown supervisor settings"):
+        SupervisorConfig.from_dict({"fs": 256.0, "trip_rms": 1.0})
+    assert SupervisorConfig.from_dict({"fs": 512.0}).fs == 512.0
+
+
+def test_events_counted_in_metrics():
+    sup = Supervisor(cfg())
+    sup.note_event({"type": "law_switch", "t": 1.0, "from": "simple", "to": "modal"})
+    sup.note_event({"type": "gain_state", "t": 2.0, "from": "damping", "to": "low_noise"})
+    sup.note_event({"type": "whatever", "t": 3.0})
+    m = sup.metrics()
+    assert m["n_law_switches"] == 1 and m["law_switches"][0]["to"] == "modal"
+    assert m["gain_changes"][0]["to"] == "low_noise"
+    assert set(m["time_in_state_s"]) == set(STATES)

@@ -1,0 +1,292 @@
+"""Generic plumbing every node of the suite shares: executor choice, spin loop, signals, shutdown.
+
+Measured facts behind the choices (``shared/reference/ros2-on-this-machine.md``):
+
+* ``rclpy.experimental.EventsExecutor`` is several times faster than the default
+  executor here, but its ``spin()`` runs no callbacks and ignores signals, so the suite
+  always drives executors with a ``spin_once(timeout_sec=...)`` loop.
+* rclpy's own signal handler can leave ``SingleThreadedExecutor.spin()`` stuck in the
+  DDS wait set; the suite installs its own SIGINT/SIGTERM handlers that only set a flag,
+  which the spin loop checks between short ``spin_once`` calls. A second signal raises
+  ``KeyboardInterrupt`` at once.
+* Publishing while the context shuts down raises ``RCLError``; such errors on the way out
+  are swallowed, never during normal operation.
+
+Everything here accepts an explicit ``rclpy.Context`` so that tests (and the
+single-process bring-up) can run nodes in their own context and ROS domain.
+"""
+
+import os
+import signal
+import sys
+import threading
+import time
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+__all__ = [
+    "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
+    "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
+    "run_nodes_main", "add_runtime_arguments",
+]
+
+#: Executor kinds accepted by :func:`make_executor`.
+EXECUTOR_KINDS = ("events", "single")
+
+
+def make_executor(kind="events", context=None):
+    """Build an executor of the given kind.
+
+    Parameters
+    ----------
+    kind : {'events', 'single'}
+        ``'events'``: ``rclpy.experimental.EventsExecutor`` (fast; spin it only with
+        :func:`spin_loop`); ``'single'``: ``SingleThreadedExecutor``.
+    context : rclpy.Context, optional
+        Context the executor serves; the default context if omitted.
+
+    Returns
+    -------
+    rclpy.executors.Executor
+    """
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    if kind == "single":
+        return SingleThreadedExecutor(context=context)
+    raise ValueError(f"unknown executor kind {kind!r}; expected one of {EXECUTOR_KINDS}")
+
+
+class StopFlag:
+    """A thread-safe stop request, set by signals or by code (``set(reason)``)."""
+
+    def __init__(self):
+        self._event = threading.Event()
+        self.reason = None
+        self.signals = 0
+
+    def set(self, reason="requested"):
+        """Request the spin loop to stop; the first reason given is kept."""
+        if self.reason is None:
+            self.reason = reason
+        self._event.set()
+
+    def is_set(self):
+        """True once a stop has been requested."""
+        return self._event.is_set()
+
+    def __bool__(self):
+        return self.is_set()
+
+
+def install_signal_handlers(stop, signals=(signal.SIGINT, signal.SIGTERM)):
+    """Route SIGINT/SIGTERM to ``stop``; a second signal raises ``KeyboardInterrupt``.
+
+    Only possible from the main thread; elsewhere this does nothing and returns False.
+
+    Parameters
+    ----------
+    stop : StopFlag
+    signals : sequence of int
+
+    Returns
+    -------
+    bool
+        Whether the handlers were installed.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return False
+
+    def _handler(signum, _frame):
+        stop.signals += 1
+        if stop.signals > 1:
+            # The first request was not honoured fast enough: leave now.
+            raise KeyboardInterrupt
+        stop.set(f"signal {signal.Signals(signum).name}")
+
+    for s in signals:
+        signal.signal(s, _handler)
+    return True
+
+
+def spin_loop(executor, stop, timeout_s=0.05, until=None):
+    """Run ``executor.spin_once`` until ``stop`` is set, ``until()`` is true or ROS shuts down.
+
+    Parameters
+    ----------
+    executor : rclpy.executors.Executor
+    stop : StopFlag
+    timeout_s : float
+        Longest single wait [s]; bounds the reaction time to a stop request.
+    until : callable, optional
+        Checked after every ``spin_once``; the loop ends when it returns true.
+
+    Returns
+    -------
+    str
+        Why the loop ended: the stop reason, ``'until'`` or ``'ros shutdown'``.
+    """
+    context = executor.context
+    try:
+        while not stop.is_set():
+            if not context.ok():
+                return "ros shutdown"
+            executor.spin_once(timeout_sec=timeout_s)
+            if until is not None and until():
+                return "until"
+    except ExternalShutdownException:
+        return "ros shutdown"
+    return stop.reason or "stopped"
+
+
+def spin_until(executor, predicate, timeout_s, step_s=0.01):
+    """Spin until ``predicate()`` is true or ``timeout_s`` wall seconds pass.
+
+    Returns
+    -------
+    bool
+        The last value of ``predicate()``.
+    """
+    deadline = time.monotonic() + timeout_s
+    while True:
+        if predicate():
+            return True
+        remaining = deadline - time.monotonic()
+        if remaining <= 0 or not executor.context.ok():
+            return bool(predicate())
+        executor.spin_once(timeout_sec=min(step_s, remaining))
+
+
+def spin_until_future(executor, future, timeout_s):
+    """Spin until ``future`` is done or ``timeout_s`` passes.
+
+    Returns
+    -------
+    object
+        The future's result.
+
+    Raises
+    ------
+    TimeoutError
+        If the future is not done in time.
+    """
+    if not spin_until(executor, future.done, timeout_s):
+        raise TimeoutError(f"no answer within {timeout_s} s")
+    return future.result()
+
+
+def init_context(args=None, domain_id=None, context=None):
+    """Initialise rclpy without its signal handlers (the suite installs its own).
+
+    Parameters
+    ----------
+    args : list of str, optional
+        Command line including ``--ros-args ...``; ``sys.argv`` if omitted.
+    domain_id : int, optional
+        ROS domain; ``ROS_DOMAIN_ID`` (or 0) if omitted.
+    context : rclpy.Context, optional
+        A fresh context to initialise; the default context if omitted.
+
+    Returns
+    -------
+    rclpy.Context
+    """
+    if context is None:
+        context = rclpy.get_default_context()
+    rclpy.init(args=args, context=context, domain_id=domain_id,
+               signal_handler_options=SignalHandlerOptions.NO)
+    return context
+
+
+def shutdown_context(executor=None, nodes=(), context=None):
+    """Tear down in the order that avoids the 'context is invalid' errors on the way out.
+
+    Nodes first (their timers stop publishing), then the executor, then the context.
+    Errors during teardown are swallowed: there is nothing left to protect.
+    """
+    for node in nodes:
+        try:
+            if executor is not None:
+                executor.remove_node(node)
+        except Exception:  # noqa: BLE001 -- teardown, best effort
+            pass
+        try:
+            node.destroy_node()
+        except Exception:  # noqa: BLE001
+            pass
+    if executor is not None:
+        try:
+            executor.shutdown()
+        except Exception:  # noqa: BLE001
+            pass
+    try:
+        rclpy.try_shutdown(context=context)
+    except Exception:  # noqa: BLE001
+        pass
+
+
+def add_runtime_arguments(parser):
+    """Add the suite's common ``--executor`` option to an argparse parser."""
+    parser.add_argument("--executor", choices=EXECUTOR_KINDS,
+                        default=os.environ.get("QUAD_EXECUTOR", "events"),
+                        help="executor driving the node(s) (default: events, or $QUAD_EXECUTOR)")
+    return parser
+
+
+def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout_s=0.05):
+    """The body of every node's ``main``: init, build nodes, spin, stop cleanly.
+
+    Parameters
+    ----------
+    node_factory : callable
+        ``node_factory(context) -> Node or list of Node``. A node may expose
+        ``finished`` (bool attribute) to end the loop by itself, and ``on_shutdown()``
+        to flush files before it is destroyed.
+    args : list of str, optional
+        Command line (``sys.argv`` if omitted), including ``--ros-args``.
+    executor_kind : {'events', 'single'}
+    spin_timeout_s : float
+        Longest single ``spin_once`` wait [s].
+
+    Returns
+    -------
+    int
+        Process exit code: 0 on a requested stop, 1 if the nodes failed to start.
+    """
+    if args is None:
+        args = sys.argv
+    stop = StopFlag()
+    install_signal_handlers(stop)
+    context = init_context(args=args)
+    executor = None
+    nodes = []
+    code = 0
+    try:
+        built = node_factory(context)
+        nodes = list(built) if isinstance(built, (list, tuple)) else [built]
+        executor = make_executor(executor_kind, context=context)
+        for node in nodes:
+            executor.add_node(node)
+        spin_loop(executor, stop, timeout_s=spin_timeout_s,
+                  until=lambda: any(getattr(n, "finished", False) for n in nodes))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:  # a node that cannot start: say why, exit non-zero
+        if not nodes:
+            print(f"[quad] cannot start: {type(exc).__name__}: {exc}", file=sys.stderr)
+            code = 1
+        else:
+            raise
+    finally:
+        for node in nodes:
+            hook = getattr(node, "on_shutdown", None)
+            if hook is not None:
+                try:
+                    hook()
+                except Exception as exc:  # noqa: BLE001 -- report, keep tearing down
+                    print(f"[quad] {node.get_name()}: shutdown hook failed: {exc}",
+                          file=sys.stderr)
+        shutdown_context(executor, nodes, context)
+    return code
