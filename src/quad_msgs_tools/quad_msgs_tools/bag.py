@@ -1,0 +1,618 @@
+"""rosbag2 writing and streaming reading with ``rosbags``, robust to crashed writers.
+
+Writing (:class:`BagWriter`) uses ``rosbags.rosbag2.Writer`` with MCAP storage by
+default (SQLite3 as an option). Memory is bounded: ``rosbags`` keeps at most one
+pending MCAP chunk (<= 1 MiB) plus a small index entry per chunk. :meth:`BagWriter.flush`
+(called every ``flush_period_s`` by :meth:`~BagWriter.write`) pushes everything written
+so far to the operating system, so a writer killed with SIGKILL loses at most the last
+flush period:
+
+- MCAP: the pending chunk is closed and written and the file object flushed. A killed
+  writer leaves an ``.mcap`` without summary and footer and no ``metadata.yaml``;
+  ``rosbags`` refuses both, so :class:`BagReader` falls back to the ``mcap`` library's
+  non-seeking :class:`mcap.stream_reader.StreamReader` and reads up to the last complete
+  record.
+- SQLite3: the database runs in WAL mode and each flush commits and checkpoints, so the
+  main ``.db3`` file always holds a consistent state as of the last flush (the reader
+  opens it ``immutable``, i.e. it ignores an uncheckpointed WAL). A missing
+  ``metadata.yaml`` is bypassed by reading the ``.db3`` directly.
+
+:func:`repair_bag` turns such a bag into a normal one (rewritten MCAP with footer and
+index, or checkpointed database, plus a regenerated ``metadata.yaml``).
+
+Reading (:class:`BagReader`) streams ``(topic, t_ns, message)`` in log-time order with
+topic filters, decoding with the ``rosbags`` Jazzy typestore or handing raw CDR bytes.
+"""
+
+import os
+import shutil
+import sqlite3
+import time
+from collections import namedtuple
+from pathlib import Path
+
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2.errors import ReaderError, WriterError
+from rosbags.typesys import Stores, get_typestore
+
+__all__ = ["BagError", "BagWriter", "decode_cdr", "BagReader", "TopicInfo", "repair_bag",
+           "normalize_msgtype", "typestore"]
+
+TopicInfo = namedtuple("TopicInfo", "msgtype count")
+
+_TYPESTORE = None
+
+
+def typestore():
+    """The shared ``rosbags`` typestore for ROS 2 Jazzy (built once)."""
+    global _TYPESTORE
+    if _TYPESTORE is None:
+        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+    return _TYPESTORE
+
+
+_RCLPY_CLASSES = {}
+
+
+def decode_cdr(data, msgtype):
+    """Decode CDR bytes of ``msgtype`` (``pkg/msg/Type``) into a message object.
+
+    ``rosbags`` is tried first (fast, no ROS needed). Buffers serialized by rclpy carry
+    trailing padding that ``rosbags`` rejects as a size mismatch; those are decoded with
+    ``rclpy.serialization.deserialize_message`` into an rclpy message, which has the same
+    field names.
+
+    Raises
+    ------
+    BagError
+        Neither decoder accepts the bytes.
+    """
+    try:
+        return typestore().deserialize_cdr(data, msgtype)
+    except Exception as first:
+        cls = _RCLPY_CLASSES.get(msgtype)
+        try:
+            if cls is None:
+                import importlib
+                pkg, _, name = msgtype.split("/")
+                cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
+                _RCLPY_CLASSES[msgtype] = cls
+            from rclpy.serialization import deserialize_message
+            return deserialize_message(bytes(data), cls)
+        except Exception:
+            raise BagError(f"cannot decode {msgtype}: {first}") from None
+
+
+class BagError(RuntimeError):
+    """A bag cannot be written or read; the message says why and what was read."""
+
+
+def normalize_msgtype(msgtype):
+    """``'sensor_msgs/JointState'`` or ``'sensor_msgs/msg/JointState'`` -> the latter.
+
+    Raises
+    ------
+    BagError
+        Malformed name or a type the Jazzy typestore does not know.
+    """
+    parts = str(msgtype).split("/")
+    if len(parts) == 2:
+        parts = [parts[0], "msg", parts[1]]
+    if len(parts) != 3 or not all(parts):
+        raise BagError(f"malformed message type {msgtype!r}; use 'pkg/msg/Type'")
+    name = "/".join(parts)
+    if name not in typestore().types:
+        raise BagError(f"message type {name!r} is unknown to the ROS 2 Jazzy typestore")
+    return name
+
+
+def _serialize(msg, msgtype):
+    """CDR bytes of a rosbags dataclass or an rclpy message."""
+    if type(msg).__module__.startswith("rosbags"):
+        return bytes(typestore().serialize_cdr(msg, msgtype))
+    from rclpy.serialization import serialize_message
+    return bytes(serialize_message(msg))
+
+
+class BagWriter:
+    """Write a rosbag2 (MCAP or SQLite3) from raw CDR bytes or message objects.
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; must not exist.
+    storage : {'mcap', 'sqlite3'}
+    flush_period_s : float or None
+        Flush to the OS at least this often [s, wall clock] while writing; None only
+        flushes on :meth:`flush` / :meth:`close`.
+    fsync : bool
+        Also ``fsync`` on each flush (survives power loss, costs disk latency).
+
+    Examples
+    --------
+    >>> with BagWriter('/tmp/run1') as w:                     # doctest: +SKIP
+    ...     w.add_topic('/quad/osem', 'sensor_msgs/msg/JointState')
+    ...     w.write('/quad/osem', t_ns, cdr_bytes)
+    """
+
+    def __init__(self, path, storage="mcap", flush_period_s=1.0, fsync=False):
+        storage = str(storage).lower()
+        plugins = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+        if storage not in plugins:
+            raise BagError(f"unknown storage {storage!r}; use 'mcap' or 'sqlite3'")
+        if flush_period_s is not None and not flush_period_s > 0:
+            raise BagError(f"flush_period_s must be > 0 or None, got {flush_period_s!r}")
+        self.path = Path(path)
+        self.storage = storage
+        self.flush_period_s = flush_period_s
+        self.fsync = bool(fsync)
+        try:
+            self._w = Writer(self.path, version=9, storage_plugin=plugins[storage])
+            self._w.open()
+        except WriterError as exc:
+            raise BagError(f"cannot create bag {self.path}: {exc}") from None
+        except OSError as exc:
+            raise BagError(f"cannot create bag {self.path}: {exc.strerror}") from None
+        if storage == "sqlite3":
+            conn = self._w.storage.conn
+            conn.commit()
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=NORMAL")
+        self._conns = {}
+        self._last_flush = time.monotonic()
+        self.n_written = 0
+        self.closed = False
+
+    # context manager -----------------------------------------------------------
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close()
+
+    @property
+    def topics(self):
+        """Topic -> message type of the topics added so far."""
+        return {t: c.msgtype for t, c in self._conns.items()}
+
+    def add_topic(self, topic, msgtype, qos_profiles=()):
+        """Declare a topic before writing to it.
+
+        Parameters
+        ----------
+        topic : str
+            Absolute topic name (``/quad/osem``).
+        msgtype : str
+            ``pkg/msg/Type`` (``pkg/Type`` accepted).
+        qos_profiles : sequence of rosbags ``Qos``, optional
+
+        Returns
+        -------
+        str
+            The topic, for use with :meth:`write`.
+        """
+        self._check_open()
+        if not isinstance(topic, str) or not topic.startswith("/"):
+            raise BagError(f"topic must be an absolute name starting with '/', got {topic!r}")
+        if topic in self._conns:
+            raise BagError(f"topic {topic!r} already added")
+        msgtype = normalize_msgtype(msgtype)
+        self._conns[topic] = self._w.add_connection(
+            topic, msgtype, typestore=typestore(), offered_qos_profiles=list(qos_profiles))
+        return topic
+
+    def write(self, topic, t_ns, data):
+        """Append one serialized message.
+
+        Parameters
+        ----------
+        topic : str
+            A topic declared with :meth:`add_topic`.
+        t_ns : int
+            Log time [ns] (receive time for a recorder).
+        data : bytes-like
+            CDR serialization of a message of the topic's type.
+        """
+        conn = self._conns.get(topic)
+        if conn is None:
+            self._check_open()
+            raise BagError(f"topic {topic!r} was not added; known: {sorted(self._conns)}")
+        t_ns = int(t_ns)
+        if t_ns < 0:
+            raise BagError(f"negative log time {t_ns} ns")
+        self._w.write(conn, t_ns, data)
+        self.n_written += 1
+        if self.flush_period_s is not None:
+            now = time.monotonic()
+            if now - self._last_flush >= self.flush_period_s:
+                self.flush()
+
+    def write_message(self, topic, t_ns, msg):
+        """Serialize a message object (rclpy or rosbags) and append it."""
+        conn = self._conns.get(topic)
+        if conn is None:
+            raise BagError(f"topic {topic!r} was not added; known: {sorted(self._conns)}")
+        self.write(topic, t_ns, _serialize(msg, conn.msgtype))
+
+    def flush(self):
+        """Hand everything written so far to the OS (see the module notes)."""
+        self._check_open()
+        st = self._w.storage
+        if self.storage == "mcap":
+            if st.chunk.msgs:
+                st.close_chunk()
+            st.bio.flush()
+            if self.fsync:
+                os.fsync(st.bio.fileno())
+        else:
+            st.conn.commit()
+            st.conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+        self._last_flush = time.monotonic()
+
+    def close(self):
+        """Finish the bag (index, footer, ``metadata.yaml``). Idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        self._w.close()
+        if self.storage == "sqlite3":
+            # leave a self-contained .db3 (no -wal / -shm beside it)
+            db = self.path / f"{self.path.name}.db3"
+            with sqlite3.connect(db) as c:
+                c.execute("PRAGMA journal_mode=DELETE")
+
+    def _check_open(self):
+        if self.closed:
+            raise BagError(f"bag {self.path} is closed")
+
+
+# -------------------------------------------------------------------------- reading
+
+def _storage_file(path):
+    """(storage kind, storage file) of a bag directory or a bare storage file."""
+    p = Path(path)
+    if p.is_file():
+        if p.suffix == ".mcap":
+            return "mcap", p
+        if p.suffix == ".db3":
+            return "sqlite3", p
+        raise BagError(f"{p} is not a rosbag2: neither a bag directory nor a .mcap/.db3 file")
+    if not p.is_dir():
+        raise BagError(f"{p} does not exist")
+    files = sorted(p.glob("*.mcap")) + sorted(p.glob("*.db3"))
+    if not files:
+        raise BagError(f"{p} is not a rosbag2: no metadata.yaml and no .mcap or .db3 file")
+    if len(files) > 1:
+        # split bags need metadata.yaml; without it take the first file, say so
+        return ("mcap" if files[0].suffix == ".mcap" else "sqlite3"), files[0]
+    return ("mcap" if files[0].suffix == ".mcap" else "sqlite3"), files[0]
+
+
+class BagReader:
+    """Stream a rosbag2 (directory or bare ``.mcap`` / ``.db3``), also after a crash.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Attributes
+    ----------
+    path : Path
+    storage : {'mcap', 'sqlite3'}
+    mode : {'rosbags', 'stream'}
+        ``'stream'`` when the bag had to be read with the non-seeking MCAP reader.
+    problems : list of str
+        Everything that was not as it should be (missing metadata, truncation, messages
+        that did not decode); filled while reading too.
+    truncated : bool
+        True when the data ended in the middle of a record (a killed writer).
+
+    Raises
+    ------
+    BagError
+        Path missing, not a bag, or unreadable. The message says which.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.problems = []
+        self.truncated = False
+        self._reader = None
+        self._topics = None
+        self.mode = "rosbags"
+        if not self.path.exists():
+            raise BagError(f"{self.path} does not exist")
+        has_meta = self.path.is_dir() and (self.path / "metadata.yaml").is_file()
+        if has_meta:
+            self.storage = None
+            try:
+                self._reader = Reader(self.path)
+                self._reader.open()
+                self.storage = self._storage_of_dir()
+                return
+            except (ReaderError, FileNotFoundError, KeyError, ValueError) as exc:
+                self.problems.append(f"rosbags could not open the bag ({exc}); "
+                                     "reading the storage file directly")
+                self._reader = None
+        elif self.path.is_dir():
+            self.problems.append("metadata.yaml is missing (writer did not close: crash "
+                                 "or kill?); reading the storage file directly")
+        self.storage, self._file = _storage_file(self.path)
+        if self.storage == "sqlite3":
+            try:
+                self._reader = Reader(self._file)
+                self._reader.open()
+            except (ReaderError, OSError) as exc:
+                raise BagError(f"{self._file} is not a readable rosbag2 database: {exc}") from None
+            return
+        # MCAP: rosbags needs the footer; try it, else stream
+        try:
+            self._reader = Reader(self._file)
+            self._reader.open()
+        except (ReaderError, OSError) as exc:
+            self._reader = None
+            self._check_mcap_magic()
+            self.mode = "stream"
+            self.problems.append(f"MCAP file has no valid footer/summary ({exc}); reading "
+                                 "it sequentially up to the last complete record")
+
+    def _storage_of_dir(self):
+        if list(self.path.glob("*.mcap")):
+            return "mcap"
+        return "sqlite3"
+
+    def _check_mcap_magic(self):
+        with open(self._file, "rb") as f:
+            head = f.read(8)
+        if not head:
+            raise BagError(f"{self._file} is empty (the writer died before writing anything)")
+        if head != b"\x89MCAP0\r\n":
+            raise BagError(f"{self._file} is not an MCAP file (bad magic)")
+
+    # context manager -----------------------------------------------------------
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close()
+
+    def close(self):
+        """Release the files."""
+        if self._reader is not None:
+            try:
+                self._reader.close()
+            except Exception:   # closing a half-open reader must not mask the real error
+                pass
+            self._reader = None
+
+    @property
+    def topics(self):
+        """Topic -> :class:`TopicInfo` (msgtype, message count or None when unknown).
+
+        In stream mode this scans the file once (sequentially, bounded memory).
+        """
+        if self._topics is None:
+            if self._reader is not None:
+                counts = {}
+                for c in self._reader.connections:
+                    prev = counts.get(c.topic)
+                    counts[c.topic] = TopicInfo(c.msgtype, (prev.count if prev else 0) + c.msgcount)
+                self._topics = counts
+            else:
+                counts = {}
+                for topic, msgtype, _t, _d in self._stream_records(None, count_only=True):
+                    info = counts.get(topic)
+                    counts[topic] = TopicInfo(msgtype, (info.count if info else 0) + 1)
+                self._topics = counts
+        return dict(self._topics)
+
+    @property
+    def start_ns(self):
+        """Log time of the first message [ns], None when unknown or empty."""
+        if self._reader is not None and self._reader.message_count:
+            return self._reader.start_time
+        return None
+
+    @property
+    def end_ns(self):
+        """Log time of the last message [ns], None when unknown or empty."""
+        if self._reader is not None and self._reader.message_count:
+            return self._reader.end_time - 1
+        return None
+
+    @property
+    def message_count(self):
+        """Number of messages (stream mode: counted by a scan)."""
+        if self._reader is not None:
+            return self._reader.message_count
+        return sum(i.count for i in self.topics.values())
+
+    def messages(self, topics=None, raw=False):
+        """Yield ``(topic, t_ns, message)`` in log-time order.
+
+        Parameters
+        ----------
+        topics : iterable of str, optional
+            Only these topics (unknown names are ignored). None: all.
+        raw : bool
+            Yield CDR bytes instead of decoded ``rosbags`` dataclasses.
+
+        Yields
+        ------
+        topic : str
+        t_ns : int
+            Log time [ns].
+        message : rosbags dataclass or bytes
+            Messages that fail to decode are skipped and listed in :attr:`problems`.
+        """
+        want = None if topics is None else set(topics)
+        n_bad = 0
+        for topic, msgtype, t_ns, data in self._records(want):
+            if raw:
+                yield topic, t_ns, data
+                continue
+            try:
+                msg = decode_cdr(data, msgtype)
+            except Exception as exc:   # corrupt data: skip, report, keep reading
+                n_bad += 1
+                if n_bad <= 10:
+                    self.problems.append(f"{topic} at {t_ns} ns did not decode: {exc}")
+                continue
+            yield topic, t_ns, msg
+        if n_bad > 10:
+            self.problems.append(f"{n_bad} messages in all did not decode")
+
+    def _records(self, want):
+        if self._reader is None:
+            yield from self._stream_records(want)
+            return
+        conns = [c for c in self._reader.connections if want is None or c.topic in want]
+        if not conns:
+            return
+        try:
+            for c, t_ns, data in self._reader.messages(connections=conns):
+                yield c.topic, c.msgtype, t_ns, data
+        except (ReaderError, OSError, ValueError) as exc:
+            self.truncated = True
+            self.problems.append(f"reading stopped early: {exc}")
+
+    def _stream_records(self, want, count_only=False):
+        """Sequential MCAP read with the ``mcap`` library, tolerant of a cut-off end."""
+        from mcap.exceptions import McapError
+        from mcap.records import Channel, Message, Schema
+        from mcap.stream_reader import StreamReader
+        channels = {}
+        schemas = {}
+        n = 0
+        last_t = None
+        with open(self._file, "rb") as f:
+            reader = StreamReader(f, skip_magic=False)
+            try:
+                for rec in reader.records:
+                    if isinstance(rec, Message):
+                        ch = channels.get(rec.channel_id)
+                        if ch is None:
+                            continue
+                        n += 1
+                        last_t = rec.log_time
+                        if want is None or ch[0] in want:
+                            yield ch[0], ch[1], rec.log_time, (None if count_only else rec.data)
+                    elif isinstance(rec, Schema):
+                        schemas[rec.id] = rec.name
+                    elif isinstance(rec, Channel):
+                        channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ""))
+            except (McapError, EOFError, OSError, ValueError, IndexError,
+                    __import__("struct").error) as exc:
+                if not count_only:
+                    self.truncated = True
+                    where = f"after {n} messages" + (
+                        f", last log time {last_t} ns" if last_t is not None else "")
+                    self.problems.append(
+                        f"MCAP data ends inside a record {where} "
+                        f"({type(exc).__name__}: {exc}); the rest is lost")
+
+
+# -------------------------------------------------------------------------- repair
+
+def repair_bag(path):
+    """Make a bag left by a killed writer readable by any rosbag2 tool.
+
+    MCAP: the readable messages are rewritten into a new, properly closed MCAP (with
+    summary and footer) that replaces the old file. SQLite3: the database is opened
+    read-write once so SQLite replays/discards its WAL, then checkpointed. In both
+    cases ``metadata.yaml`` is regenerated.
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory.
+
+    Returns
+    -------
+    list of str
+        What was found and done.
+
+    Raises
+    ------
+    BagError
+        Not a bag directory, or nothing readable.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        raise BagError(f"{path} is not a bag directory")
+    kind, storage_file = _storage_file(path)
+    notes = []
+    tmp = path.parent / f".{path.name}.repair"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    if kind == "sqlite3":
+        with sqlite3.connect(storage_file) as c:
+            c.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+            c.execute("PRAGMA journal_mode=DELETE")
+        notes.append("database checkpointed")
+        rd = Reader(storage_file)
+        rd.open()
+        try:
+            conns = list(rd.connections)
+            # rebuild metadata.yaml through the rosbags writer on an empty twin, then
+            # fill in the real counts and times
+            _write_metadata(path, "sqlite3", storage_file.name, rd, conns)
+        finally:
+            rd.close()
+        notes.append("metadata.yaml regenerated")
+        return notes
+    src = BagReader(path)
+    try:
+        notes.extend(src.problems)
+        topics = src.topics
+        with BagWriter(tmp, storage="mcap", flush_period_s=None) as w:
+            for topic, info in topics.items():
+                w.add_topic(topic, info.msgtype)
+            n = 0
+            for topic, t_ns, data in src.messages(raw=True):
+                w.write(topic, t_ns, data)
+                n += 1
+        notes.extend(p for p in src.problems if p not in notes)
+    finally:
+        src.close()
+    new_file = tmp / f"{tmp.name}.mcap"
+    dst = path / f"{path.name}.mcap"
+    os.replace(new_file, dst)
+    if storage_file != dst and storage_file.exists():
+        storage_file.unlink()
+    meta = (tmp / "metadata.yaml").read_text()
+    meta = meta.replace(f"{tmp.name}.mcap", dst.name)
+    (path / "metadata.yaml").write_text(meta)
+    shutil.rmtree(tmp)
+    notes.append(f"rewrote {n} messages into a closed MCAP; metadata.yaml regenerated")
+    return notes
+
+
+def _write_metadata(path, storage, filename, rd, conns):
+    """metadata.yaml (version 9) for a storage file, from what a reader saw in it."""
+    import yaml
+    from rosbags.rosbag2.metadata import dump_qos_v9
+    count = rd.message_count
+    start = rd.start_time if count else 0
+    duration = (rd.end_time - 1 - rd.start_time) if count else 0
+    topics = [{
+        "topic_metadata": {
+            "name": c.topic, "type": c.msgtype, "serialization_format": "cdr",
+            "offered_qos_profiles": dump_qos_v9(list(c.ext.offered_qos_profiles)),
+            "type_description_hash": c.digest,
+        },
+        "message_count": c.msgcount,
+    } for c in conns]
+    meta = {"rosbag2_bagfile_information": {
+        "version": 9, "storage_identifier": storage, "relative_file_paths": [filename],
+        "duration": {"nanoseconds": duration},
+        "starting_time": {"nanoseconds_since_epoch": start},
+        "message_count": count, "topics_with_message_count": topics,
+        "compression_format": "", "compression_mode": "",
+        "files": [{"path": filename, "starting_time": {"nanoseconds_since_epoch": start},
+                   "duration": {"nanoseconds": duration}, "message_count": count}],
+        "custom_data": None, "ros_distro": "rosbags",
+    }}
+    tmp = path / "metadata.yaml.tmp"
+    tmp.write_text(yaml.safe_dump(meta, default_flow_style=False))
+    os.replace(tmp, path / "metadata.yaml")

@@ -1,0 +1,557 @@
+"""Conversions between the suite's ROS messages and numpy arrays, by channel name.
+
+Every conversion here works on message *objects* and needs no running ROS context:
+rclpy message classes and the dataclasses that ``rosbags`` decodes are both accepted
+(duck typing on the field names). They run once per sample at 512-2048 Hz, so the
+name -> index permutation of a JointState is cached per name tuple.
+
+Errors are :class:`MessageError` with a message that names the offending channel.
+Non-finite values are not an error of the conversion; :func:`nonfinite_channels` says
+which channels carry them so that a node can decide (and report) what to do.
+
+Also here: stamps <-> float seconds / int nanoseconds, JSON in ``std_msgs/String``,
+``diagnostic_msgs`` builders, and a vectorised decoder of many serialized JointState
+messages at once (:class:`JointStateBatchDecoder`) for offline review of long bags.
+"""
+
+import json
+import math
+import struct
+
+import numpy as np
+
+__all__ = [
+    "MessageError", "jointstate_to_array", "array_to_jointstate", "wrench_to_array",
+    "array_to_wrench", "string_to_json", "json_to_string", "nonfinite_channels",
+    "stamp_to_ns", "stamp_to_sec", "ns_to_stamp", "sec_to_stamp", "diagnostic_status",
+    "diagnostic_array", "diagnostic_values", "JointStateBatchDecoder", "WRENCH_FIELDS",
+]
+
+#: Order of the six numbers of a WrenchStamped as an array: force x, y, z [N], torque
+#: about x, y, z [N m] -- i.e. the Euler basis L, T, V, R, P, Y.
+WRENCH_FIELDS = ("force.x", "force.y", "force.z", "torque.x", "torque.y", "torque.z")
+
+_JS_FIELDS = ("position", "velocity", "effort")
+
+
+class MessageError(ValueError):
+    """A message does not match what the suite's contract says it should contain."""
+
+
+# ---------------------------------------------------------------------------- stamps
+
+def stamp_to_ns(stamp):
+    """Integer nanoseconds of a ``builtin_interfaces/Time`` (or anything with sec/nanosec).
+
+    Parameters
+    ----------
+    stamp : object with ``sec`` and ``nanosec`` attributes
+
+    Returns
+    -------
+    int
+        ``sec * 1e9 + nanosec`` [ns].
+    """
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def stamp_to_sec(stamp):
+    """Float seconds of a ``builtin_interfaces/Time`` [s]."""
+    return int(stamp.sec) + int(stamp.nanosec) * 1e-9
+
+
+def ns_to_stamp(ns, stamp=None):
+    """Fill (or create) a ``builtin_interfaces/Time`` from integer nanoseconds.
+
+    Parameters
+    ----------
+    ns : int
+        Time [ns], >= 0 (ROS time has a signed 32-bit second field; negative times are
+        rejected because the suite never produces them).
+    stamp : builtin_interfaces.msg.Time, optional
+        Message to fill in place (avoids an allocation per sample).
+
+    Returns
+    -------
+    builtin_interfaces.msg.Time
+    """
+    ns = int(ns)
+    if ns < 0:
+        raise MessageError(f"negative time {ns} ns cannot be a ROS stamp")
+    sec, nsec = divmod(ns, 1_000_000_000)
+    if sec >= 2**31:
+        raise MessageError(f"time {ns} ns overflows the 32-bit seconds of a ROS stamp")
+    if stamp is None:
+        from builtin_interfaces.msg import Time
+        stamp = Time()
+    stamp.sec = sec
+    stamp.nanosec = nsec
+    return stamp
+
+
+def sec_to_stamp(t, stamp=None):
+    """Fill (or create) a ``builtin_interfaces/Time`` from float seconds (rounded to 1 ns)."""
+    if not math.isfinite(t):
+        raise MessageError(f"time {t!r} s is not finite")
+    return ns_to_stamp(round(t * 1e9), stamp)
+
+
+# ------------------------------------------------------------------------ JointState
+
+_perm_cache = {}
+
+
+def _permutation(msg_names, names):
+    """Index array p with ``values_in_msg[p] == values in `names` order`` (cached)."""
+    key = (msg_names, names)
+    p = _perm_cache.get(key)
+    if p is not None:
+        return p
+    index = {}
+    for i, n in enumerate(msg_names):
+        if n in index:
+            raise MessageError(f"duplicate channel name {n!r} in message names {list(msg_names)}")
+        index[n] = i
+    missing = [n for n in names if n not in index]
+    if missing:
+        raise MessageError(f"message lacks channel(s) {missing}; it has {list(msg_names)}")
+    unknown = [n for n in msg_names if n not in set(names)]
+    if unknown:
+        raise MessageError(f"message has unknown channel(s) {unknown}; expected {list(names)}")
+    if len(set(names)) != len(names):
+        raise MessageError(f"duplicate channel name in the expected names {list(names)}")
+    p = np.array([index[n] for n in names], dtype=np.intp)
+    if len(_perm_cache) > 256:   # bounded: the suite uses a handful of name sets
+        _perm_cache.clear()
+    _perm_cache[key] = p
+    return p
+
+
+def jointstate_to_array(msg, names, field="position"):
+    """Values of a ``sensor_msgs/JointState`` field in the order of ``names``.
+
+    Parameters
+    ----------
+    msg : sensor_msgs.msg.JointState or a rosbags-decoded JointState
+    names : sequence of str
+        Expected channel names, e.g. ``OSEM_NAMES``; the message may list them in any
+        order but must contain exactly these names.
+    field : {'position', 'velocity', 'effort'}
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(len(names),)``, float64, in ``names`` order. May contain non-finite
+        values; see :func:`nonfinite_channels`.
+
+    Raises
+    ------
+    MessageError
+        Unknown field, missing / unknown / duplicate names, or a field whose length
+        differs from the number of names.
+    """
+    if field not in _JS_FIELDS:
+        raise MessageError(f"unknown JointState field {field!r}; use one of {_JS_FIELDS}")
+    msg_names = tuple(msg.name)
+    values = getattr(msg, field)
+    if len(values) != len(msg_names):
+        raise MessageError(
+            f"JointState {field} has {len(values)} values for {len(msg_names)} names")
+    p = _permutation(msg_names, tuple(names))
+    return np.asarray(values, dtype=np.float64)[p]
+
+
+def array_to_jointstate(values, names, field="position", stamp_ns=None, msg=None,
+                        frame_id=""):
+    """Build (or refill) a ``sensor_msgs/JointState`` from an array.
+
+    Parameters
+    ----------
+    values : array_like, shape (len(names),)
+    names : sequence of str
+    field : {'position', 'velocity', 'effort'}
+        The field that receives ``values``; the other two are left empty.
+    stamp_ns : int, optional
+        Header stamp [ns]; left unchanged (zero for a new message) if None.
+    msg : sensor_msgs.msg.JointState, optional
+        Message to refill in place (a node reuses one per publisher).
+    frame_id : str
+
+    Returns
+    -------
+    sensor_msgs.msg.JointState
+
+    Raises
+    ------
+    MessageError
+        Wrong shape, unknown field or duplicate names.
+    """
+    if field not in _JS_FIELDS:
+        raise MessageError(f"unknown JointState field {field!r}; use one of {_JS_FIELDS}")
+    v = np.asarray(values, dtype=np.float64)
+    names = list(names)
+    if v.shape != (len(names),):
+        raise MessageError(f"{field} has shape {v.shape}, expected ({len(names)},) for {names}")
+    if len(set(names)) != len(names):
+        raise MessageError(f"duplicate channel name in {names}")
+    if msg is None:
+        from sensor_msgs.msg import JointState
+        msg = JointState()
+    msg.name = names
+    for f in _JS_FIELDS:
+        setattr(msg, f, v.tolist() if f == field else [])
+    msg.header.frame_id = frame_id
+    if stamp_ns is not None:
+        ns_to_stamp(stamp_ns, msg.header.stamp)
+    return msg
+
+
+def nonfinite_channels(values, names):
+    """Names of the channels whose value is NaN or infinite.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+    names : sequence of str, length n
+
+    Returns
+    -------
+    list of str
+        Empty when every value is finite.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if v.shape != (len(names),):
+        raise MessageError(f"values have shape {v.shape}, expected ({len(names)},)")
+    bad = ~np.isfinite(v)
+    if not bad.any():
+        return []
+    return [n for n, b in zip(names, bad) if b]
+
+
+# ---------------------------------------------------------------------------- Wrench
+
+def wrench_to_array(msg):
+    """The six numbers of a ``geometry_msgs/WrenchStamped`` (or Wrench) as an array.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6,): force x, y, z [N], torque x, y, z [N m] (:data:`WRENCH_FIELDS`).
+    """
+    w = getattr(msg, "wrench", msg)
+    f, t = w.force, w.torque
+    return np.array([f.x, f.y, f.z, t.x, t.y, t.z], dtype=np.float64)
+
+
+def array_to_wrench(values, stamp_ns=None, frame_id="", msg=None):
+    """Build (or refill) a ``geometry_msgs/WrenchStamped`` from a (6,) array.
+
+    Parameters
+    ----------
+    values : array_like, shape (6,)
+        Force x, y, z [N], torque x, y, z [N m].
+    stamp_ns : int, optional
+        Header stamp [ns].
+    frame_id : str
+    msg : geometry_msgs.msg.WrenchStamped, optional
+        Message to refill in place.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if v.shape != (6,):
+        raise MessageError(f"a wrench needs 6 values, got shape {v.shape}")
+    if msg is None:
+        from geometry_msgs.msg import WrenchStamped
+        msg = WrenchStamped()
+    f, t = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z, t.x, t.y, t.z = (float(x) for x in v)
+    msg.header.frame_id = frame_id
+    if stamp_ns is not None:
+        ns_to_stamp(stamp_ns, msg.header.stamp)
+    return msg
+
+
+# ------------------------------------------------------------------------ String JSON
+
+def string_to_json(msg):
+    """Parse the JSON object carried by a ``std_msgs/String``.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    MessageError
+        Not JSON, or JSON that is not an object.
+    """
+    text = getattr(msg, "data", msg)
+    try:
+        obj = json.loads(text)
+    except (TypeError, ValueError) as exc:
+        raise MessageError(f"String does not hold JSON ({exc}): {str(text)[:80]!r}") from None
+    if not isinstance(obj, dict):
+        raise MessageError(f"String JSON is a {type(obj).__name__}, expected an object")
+    return obj
+
+
+def json_to_string(obj, msg=None):
+    """Serialize a dict into a ``std_msgs/String`` (strict JSON: NaN/inf are refused).
+
+    Raises
+    ------
+    MessageError
+        ``obj`` is not a dict, holds a non-finite number or is not serializable.
+    """
+    if not isinstance(obj, dict):
+        raise MessageError(f"expected a dict, got {type(obj).__name__}")
+    try:
+        text = json.dumps(obj, allow_nan=False, separators=(",", ":"))
+    except (TypeError, ValueError) as exc:
+        raise MessageError(f"cannot encode as strict JSON: {exc}") from None
+    if msg is None:
+        from std_msgs.msg import String
+        msg = String()
+    msg.data = text
+    return msg
+
+
+# ------------------------------------------------------------------------ diagnostics
+
+_LEVELS = {"OK": 0, "WARN": 1, "ERROR": 2, "STALE": 3}
+
+
+def diagnostic_status(name, values=None, level="OK", message="", hardware_id=""):
+    """Build a ``diagnostic_msgs/DiagnosticStatus`` from a dict of values.
+
+    Parameters
+    ----------
+    name : str
+    values : dict, optional
+        Key -> value; values are written as ``str(value)`` (floats with ``repr``
+        precision so they read back exactly).
+    level : {'OK', 'WARN', 'ERROR', 'STALE'} or int 0..3
+    message : str
+    hardware_id : str
+
+    Returns
+    -------
+    diagnostic_msgs.msg.DiagnosticStatus
+    """
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    if isinstance(level, str):
+        if level not in _LEVELS:
+            raise MessageError(f"unknown diagnostic level {level!r}; use one of {list(_LEVELS)}")
+        level = _LEVELS[level]
+    if level not in (0, 1, 2, 3):
+        raise MessageError(f"diagnostic level {level!r} outside 0..3")
+    st = DiagnosticStatus()
+    st.name = str(name)
+    st.level = bytes([level])
+    st.message = str(message)
+    st.hardware_id = str(hardware_id)
+    st.values = [KeyValue(key=str(k), value=repr(v) if isinstance(v, float) else str(v))
+                 for k, v in (values or {}).items()]
+    return st
+
+
+def diagnostic_array(statuses, stamp_ns=None):
+    """Wrap statuses in a ``diagnostic_msgs/DiagnosticArray`` with the given stamp [ns]."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    arr = DiagnosticArray()
+    arr.status = list(statuses)
+    if stamp_ns is not None:
+        ns_to_stamp(stamp_ns, arr.header.stamp)
+    return arr
+
+
+def diagnostic_values(status):
+    """Key -> value strings of a DiagnosticStatus (rclpy or rosbags), and its level as int.
+
+    Returns
+    -------
+    values : dict of str
+    level : int
+    """
+    lvl = status.level
+    if isinstance(lvl, (bytes, bytearray)):
+        lvl = lvl[0] if lvl else 0
+    return {kv.key: kv.value for kv in status.values}, int(lvl)
+
+
+# ------------------------------------------------------- batch decoding of JointState
+
+def _cdr_jointstate_layout(raw):
+    """Walk one serialized JointState (CDR, little endian) and return its layout.
+
+    Returns
+    -------
+    dict with ``names`` (tuple), ``frame_id``, ``fields`` {field: (offset, count)} of
+    the float64 payloads (byte offsets into ``raw``), ``fixed`` (list of (start, stop)
+    byte ranges that must be identical in every message of the same layout: lengths,
+    counts and string contents -- not the stamp, the values or the alignment padding,
+    which rclpy leaves uninitialised) and ``end``.
+    """
+    raw = bytes(raw)
+    if len(raw) < 16 or raw[1] != 1:
+        raise MessageError("not a little-endian CDR JointState")
+    fixed = [(0, 2)]
+
+    def align(p, n):
+        # CDR alignment is relative to the end of the 4-byte encapsulation header.
+        return 4 + (-(-(p - 4) // n)) * n
+
+    def u32(p):
+        if p + 4 > len(raw):
+            raise MessageError("truncated JointState")
+        return struct.unpack_from("<I", raw, p)[0]
+
+    def string(p):
+        n = u32(p)
+        if p + 4 + n > len(raw):
+            raise MessageError("truncated JointState")
+        fixed.append((p, p + 4 + n))
+        return raw[p + 4:p + 4 + max(n - 1, 0)].decode("utf-8", "replace"), p + 4 + n
+
+    pos = 12                                    # header, stamp sec, nanosec
+    frame_id, pos = string(pos)
+    pos = align(pos, 4)
+    count = u32(pos)
+    fixed.append((pos, pos + 4))
+    pos += 4
+    names = []
+    for _ in range(count):
+        pos = align(pos, 4)
+        name, pos = string(pos)
+        names.append(name)
+    fields = {}
+    for f in _JS_FIELDS:
+        pos = align(pos, 4)
+        k = u32(pos)
+        fixed.append((pos, pos + 4))
+        pos += 4
+        if k:
+            pos = align(pos, 8)
+        fields[f] = (pos, k)
+        pos += 8 * k
+        if pos > len(raw):
+            raise MessageError("truncated JointState")
+    return {"names": tuple(names), "frame_id": frame_id, "fields": fields,
+            "fixed": fixed, "end": pos}
+
+
+class JointStateBatchDecoder:
+    """Decode many serialized JointState messages of one topic into arrays at once.
+
+    A topic that always carries the same names in the same order has the same byte
+    layout in every message; the decoder learns that layout from the first message and
+    then reads stamps and values of a whole batch with numpy, after checking that every
+    message has the learnt layout (same length and identical bytes outside the stamp and
+    the float payloads). Messages that differ (other names, order or lengths) fall back
+    to a per-message path that still maps values by name.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Channel order of the output arrays.
+    field : {'position', 'velocity', 'effort'}
+    deserialize : callable(bytes) -> message
+        Per-message fallback decoder (e.g. rosbags ``typestore.deserialize_cdr``).
+    """
+
+    def __init__(self, names, field, deserialize):
+        if field not in _JS_FIELDS:
+            raise MessageError(f"unknown JointState field {field!r}; use one of {_JS_FIELDS}")
+        self.names = tuple(names)
+        self.field = field
+        self._deserialize = deserialize
+        self._layout = None
+        self.n_fallback = 0      # messages decoded one by one
+        self.errors = []         # (index in batch, reason) of messages that failed
+
+    def _learn(self, raw):
+        lay = _cdr_jointstate_layout(raw)
+        off, k = lay["fields"][self.field]
+        if k != len(lay["names"]):
+            return None
+        try:
+            p = _permutation(lay["names"], self.names)
+        except MessageError:
+            return None
+        # Compare 32-bit words: every CDR field here is 4-byte aligned, so the words
+        # holding fixed bytes are few; padding bytes inside them are masked out.
+        L = len(raw)
+        if L % 4:
+            return None
+        mask = np.zeros(L, dtype=np.uint8)
+        for a, b in lay["fixed"]:
+            mask[a:b] = 0xFF
+        tmpl = np.frombuffer(bytes(raw), dtype=np.uint8) & mask
+        m32 = mask.view("<u4")
+        t32 = tmpl.view("<u4")
+        words = np.flatnonzero(m32)
+        return {"len": L, "off": off, "perm": p,
+                "words": [(int(j), int(m32[j]), int(t32[j])) for j in words]}
+
+    def decode(self, raws):
+        """Decode a list of serialized messages.
+
+        Parameters
+        ----------
+        raws : list of bytes-like
+
+        Returns
+        -------
+        stamps_ns : numpy.ndarray, int64, shape (k,)
+        values : numpy.ndarray, float64, shape (k, len(names))
+        ok : numpy.ndarray, bool, shape (k,)
+            False for messages that could not be decoded (their row is NaN, stamp 0);
+            the reasons are appended to :attr:`errors`.
+        """
+        k = len(raws)
+        m = len(self.names)
+        stamps = np.zeros(k, dtype=np.int64)
+        values = np.full((k, m), np.nan)
+        ok = np.zeros(k, dtype=bool)
+        if k == 0:
+            return stamps, values, ok
+        if self._layout is None:
+            try:
+                self._layout = self._learn(raws[0])
+            except MessageError:
+                self._layout = None
+        lay = self._layout
+        fast = np.zeros(k, dtype=bool)
+        if lay is not None:
+            L = lay["len"]
+            same = np.fromiter((len(r) == L for r in raws), dtype=bool, count=k)
+            idx = np.flatnonzero(same)
+            if idx.size:
+                buf = b"".join(raws) if idx.size == k else b"".join(raws[i] for i in idx)
+                n = idx.size
+                w = np.ndarray((n, L // 4), dtype="<u4", buffer=buf)
+                good = np.ones(n, dtype=bool)
+                for j, m32, t32 in lay["words"]:
+                    col = w[:, j]
+                    good &= (col == t32) if m32 == 0xFFFFFFFF else ((col & m32) == t32)
+                # strided views into the joined buffer: no per-message Python work
+                sec = np.ndarray((n,), dtype="<i4", buffer=buf, offset=4, strides=(L,))
+                nsec = np.ndarray((n,), dtype="<u4", buffer=buf, offset=8, strides=(L,))
+                vals = np.ndarray((n, m), dtype="<f8", buffer=buf, offset=lay["off"],
+                                  strides=(L, 8))
+                gi = idx[good]
+                stamps[gi] = (sec[good].astype(np.int64) * 1_000_000_000
+                              + nsec[good].astype(np.int64))
+                values[gi] = vals[good][:, lay["perm"]]
+                ok[gi] = True
+                fast[gi] = True
+        for i in np.flatnonzero(~fast):
+            self.n_fallback += 1
+            try:
+                msg = self._deserialize(bytes(raws[i]))
+                values[i] = jointstate_to_array(msg, self.names, self.field)
+                stamps[i] = stamp_to_ns(msg.header.stamp)
+                ok[i] = True
+            except Exception as exc:  # a corrupt message must not stop a review
+                if len(self.errors) < 100:
+                    self.errors.append((int(i), f"{type(exc).__name__}: {exc}"))
+        return stamps, values, ok

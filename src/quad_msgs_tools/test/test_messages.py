@@ -1,0 +1,145 @@
+"""Tests of quad_msgs_tools.messages: name mapping, errors, stamps, JSON, diagnostics."""
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import WrenchStamped
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from quad_msgs_tools.bag import decode_cdr, typestore
+from quad_msgs_tools.conventions import OSEM_NAMES
+from quad_msgs_tools.messages import (
+    JointStateBatchDecoder, MessageError, array_to_jointstate, array_to_wrench,
+    diagnostic_array, diagnostic_status, diagnostic_values, json_to_string, jointstate_to_array,
+    nonfinite_channels, ns_to_stamp, sec_to_stamp, stamp_to_ns, stamp_to_sec, string_to_json,
+    wrench_to_array)
+
+
+def _js(names, position=(), effort=()):
+    m = JointState()
+    m.name = list(names)
+    m.position = list(position)
+    m.effort = list(effort)
+    return m
+
+
+def test_order_independent_roundtrip():
+    v = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    m = array_to_jointstate(v, OSEM_NAMES, field="effort", stamp_ns=1_500_000_001)
+    assert list(m.position) == [] and list(m.effort) == v.tolist()
+    shuffled = _js(["SD", "F1", "RT", "F2", "LF", "F3"], position=[6, 1, 5, 2, 4, 3])
+    np.testing.assert_array_equal(jointstate_to_array(shuffled, OSEM_NAMES), v)
+    np.testing.assert_array_equal(jointstate_to_array(m, OSEM_NAMES, "effort"), v)
+    assert stamp_to_ns(m.header.stamp) == 1_500_000_001
+
+
+@pytest.mark.parametrize("names,pos,match", [
+    (["F1", "F2", "F3", "LF", "RT"], [0] * 5, "lacks channel"),
+    (["F1", "F2", "F3", "LF", "RT", "SD", "XX"], [0] * 7, "unknown channel"),
+    (["F1", "F1", "F3", "LF", "RT", "SD"], [0] * 6, "duplicate"),
+    (list(OSEM_NAMES), [0] * 5, "5 values for 6 names"),
+])
+def test_bad_jointstate(names, pos, match):
+    with pytest.raises(MessageError, match=match):
+        jointstate_to_array(_js(names, pos), OSEM_NAMES)
+
+
+def test_bad_field_and_shape():
+    with pytest.raises(MessageError, match="unknown JointState field"):
+        jointstate_to_array(_js(OSEM_NAMES, [0] * 6), OSEM_NAMES, "speed")
+    with pytest.raises(MessageError, match="shape"):
+        array_to_jointstate(np.zeros(5), OSEM_NAMES)
+    with pytest.raises(MessageError, match="duplicate"):
+        array_to_jointstate(np.zeros(2), ["a", "a"])
+
+
+def test_nonfinite_reported_not_hidden():
+    m = _js(OSEM_NAMES, [0, math.nan, 0, math.inf, 0, 0])
+    v = jointstate_to_array(m, OSEM_NAMES)
+    assert nonfinite_channels(v, OSEM_NAMES) == ["F2", "LF"]
+    assert nonfinite_channels(np.zeros(6), OSEM_NAMES) == []
+
+
+def test_stamps():
+    st = ns_to_stamp(12_345_678_901)
+    assert (st.sec, st.nanosec) == (12, 345_678_901)
+    assert stamp_to_sec(st) == pytest.approx(12.345678901, abs=1e-12)
+    assert stamp_to_ns(sec_to_stamp(0.001953125)) == 1_953_125
+    with pytest.raises(MessageError, match="negative"):
+        ns_to_stamp(-1)
+    with pytest.raises(MessageError, match="not finite"):
+        sec_to_stamp(math.nan)
+
+
+def test_wrench_roundtrip():
+    w = array_to_wrench([1, 2, 3, 4, 5, 6], stamp_ns=7)
+    assert isinstance(w, WrenchStamped)
+    np.testing.assert_array_equal(wrench_to_array(w), [1, 2, 3, 4, 5, 6])
+    with pytest.raises(MessageError, match="6 values"):
+        array_to_wrench([1, 2])
+
+
+def test_json_string():
+    s = json_to_string({"type": "kick", "t": 1.5, "dof": "L"})
+    assert isinstance(s, String)
+    assert string_to_json(s) == {"type": "kick", "t": 1.5, "dof": "L"}
+    with pytest.raises(MessageError, match="strict JSON"):
+        json_to_string({"x": math.nan})
+    with pytest.raises(MessageError, match="does not hold JSON"):
+        string_to_json(String(data="{not json"))
+    with pytest.raises(MessageError, match="expected an object"):
+        string_to_json(String(data="[1, 2]"))
+
+
+def test_diagnostics():
+    st = diagnostic_status("quad_sim", {"cycles": 10, "missed_cycles": 1, "rate_hz": 512.0},
+                           level="WARN", message="late", hardware_id="/quad")
+    arr = diagnostic_array([st], stamp_ns=2_000_000_000)
+    assert arr.header.stamp.sec == 2
+    vals, level = diagnostic_values(arr.status[0])
+    assert level == 1 and vals == {"cycles": "10", "missed_cycles": "1", "rate_hz": "512.0"}
+    with pytest.raises(MessageError, match="unknown diagnostic level"):
+        diagnostic_status("x", level="BAD")
+
+
+def _ser(m):
+    return bytes(serialize_message(m))
+
+
+def test_batch_decoder_fast_and_fallback():
+    names = list(OSEM_NAMES)
+    raws, expect = [], []
+    for i in range(50):
+        v = np.arange(6.0) + 10 * i
+        m = array_to_jointstate(v, names, stamp_ns=1_000_000 * i)
+        raws.append(_ser(m))
+        expect.append(v)
+    # a reordered message, a rosbags-serialized one, and a corrupt one
+    odd = _js(names[::-1], position=expect[0][::-1])
+    odd.header.stamp.nanosec = 5
+    raws.append(_ser(odd))
+    expect.append(expect[0])
+    raws.append(b"\x00\x01\x00\x00garbage")
+    dec = JointStateBatchDecoder(["SD"] + names[:5], "position",
+                                 lambda b: decode_cdr(b, "sensor_msgs/msg/JointState"))
+    stamps, vals, ok = dec.decode(raws)
+    assert ok[:-1].all() and not ok[-1]
+    assert dec.n_fallback == 2 and len(dec.errors) == 1
+    want = np.array(expect)[:, [5, 0, 1, 2, 3, 4]]
+    np.testing.assert_array_equal(vals[:-1], want)
+    assert stamps[3] == 3_000_000 and stamps[50] == 5
+    # bytes from the rosbags serializer (no rclpy padding) take the fast path too
+    ts = typestore()
+    rb = decode_cdr(raws[1], "sensor_msgs/msg/JointState")
+    data = bytes(ts.serialize_cdr(ts.types["sensor_msgs/msg/JointState"](
+        header=ts.types["std_msgs/msg/Header"](stamp=ts.types["builtin_interfaces/msg/Time"](
+            sec=0, nanosec=1), frame_id=""), name=list(rb.name),
+        position=np.asarray(rb.position), velocity=np.zeros(0), effort=np.zeros(0)),
+        "sensor_msgs/msg/JointState"))
+    dec2 = JointStateBatchDecoder(names, "position", None)
+    s2, v2, ok2 = dec2.decode([data] * 3)
+    assert ok2.all() and dec2.n_fallback == 0
+    np.testing.assert_array_equal(v2[0], expect[1])
