@@ -29,7 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
-    "run_nodes_main", "add_runtime_arguments",
+    "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos",
 ]
 
 #: Executor kinds accepted by :func:`make_executor`.
@@ -57,6 +57,27 @@ def make_executor(kind="events", context=None):
     if kind == "single":
         return SingleThreadedExecutor(context=context)
     raise ValueError(f"unknown executor kind {kind!r}; expected one of {EXECUTOR_KINDS}")
+
+
+def sample_qos(depth=50):
+    """QoS of the per-sample topics (``osem``, ``drive``, ``truth``, wrench, ``/clock``).
+
+    Reliable, volatile, keep-last ``depth``: lockstep loses nothing, and a slow reader
+    (the recorder) holds at most ``depth`` samples instead of growing without bound.
+    """
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def event_qos(depth=100):
+    """QoS of the sparse topics (``events``, supervisor state and metrics): reliable,
+    transient-local so that a late-joining recorder still gets the last ``depth``."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class StopFlag:

@@ -1,0 +1,433 @@
+"""Plant simulator node: steps ``quad_plant_sim.simulator.PlantSimulator`` over ROS.
+
+Publishes (relative to the suspension namespace) ``osem`` and ``truth``
+(sensor_msgs/JointState), ``events`` (kicks, run start/end) and ``/diagnostics``; in
+lockstep mode also ``/clock``. Subscribes ``drive`` (coil forces, effort [N]).
+
+Modes (parameter ``mode``, read-only):
+
+``lockstep``
+    Publish ``/clock`` = k / fs, then ``osem``/``truth`` of sample k; wait for the
+    ``drive`` stamped k / fs; apply it over [k, k+1) and go on at once. If it has not
+    come after ``lockstep_timeout_s`` (wall clock), count a miss and apply the last
+    drive. Deterministic, faster than real time. Starts when ``lockstep_peers``
+    publishers of ``drive`` are matched (or after ``start_wait_s``).
+``realtime``
+    A wall-clock timer at ``sample_rate_hz``; each tick applies the latest drive and
+    publishes the next sample. A tick whose drive for the previous sample has not
+    arrived counts as missed; late ticks are caught up by stepping without publishing.
+
+Parameters: ``sample_rate_hz``, ``mode``, ``seed``, ``suspension_config``,
+``osem_config``, ``duration_s`` (simulated, 0 = forever), ``kicks`` (schedule,
+``"T:DOF:SIZE[:KIND]"``), ``lockstep_timeout_s``, ``lockstep_peers``, ``start_wait_s``,
+``publish_truth``, ``truth_decimation``, ``exit_when_done`` -- read-only; runtime:
+``kick`` (``"DOF:SIZE[:KIND]"``, applied at the next sample), ``ground``,
+``sensor_noise``, ``fault_channel`` / ``fault_amplitude_m`` / ``fault_frequency_hz``
+(an injected sinusoidal OSEM fault, added to the published reading only).
+"""
+
+import math
+import time
+from collections import deque
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from diagnostic_msgs.msg import DiagnosticArray
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels
+from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+from quad_plant_sim.scenario import KickSchedule, parse_kick
+
+__all__ = ["SimNode", "main", "MODES"]
+
+MODES = ("lockstep", "realtime")
+
+_READ_ONLY = {
+    "sample_rate_hz": (256.0, "sample rate of the simulation [Hz]"),
+    "mode": ("lockstep", "lockstep (publishes /clock, waits for each drive) or realtime"),
+    "seed": (0, "seed of the ground-motion and sensor-noise generators"),
+    "suspension_config": ("quad_aligo.yaml", "suspension parameter file (name in config/ or path)"),
+    "osem_config": ("quad_osems.yaml", "OSEM geometry file (name in config/ or path)"),
+    "duration_s": (0.0, "simulated time to run [s]; 0 runs until stopped"),
+    "kicks": (Parameter.Type.STRING_ARRAY, "scheduled kicks 'T:DOF:SIZE[:KIND]'"),
+    "lockstep_timeout_s": (0.5, "wall time to wait for a drive before counting a miss [s]"),
+    "lockstep_peers": (1, "drive publishers to wait for before lockstep starts"),
+    "start_wait_s": (20.0, "longest wall time to wait for the peers [s]"),
+    "publish_truth": (True, "publish every stage's Euler displacement on truth"),
+    "truth_decimation": (1, "publish truth every N-th sample"),
+    "exit_when_done": (False, "end the process when duration_s is reached"),
+}
+_RUNTIME = {
+    "kick": ("", "kick at the next sample: 'DOF:SIZE[:KIND]' (N s or N)"),
+    "ground": (True, "suspension-point (ground) motion on"),
+    "sensor_noise": (True, "OSEM sensor noise on"),
+    "fault_channel": ("", "OSEM channel of an injected sinusoidal fault ('' = none)"),
+    "fault_amplitude_m": (0.0, "amplitude of the injected OSEM fault [m]"),
+    "fault_frequency_hz": (3.0, "frequency of the injected OSEM fault [Hz]"),
+}
+
+
+def _build_plant(fs, seed, suspension_config, osem_config):
+    """The default plant: PlantSimulator over the configured model and geometry."""
+    from quad_plant_sim import model as qmodel
+    from quad_plant_sim import osem as qosem
+    from quad_plant_sim.config import load_suspension
+    from quad_plant_sim.simulator import PlantSimulator
+    spec = load_suspension(suspension_config)
+    model = qmodel.build_model(spec)
+    geo = qosem.load_osem_geometry(osem_config)
+    return PlantSimulator(model, geo, fs, seed=seed)
+
+
+class SimNode(Node):
+    """The plant simulator node.
+
+    Parameters
+    ----------
+    plant : object, optional
+        Anything with the ``PlantSimulator`` interface (``reset()``, ``output()``,
+        ``step(u)``, ``kick(dof, size, kind)``); built from the parameters if omitted.
+    node_name : str
+    **kwargs
+        Passed to ``rclpy.node.Node`` (``namespace``, ``context``,
+        ``parameter_overrides``, ``cli_args``, ...).
+    """
+
+    def __init__(self, plant=None, node_name="sim", **kwargs):
+        super().__init__(node_name, **kwargs)
+        for name, (default, text) in _READ_ONLY.items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=text, read_only=True))
+        for name, (default, text) in _RUNTIME.items():
+            self.declare_parameter(name, default, ParameterDescriptor(description=text))
+        p = {n: self._value(n) for n in list(_READ_ONLY) + list(_RUNTIME)}
+        reason = self._check_static(p)
+        if reason:
+            raise ValueError(reason)
+        self.fs = float(p["sample_rate_hz"])
+        self.mode = p["mode"]
+        self.dt_ns = 1e9 / self.fs
+        self.n_total = int(round(p["duration_s"] * self.fs)) if p["duration_s"] > 0 else None
+        self.schedule = KickSchedule(p["kicks"] or [], self.fs)
+        self.timeout_s = float(p["lockstep_timeout_s"])
+        self.peers = int(p["lockstep_peers"])
+        self.start_wait_s = float(p["start_wait_s"])
+        self.publish_truth = bool(p["publish_truth"])
+        self.truth_decimation = int(p["truth_decimation"])
+        self.exit_when_done = bool(p["exit_when_done"])
+
+        self.plant = plant if plant is not None else _build_plant(
+            self.fs, int(p["seed"]), p["suspension_config"], p["osem_config"])
+        self.plant.reset()
+        self._apply_disturbance(p["ground"], p["sensor_noise"])
+        self._fault = (p["fault_channel"], float(p["fault_amplitude_m"]),
+                       float(p["fault_frequency_hz"]))
+        self._pending_kicks = []
+
+        qos = sample_qos()
+        self.pub_osem = self.create_publisher(JointState, TOPICS["osem"], qos)
+        self.pub_truth = self.create_publisher(JointState, TOPICS["truth"], qos)
+        self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
+        self.pub_clock = (self.create_publisher(Clock, TOPICS["clock"], qos)
+                          if self.mode == "lockstep" else None)
+        self.sub_drive = self.create_subscription(JointState, TOPICS["drive"],
+                                                  self._on_drive, qos)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+
+        self._msg_osem = JointState()
+        self._msg_truth = JointState()
+        self._msg_clock = Clock()
+        self._truth_names = None
+        # loop state
+        self.k = 0                       # index of the sample published last / awaited
+        self.u = np.zeros(len(OSEM_NAMES))   # drive applied over the current sample
+        self.cycles = 0
+        self.missed = 0
+        self.late = 0                    # drives that arrived for an already passed sample
+        self.bad_drives = 0
+        self.started = False
+        self.finished = False
+        self.done = False
+        self._awaiting = None            # stamp [ns] of the drive we wait for
+        self._got_reply = True
+        self._t_pub = 0.0                # wall time the current sample was published
+        self.latencies = deque(maxlen=200_000)   # osem publish -> drive receive [s]
+        self._t_start_wall = None
+        self._t_created = time.monotonic()
+        self._warned = set()
+
+        if self.mode == "lockstep":
+            self._timer = self.create_timer(min(0.05, self.timeout_s / 4), self._lockstep_watch)
+        else:
+            self._timer = None
+            self._wait_timer = self.create_timer(0.02, self._realtime_start)
+        self._diag_timer = self.create_timer(1.0, self.publish_diagnostics)
+
+    # ------------------------------------------------------------- parameters
+    def _value(self, name):
+        try:
+            return self.get_parameter(name).value
+        except ParameterUninitializedException:   # a typed list given no value
+            return None
+
+    @staticmethod
+    def _check_static(p):
+        if p["mode"] not in MODES:
+            return f"mode must be one of {MODES}, got {p['mode']!r}"
+        fs = p["sample_rate_hz"]
+        if not isinstance(fs, float) or not math.isfinite(fs) or fs <= 0:
+            return f"sample_rate_hz must be a finite number > 0 Hz, got {fs!r}"
+        d = p["duration_s"]
+        if not math.isfinite(d) or d < 0:
+            return f"duration_s must be finite and >= 0 s, got {d!r}"
+        for name in ("lockstep_timeout_s", "start_wait_s"):
+            if not math.isfinite(p[name]) or p[name] <= 0:
+                return f"{name} must be finite and > 0 s, got {p[name]!r}"
+        if p["truth_decimation"] < 1:
+            return f"truth_decimation must be >= 1, got {p['truth_decimation']}"
+        try:
+            KickSchedule(p["kicks"] or [], fs)
+        except ValueError as exc:
+            return str(exc)
+        return SimNode._check_runtime(p)
+
+    @staticmethod
+    def _check_runtime(p):
+        if p.get("kick"):
+            try:
+                parse_kick(p["kick"], timed=False)
+            except ValueError as exc:
+                return str(exc)
+        ch = p.get("fault_channel")
+        if ch and ch not in OSEM_NAMES:
+            return f"fault_channel must be '' or one of {OSEM_NAMES}, got {ch!r}"
+        a = p.get("fault_amplitude_m")
+        if a is not None and (not math.isfinite(a) or a < 0):
+            return f"fault_amplitude_m must be finite and >= 0 m, got {a!r}"
+        f = p.get("fault_frequency_hz")
+        if f is not None and (not math.isfinite(f) or f < 0):
+            return f"fault_frequency_hz must be finite and >= 0 Hz, got {f!r}"
+        return None
+
+    def _validate(self, params):
+        p = {q.name: q.value for q in params}
+        reason = self._check_runtime(p)
+        return SetParametersResult(successful=reason is None, reason=reason or "")
+
+    def _apply(self, params):
+        p = {q.name: q.value for q in params}
+        if p.get("kick"):
+            self._pending_kicks.append(parse_kick(p["kick"], timed=False))
+        if "ground" in p or "sensor_noise" in p:
+            self._apply_disturbance(p.get("ground"), p.get("sensor_noise"))
+        if {"fault_channel", "fault_amplitude_m", "fault_frequency_hz"} & set(p):
+            self._fault = (self.get_parameter("fault_channel").value,
+                           float(self.get_parameter("fault_amplitude_m").value),
+                           float(self.get_parameter("fault_frequency_hz").value))
+            self._event({"type": "fault", "channel": self._fault[0],
+                         "amplitude_m": self._fault[1], "frequency_hz": self._fault[2]})
+
+    def _apply_disturbance(self, ground, sensor_noise):
+        # The simulator core owns the switches; the node only forwards them.
+        if ground is not None:
+            self.plant.ground = bool(ground)
+        if sensor_noise is not None:
+            self.plant.sensor_noise = bool(sensor_noise)
+
+    # --------------------------------------------------------------- stepping
+    def stamp_ns(self, k):
+        """Stamp of sample ``k`` [ns] on the simulator's clock, ``round(k * 1e9 / fs)``."""
+        return int(round(k * self.dt_ns))
+
+    def _publish_sample(self):
+        k = self.k
+        ns = self.stamp_ns(k)
+        y, truth = self.plant.output()
+        ch, amp, f = self._fault
+        if ch and amp > 0:
+            y = np.array(y, dtype=float)
+            y[OSEM_NAMES.index(ch)] += amp * math.sin(2 * math.pi * f * k / self.fs)
+        if self.pub_clock is not None:
+            qm.ns_to_stamp(ns, self._msg_clock.clock)
+            self.pub_clock.publish(self._msg_clock)
+        qm.array_to_jointstate(y, OSEM_NAMES, "position", stamp_ns=ns, msg=self._msg_osem)
+        self._awaiting = ns
+        self._got_reply = False
+        self._t_pub = time.perf_counter()
+        self.pub_osem.publish(self._msg_osem)
+        if self.publish_truth and k % self.truth_decimation == 0:
+            if self._truth_names is None:
+                self._truth_names = euler_channels()
+                if len(self._truth_names) != len(truth):
+                    self._truth_names = list(getattr(self.plant, "truth_names", None) or
+                                             getattr(self.plant.model, "dof_names"))
+            qm.array_to_jointstate(truth, self._truth_names, "position", stamp_ns=ns,
+                                   msg=self._msg_truth)
+            self.pub_truth.publish(self._msg_truth)
+
+    def _advance(self):
+        """Apply ``self.u`` over [k, k+1) and move to k + 1; kicks due at k go first."""
+        for kick in self.schedule.due(self.k) + self._pending_kicks:
+            self.plant.kick(kick.dof, kick.size, kick.kind)
+            self._event(kick.to_event(t=self.k / self.fs))
+        self._pending_kicks = []
+        self.plant.step(self.u)
+        self.k += 1
+        self.cycles += 1
+        if self.n_total is not None and self.k >= self.n_total:
+            self._finish()
+
+    def _finish(self):
+        if self.done:
+            return
+        self.done = True
+        self._awaiting = None
+        self._event({"type": "run_complete", "samples": self.k, "missed_cycles": self.missed})
+        self.publish_diagnostics()
+        if self._timer is not None:
+            self._timer.cancel()
+        if self.exit_when_done:
+            self.finished = True
+
+    def _event(self, obj):
+        obj = dict(obj)
+        obj.setdefault("t", self.k / self.fs)
+        obj.setdefault("node", self.get_fully_qualified_name())
+        self.pub_events.publish(qm.json_to_string(obj))
+
+    def _on_drive(self, msg):
+        t_rx = time.perf_counter()
+        try:
+            ns = qm.stamp_to_ns(msg.header.stamp)
+            u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
+        except qm.MessageError as exc:
+            self.bad_drives += 1
+            self._warn_once("bad_drive", f"ignoring a malformed drive: {exc}")
+            return
+        if not np.all(np.isfinite(u)):
+            self.bad_drives += 1
+            self._warn_once("nonfinite_drive", "ignoring a drive with non-finite values")
+            return
+        if self._awaiting is None or ns != self._awaiting or self._got_reply:
+            self.late += 1
+            if self.mode == "realtime":
+                self.u = u       # realtime: the latest drive is applied whatever its stamp
+            return
+        self._got_reply = True
+        self.latencies.append(t_rx - self._t_pub)
+        self.u = u
+        if self.mode == "lockstep" and not self.done:
+            self._advance()
+            if not self.done:
+                self._publish_sample()
+
+    # --------------------------------------------------------------- lockstep
+    def _lockstep_watch(self):
+        if self.done:
+            return
+        if not self.started:
+            n = self.count_publishers(self.sub_drive.topic_name)
+            waited = time.monotonic() - self._t_created
+            if n < self.peers and waited < self.start_wait_s:
+                return
+            if n < self.peers:
+                self.get_logger().warning(
+                    f"starting lockstep with {n} of {self.peers} drive publishers")
+            self._start()
+            return
+        if not self._got_reply and time.perf_counter() - self._t_pub > self.timeout_s:
+            self.missed += 1
+            self._warn_once("miss", f"no drive for t={self.k / self.fs:.6f} s within "
+                                    f"{self.timeout_s} s; applying the last drive")
+            self._advance()
+            if not self.done:
+                self._publish_sample()
+
+    def _start(self):
+        self.started = True
+        self._t_start_wall = time.perf_counter()
+        self._event({"type": "run_start", "mode": self.mode, "sample_rate_hz": self.fs})
+        self._publish_sample()
+
+    # --------------------------------------------------------------- realtime
+    def _realtime_start(self):
+        n = self.count_publishers(self.sub_drive.topic_name)
+        if n < self.peers and time.monotonic() - self._t_created < self.start_wait_s:
+            return
+        self._wait_timer.cancel()
+        self._start()
+        self._timer = self.create_timer(1.0 / self.fs, self._realtime_tick)
+
+    def _realtime_tick(self):
+        if self.done:
+            return
+        if not self._got_reply:
+            self.missed += 1
+        self._advance()
+        # Catch up on ticks the executor could not serve, without publishing them.
+        behind = int((time.perf_counter() - self._t_start_wall) * self.fs) - self.k
+        while behind > 0 and not self.done:
+            self.missed += 1
+            self._advance()
+            behind -= 1
+        if not self.done:
+            self._publish_sample()
+
+    # ------------------------------------------------------------ diagnostics
+    def latency_stats(self):
+        """p50, p99 and max of the osem-to-drive latency [s] (None when no data)."""
+        if not self.latencies:
+            return None, None, None
+        a = np.fromiter(self.latencies, float)
+        return float(np.percentile(a, 50)), float(np.percentile(a, 99)), float(a.max())
+
+    def publish_diagnostics(self):
+        """Publish this node's DiagnosticStatus on /diagnostics."""
+        p50, p99, mx = self.latency_stats()
+        elapsed = (time.perf_counter() - self._t_start_wall) if self._t_start_wall else 0.0
+        values = {"cycles": self.cycles, "missed_cycles": self.missed,
+                  "late_drives": self.late, "bad_drives": self.bad_drives,
+                  "rate_hz": self.cycles / elapsed if elapsed > 0 else 0.0,
+                  "sim_time_s": self.k / self.fs, "mode": self.mode}
+        if p50 is not None:
+            values.update(latency_p50_s=p50, latency_p99_s=p99, latency_max_s=mx)
+        level = "OK" if self.missed == 0 else "WARN"
+        msg = "running" if self.started and not self.done else (
+            "done" if self.done else "waiting for peers")
+        if self.missed:
+            msg += f"; {self.missed} of {self.cycles} cycles without a timely drive"
+        status = qm.diagnostic_status(self.get_name(), values, level, msg,
+                                      hardware_id=self.get_namespace())
+        try:
+            self.pub_diag.publish(qm.diagnostic_array([status],
+                                                      self.get_clock().now().nanoseconds))
+        except Exception:  # noqa: BLE001 -- context going down at shutdown
+            pass
+
+    def _warn_once(self, key, text):
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text + " (reported once)")
+
+    def on_shutdown(self):
+        """Last diagnostics before the node is destroyed."""
+        self.publish_diagnostics()
+
+
+def main(args=None):
+    """Console entry ``quad-sim``: run one simulator node (``--ros-args`` for parameters)."""
+    return run_nodes_main(lambda ctx: SimNode(context=ctx), args=args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,181 @@
+"""The simulator node with real rclpy nodes in one process, over a small fake plant.
+
+The fake plant has the PlantSimulator interface (reset/output/step/kick) and a closed
+form, so the node's stepping order, stamps, lockstep handshake, kicks, misses and
+parameter validation are tested independently of the physics model.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.conventions import OSEM_NAMES, euler_channels
+from quad_msgs_tools.node_runtime import event_qos, sample_qos
+from quad_msgs_tools.ros_testing import RosHarness
+from quad_plant_sim.sim_node import SimNode
+
+pytestmark = pytest.mark.ros
+
+FS = 256.0
+
+
+class FakePlant:
+    """x[k+1] = a x[k] + u[k] (+ kicks), y = x, truth = x tiled to 24 channels."""
+
+    a = 0.9
+
+    def __init__(self):
+        self.ground = True
+        self.sensor_noise = True
+        self.kicks = []
+        self.reset()
+
+    def reset(self):
+        self.x = np.arange(1.0, 7.0) * 1e-6
+        self.k = 0
+
+    def output(self):
+        return self.x.copy(), np.tile(self.x, 4)
+
+    def step(self, u):
+        self.x = self.a * self.x + np.asarray(u)
+        self.k += 1
+
+    def kick(self, dof, size, kind="impulse"):
+        self.kicks.append((self.k, dof, size, kind))
+        self.x = self.x + size * (np.arange(6) == "LTVRPY".index(dof))
+
+
+def responder(h, gain=-0.5):
+    """A helper node answering each osem with drive = gain * y, same stamp."""
+    node = h.node("responder", namespace="/quad")
+    pub = node.create_publisher(JointState, "drive", sample_qos())
+    seen = []
+
+    def cb(msg):
+        y = qm.jointstate_to_array(msg, OSEM_NAMES)
+        seen.append((qm.stamp_to_ns(msg.header.stamp), y))
+        out = qm.array_to_jointstate(gain * y, OSEM_NAMES, "effort",
+                                     stamp_ns=qm.stamp_to_ns(msg.header.stamp))
+        pub.publish(out)
+    node.create_subscription(JointState, "osem", cb, sample_qos())
+    return node, seen
+
+
+def collect(h, topic, kind=JointState, qos=None):
+    node = h.node(f"collect_{topic.replace('/', '_')}", namespace="/quad")
+    got = []
+    node.create_subscription(kind, topic, got.append, qos or sample_qos())
+    return got
+
+
+def params(**kw):
+    base = dict(sample_rate_hz=FS, mode="lockstep", duration_s=1.0, lockstep_timeout_s=2.0)
+    base.update(kw)
+    return [Parameter(k, value=v) for k, v in base.items()]
+
+
+def test_lockstep_reproduces_the_offline_loop_exactly():
+    with RosHarness() as h:
+        _, seen = responder(h)
+        truth = collect(h, "truth")
+        events = collect(h, "events", String, event_qos())
+        plant = FakePlant()
+        sim = h.add(SimNode(plant=plant, context=h.context, namespace="/quad",
+                            parameter_overrides=params(kicks=["0.5:V:1e-6"])))
+        assert h.spin_until(lambda: sim.done, 20.0)
+        h.spin_until(lambda: len(truth) >= 256 and len(events) >= 3, 5.0)
+        assert sim.missed == 0 and sim.cycles == 256 and sim.late == 0
+        # offline: the same plant law, the same controller, the same kick sample
+        ref = FakePlant()
+        ys = []
+        for k in range(256):
+            y, _ = ref.output()
+            ys.append(y)
+            if k == 128:
+                ref.kick("V", 1e-6)
+            ref.step(-0.5 * y)
+        np.testing.assert_array_equal(np.array([y for _, y in seen]), np.array(ys))
+        assert [ns for ns, _ in seen] == [round(k * 1e9 / FS) for k in range(256)]
+        assert plant.kicks == [(128, "V", 1e-6, "impulse")]
+        np.testing.assert_array_equal(plant.x, ref.x)
+        assert truth[0].name == euler_channels() and len(truth) == 256
+        ev = [json.loads(m.data) for m in events]
+        kinds = [e["type"] for e in ev]
+        assert kinds[0] == "run_start" and "kick" in kinds and kinds[-1] == "run_complete"
+        kick = ev[kinds.index("kick")]
+        assert kick["t"] == 0.5 and kick["dof"] == "V" and kick["size"] == 1e-6
+
+
+def test_lockstep_without_a_controller_counts_misses_and_applies_the_last_drive():
+    with RosHarness() as h:
+        plant = FakePlant()
+        sim = h.add(SimNode(plant=plant, context=h.context, namespace="/quad",
+                            parameter_overrides=params(duration_s=5 / FS, lockstep_peers=0,
+                                                       lockstep_timeout_s=0.02)))
+        assert h.spin_until(lambda: sim.done, 10.0)
+        assert sim.missed == 5 and sim.cycles == 5
+        np.testing.assert_allclose(plant.x, FakePlant().x * 0.9 ** 5)
+
+
+def test_runtime_parameters_validated_and_applied():
+    with RosHarness() as h:
+        plant = FakePlant()
+        sim = h.add(SimNode(plant=plant, context=h.context, namespace="/quad",
+                            parameter_overrides=params(duration_s=0.0, lockstep_peers=5,
+                                                       start_wait_s=100.0)))
+        for name, value, match in [
+            ("kick", "Q:1.0", "unknown DOF"),
+            ("kick", "L:abc", "not a number"),
+            ("kick", "L:1:sideways", "unknown kick kind"),
+            ("fault_channel", "F9", "fault_channel"),
+            ("fault_amplitude_m", -1.0, "fault_amplitude_m"),
+            ("fault_amplitude_m", float("nan"), "fault_amplitude_m"),
+        ]:
+            (res,) = sim.set_parameters([Parameter(name, value=value)])
+            assert not res.successful and match in res.reason
+        assert sim.get_parameter("kick").value == ""
+        assert sim.get_parameter("fault_amplitude_m").value == 0.0
+        (res,) = sim.set_parameters([Parameter("sample_rate_hz", value=512.0)])
+        assert not res.successful           # read-only
+        (res,) = sim.set_parameters([Parameter("ground", value=False)])
+        assert res.successful and plant.ground is False
+        (res,) = sim.set_parameters([Parameter("kick", value="Y:2e-6:step")])
+        assert res.successful and sim._pending_kicks[0].dof == "Y"
+
+
+@pytest.mark.parametrize("bad, match", [
+    (dict(mode="fast"), "mode"),
+    (dict(sample_rate_hz=-5.0), "sample_rate_hz"),
+    (dict(kicks=["1:L"]), "form"),
+    (dict(duration_s=-1.0), "duration_s"),
+])
+def test_bad_static_parameters_refuse_to_start(bad, match):
+    with RosHarness() as h:
+        with pytest.raises(ValueError, match=match):
+            SimNode(plant=FakePlant(), context=h.context, parameter_overrides=params(**bad))
+
+
+def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults():
+    with RosHarness() as h:
+        _, seen = responder(h, gain=0.0)
+        sim = h.add(SimNode(plant=FakePlant(), context=h.context, namespace="/quad",
+                            parameter_overrides=params(
+                                mode="realtime", duration_s=0.5, fault_channel="SD",
+                                fault_amplitude_m=1e-3, fault_frequency_hz=10.0)))
+        assert h.spin_until(lambda: sim.done, 10.0)
+        assert sim.cycles == 128
+        assert len(seen) >= 100       # ticks caught up late are stepped without publishing
+        assert sim.missed <= 0.2 * sim.cycles
+        stamps = np.array([ns for ns, _ in seen]) * 1e-9
+        y = np.array([v for _, v in seen])
+        # SD carries the injected 10 Hz fault on top of the plant's decaying state
+        expected = FakePlant().x[5] * 0.9 ** (stamps * FS) + 1e-3 * np.sin(2 * np.pi * 10 * stamps)
+        np.testing.assert_allclose(y[:, 5], expected, atol=1e-12)
+        p50, p99, _ = sim.latency_stats()
+        assert p50 is not None and 0 < p50 < 0.05
