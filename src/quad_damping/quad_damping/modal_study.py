@@ -1,0 +1,566 @@
+"""Modal-damping design study: closed loops, the R sweep of Eqs. (12)-(13), figures, CLI.
+
+The closed loop is continuous time: the plant ``M x'' + C x' + K x = F + G x_sp`` (all
+stages, all DOFs) with the continuous modal controller of :class:`quad_damping.modal.ModalDesign`
+(the node runs its exact ZOH / bilinear discretisation, whose poles at the node's rates
+match these to well below the margins that matter here).
+
+Per family, for each trial ``R``:
+
+- ``Ts`` -- the stage-4 (test-mass) 1/e decay time after a unit impulse force on the top
+  mass in each of the family's DOFs, observed in the same DOF at the test mass (the time
+  after which ``|x(t)|`` stays below ``max|x| / e``), the max over DOFs, divided by the
+  10 s goal;
+- ``N`` -- the OSEM sensor-noise contribution to the test-mass ASD at 10 Hz, per DOF with
+  a Table I limit, divided by that limit, the max over DOFs;
+- ``J = Ts^2 + N^2`` (Eq. 12) and ``R_opt = argmin J`` (Eq. 13).
+
+While one family is swept the others stay closed at their configured (or already
+optimised) ``R``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from quad_msgs_tools.conventions import DOFS
+from quad_damping import modal
+
+__all__ = [
+    "plant_ss", "closed_loop", "impulse_times", "noise_asd", "StudyContext",
+    "evaluate", "sweep_family", "optimise_family", "design_families",
+    "modal_loop_bode", "plot_loop_bode", "plot_sweep", "plot_spectrum",
+    "add_subcommands", "run_modal", "run_robustness",
+]
+
+_TWO_PI = 2.0 * np.pi
+
+
+# --------------------------------------------------------------------------------------
+# Plant and closed loop (numpy only: fast enough for Monte Carlo)
+# --------------------------------------------------------------------------------------
+def plant_ss(model):
+    """Continuous plant ``[x; x']`` with top-mass Euler force and suspension-point inputs.
+
+    Parameters
+    ----------
+    model : object with ``M, K, dof_names`` and optionally ``C`` (n, n), ``G`` (n, 6)
+
+    Returns
+    -------
+    dict
+        ``A`` (2n, 2n); ``B_top`` (2n, 6) per unit M0 Euler force [N, N m];
+        ``B_sp`` (2n, 6) per unit suspension-point displacement [m, rad];
+        ``C_pos`` (n, 2n) displacements; ``top`` (6,) indices of the M0 DOFs.
+    """
+    M = np.asarray(model.M, float)
+    n = M.shape[0]
+    K = np.asarray(model.K, float)
+    C = np.asarray(getattr(model, "C", None) if getattr(model, "C", None) is not None
+                   else np.zeros((n, n)), float)
+    G = getattr(model, "G", None)
+    G = np.zeros((n, 6)) if G is None else np.asarray(G, float)
+    Minv = np.linalg.inv(M)
+    top = modal._top_indices(model.dof_names)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    S = np.zeros((n, 6))
+    S[top, np.arange(6)] = 1.0
+    B_top = np.vstack([np.zeros((n, 6)), Minv @ S])
+    B_sp = np.vstack([np.zeros((n, G.shape[1])), Minv @ G])
+    C_pos = np.hstack([np.eye(n), np.zeros((n, n))])
+    return {"A": A, "B_top": B_top, "B_sp": B_sp, "C_pos": C_pos, "top": top, "n": n}
+
+
+def closed_loop(plant, controller, sens_map=None, act_map=None):
+    """Close a continuous Euler-basis controller ``e -> u`` around the plant.
+
+    ``e = sens_map @ x_M0 + n_e`` and the M0 wrench is ``act_map @ u + f``.
+
+    Parameters
+    ----------
+    plant : dict from :func:`plant_ss`
+    controller : tuple ``(Ac, Bc, Cc)`` or ``(Ac, Bc, Cc, Dc)``, or None
+        ``x_c' = Ac x_c + Bc e``, ``u = Cc x_c + Dc e`` (None: open loop).
+    sens_map, act_map : ndarray (6, 6), optional
+        True sensing and actuation of the Euler signals (identity when the controller's
+        matrices match the hardware).
+
+    Returns
+    -------
+    dict
+        ``A``; ``B_force`` (M0 wrench disturbance), ``B_noise`` (Euler sensor noise
+        ``n_e``), ``B_sp``; ``C_pos`` (n rows); ``n_plant``.
+    """
+    Ap, Bt, Bsp, Cp, top = plant["A"], plant["B_top"], plant["B_sp"], plant["C_pos"], plant["top"]
+    Ctop = Cp[top]
+    if controller is None:
+        return {"A": Ap, "B_force": Bt, "B_noise": np.zeros((Ap.shape[0], 6)), "B_sp": Bsp,
+                "C_pos": Cp, "n_plant": Ap.shape[0]}
+    Ac, Bc, Cc = controller[:3]
+    Dc = controller[3] if len(controller) > 3 else None
+    Sm = np.eye(6) if sens_map is None else np.asarray(sens_map, float)
+    Am = np.eye(6) if act_map is None else np.asarray(act_map, float)
+    npl, nc = Ap.shape[0], Ac.shape[0]
+    A11 = Ap if Dc is None else Ap + Bt @ Am @ Dc @ Sm @ Ctop
+    A = np.block([[A11, Bt @ Am @ Cc], [Bc @ Sm @ Ctop, Ac]])
+    B_force = np.vstack([Bt, np.zeros((nc, 6))])
+    B_noise = np.vstack([np.zeros((npl, 6)) if Dc is None else Bt @ Am @ Dc, Bc])
+    B_sp_cl = np.vstack([Bsp, np.zeros((nc, Bsp.shape[1]))])
+    C_pos = np.hstack([Cp, np.zeros((Cp.shape[0], nc))])
+    return {"A": A, "B_force": B_force, "B_noise": B_noise, "B_sp": B_sp_cl, "C_pos": C_pos,
+            "n_plant": npl}
+
+
+def impulse_times(A, B, C, horizon_s=80.0, dt=0.05, level=np.exp(-1)):
+    """Decay times of impulse responses ``C exp(A t) B`` (columns of B, rows of C paired).
+
+    Parameters
+    ----------
+    A : ndarray (ns, ns)
+    B : ndarray (ns, k)
+        One impulse input per column.
+    C : ndarray (k, ns)
+        Row ``j`` is the output observed for input ``j``.
+    horizon_s, dt : float
+        Simulated time and output sampling [s].
+    level : float or sequence of float
+        Fractions of the peak |y| (default 1/e).
+
+    Returns
+    -------
+    ndarray, shape (len(level), k)
+        Last time [s] at which ``|y_j(t)| > level * max|y_j|``; ``inf`` if that is within
+        the last 5 % of the horizon (not settled) or the loop is unstable.
+    """
+    levels = np.atleast_1d(np.asarray(level, float))
+    k = B.shape[1]
+    nsteps = int(round(horizon_s / dt))
+    Ad = scipy.linalg.expm(A * dt)
+    x = B.copy()
+    y = np.empty((nsteps + 1, k))
+    y[0] = np.einsum("ij,ji->i", C, x)
+    for i in range(1, nsteps + 1):
+        x = Ad @ x
+        y[i] = np.einsum("ij,ji->i", C, x)
+    ay = np.abs(y)
+    peak = ay.max(axis=0)
+    t = np.arange(nsteps + 1) * dt
+    out = np.full((levels.size, k), np.inf)
+    for li, lev in enumerate(levels):
+        for j in range(k):
+            above = np.nonzero(ay[:, j] > lev * peak[j])[0]
+            if above.size == 0 or not np.isfinite(peak[j]):
+                continue
+            last = t[above[-1]]
+            if last < 0.95 * horizon_s:
+                out[li, j] = last
+    return out
+
+
+def noise_asd(A, B, C, f_hz, input_asd):
+    """ASD at the outputs from uncorrelated inputs at one frequency.
+
+    Parameters
+    ----------
+    A : (ns, ns); B : (ns, m); C : (p, ns)
+    f_hz : float
+    input_asd : (m,) ASD of each input at ``f_hz``.
+
+    Returns
+    -------
+    ndarray, shape (p,)
+        ``sqrt(sum_j |H_ij|^2 a_j^2)``.
+    """
+    H = C @ np.linalg.solve(1j * _TWO_PI * f_hz * np.eye(A.shape[0]) - A, B)
+    return np.sqrt((np.abs(H) ** 2) @ (np.asarray(input_asd, float) ** 2))
+
+
+# --------------------------------------------------------------------------------------
+# Study context: model, geometry, noise, limits
+# --------------------------------------------------------------------------------------
+class StudyContext:
+    """What every evaluation needs, computed once.
+
+    Parameters
+    ----------
+    model : suspension model (``M, K, C, G, dof_names``); default the nominal quad.
+    cfg : dict
+        ``modal`` mapping of ``config/modal_design.yaml``; default that file.
+    sensing : ndarray (6, 6), optional
+        OSEM -> Euler matrix (default the nominal geometry's); sets how the six OSEM
+        noises reach each Euler signal.
+    osem_asd_at_f : float, optional
+        OSEM sensor noise ASD at the evaluation frequency [m/sqrt(Hz)]; default
+        ``quad_plant_sim.noise.osem_noise_asd``.
+    """
+
+    def __init__(self, model=None, cfg=None, sensing=None, osem_asd_at_f=None):
+        self.cfg = modal.load_modal_config() if cfg is None else cfg
+        if model is None:
+            from quad_plant_sim.model import build_quad_model
+            model = build_quad_model()
+        self.model = model
+        self.plant = plant_ss(model)
+        self.stages = tuple(dict.fromkeys(n.split(".")[0] for n in model.dof_names))
+        self.bottom = self.stages[-1]
+        names = list(model.dof_names)
+        self.bottom_index = np.array([names.index(f"{self.bottom}.{d}") for d in DOFS])
+        if sensing is None:
+            from quad_plant_sim.osem import load_osem_geometry
+            sensing = load_osem_geometry("quad_osems.yaml").sensing_matrix(np.zeros((6, 6)))
+        self.sensing = np.asarray(sensing, float)
+        st = self.cfg["study"]
+        self.f_noise = float(st["noise_frequency_hz"])
+        if osem_asd_at_f is None:
+            from quad_plant_sim.noise import osem_noise_asd
+            osem_asd_at_f = float(np.asarray(osem_noise_asd(np.array([self.f_noise])))[0])
+        self.osem_asd = float(osem_asd_at_f)
+        self.limits = {d: float(v) for d, v in st["limits_at_10hz"].items()}
+        self.goal_s = float(st["decay_time_goal_s"])
+
+    def family_dofs(self, family):
+        return [DOFS.index(d) for d in self.cfg["families"][family]["dofs"]]
+
+
+def evaluate(design, ctx, family, gains=None):
+    """Settling, decay and 10 Hz noise of one family's DOFs with all of ``design`` closed.
+
+    Returns
+    -------
+    dict
+        ``decay_time_s``, ``settling_time_s`` (2 %), ``noise_at_10hz`` per DOF name,
+        ``settling_cost`` (Ts^2), ``noise_cost`` (N^2), ``cost``, ``stable``.
+    """
+    cl = closed_loop(ctx.plant, design.closed_controller_ss(gains))
+    dofs = ctx.family_dofs(family)
+    st = ctx.cfg["study"]
+    stable = bool(np.max(np.linalg.eigvals(cl["A"]).real) < 0)
+    Cb = cl["C_pos"][ctx.bottom_index[dofs]]
+    if stable:
+        times = impulse_times(cl["A"], cl["B_force"][:, dofs], Cb, st["horizon_s"], st["dt_s"],
+                              level=[np.exp(-1), 0.02])
+    else:
+        times = np.full((2, len(dofs)), np.inf)
+    Bn = cl["B_noise"] @ ctx.sensing      # OSEM noise -> Euler signals -> controller
+    asd = noise_asd(cl["A"], Bn, Cb, ctx.f_noise, np.full(6, ctx.osem_asd))
+    names = [DOFS[d] for d in dofs]
+    Ts = np.max(times[0]) / ctx.goal_s
+    lim = [(asd[i] / ctx.limits[n]) for i, n in enumerate(names) if n in ctx.limits]
+    Nn = max(lim) if lim else 0.0
+    cap = float(st.get("cost_cap", 1e3))
+    sc = min(Ts ** 2, cap)
+    nc = min(Nn ** 2, cap)
+    return {
+        "stable": stable,
+        "decay_time_s": {n: float(times[0, i]) for i, n in enumerate(names)},
+        "settling_time_s": {n: float(times[1, i]) for i, n in enumerate(names)},
+        "noise_at_10hz": {n: float(asd[i]) for i, n in enumerate(names)},
+        "settling_cost": float(sc), "noise_cost": float(nc), "cost": float(sc + nc),
+    }
+
+
+def sweep_family(design, ctx, family, R_values):
+    """Eq. (12) over a list of ``R`` (scalar, or one value for every channel of the family).
+
+    Returns
+    -------
+    list of dict
+        ``{"R", "settling_cost", "noise_cost", "cost"}`` per value.
+    """
+    out = []
+    for R in R_values:
+        d = design.with_R({family: R})
+        ev = evaluate(d, ctx, family)
+        out.append({"R": float(R) if np.ndim(R) == 0 else [float(r) for r in R],
+                    "settling_cost": ev["settling_cost"], "noise_cost": ev["noise_cost"],
+                    "cost": ev["cost"]})
+    return out
+
+
+def optimise_family(design, ctx, family, grid=None):
+    """``R_opt = argmin J(R)`` (Eq. 13) for one family, others held.
+
+    Scalar-channel families: a log grid (``study.R_grid``) refined by a bounded scalar
+    search in ``log10 R``. Multi-channel families: a diagonal ``R`` -- the best common
+    value on the grid, then a Nelder-Mead search over ``log10`` of each diagonal entry.
+
+    Returns
+    -------
+    design : ModalDesign
+        With the family's observer at ``R_opt``.
+    result : dict
+        ``R_opt`` (float or list), ``cost``, ``sweep`` (the grid), ``evaluation``.
+    """
+    st = ctx.cfg["study"]
+    if grid is None:
+        lo, hi, npts = st["R_grid"]
+        grid = np.logspace(float(lo), float(hi), int(npts))
+    grid = np.asarray(grid, float)
+    if grid.ndim != 1 or grid.size < 3 or np.any(grid <= 0):
+        raise ValueError("R grid must hold at least 3 positive values")
+    sweep = sweep_family(design, ctx, family, grid)
+    costs = np.array([s["cost"] for s in sweep])
+    i = int(np.argmin(costs))
+    nch = design.families[family].channels.size
+    lg = np.log10(grid)
+
+    def J(logR):
+        return evaluate(design.with_R({family: 10.0 ** np.asarray(logR)}), ctx, family)["cost"]
+
+    if nch == 1:
+        a, b = lg[max(i - 1, 0)], lg[min(i + 1, grid.size - 1)]
+        res = scipy.optimize.minimize_scalar(J, bounds=(a, b), method="bounded",
+                                             options={"xatol": 0.02, "maxiter": 25})
+        best = 10.0 ** res.x if res.fun <= costs[i] else grid[i]
+    else:
+        x0 = np.full(nch, lg[i])
+        res = scipy.optimize.minimize(J, x0, method="Nelder-Mead",
+                                      options={"xatol": 0.05, "fatol": 1e-3,
+                                               "maxfev": int(st.get("max_evaluations", 80)),
+                                               "initial_simplex": np.vstack([x0] + [x0 + 0.5 * e
+                                                                            for e in np.eye(nch)])})
+        best = 10.0 ** res.x if res.fun <= costs[i] else np.full(nch, grid[i])
+    new = design.with_R({family: best})
+    ev = evaluate(new, ctx, family)
+    R_opt = float(best) if np.ndim(best) == 0 else [float(r) for r in np.atleast_1d(best)]
+    return new, {"R_opt": R_opt, "cost": ev["cost"], "sweep": sweep, "evaluation": ev}
+
+
+def design_families(ctx, families=None, design=None):
+    """Optimise ``R`` family by family (each with the others closed at their current R).
+
+    Returns
+    -------
+    design : ModalDesign
+    results : dict family -> result of :func:`optimise_family`
+    """
+    design = modal.design_modal(ctx.model, ctx.cfg) if design is None else design
+    names = list(design.families) if families is None else list(families)
+    for f in names:
+        if f not in design.families:
+            raise ValueError(f"unknown family {f!r}; the model has {list(design.families)}")
+    results = {}
+    for f in names:
+        design, results[f] = optimise_family(design, ctx, f)
+    return design, results
+
+
+def family_report(family, result, ctx):
+    """The JSON record of one family (the schema of ``quad-design modal --json``)."""
+    ev = result["evaluation"]
+    dofs = list(ev["decay_time_s"])
+    lim_dofs = [d for d in dofs if d in ctx.limits]
+    worst_noise = max(lim_dofs, key=lambda d: ev["noise_at_10hz"][d] / ctx.limits[d]) if lim_dofs else None
+    return {
+        "family": family,
+        "R_opt": result["R_opt"],
+        "cost": result["cost"],
+        "settling_time_s": max(ev["settling_time_s"].values()),
+        "decay_time_s": max(ev["decay_time_s"].values()),
+        "noise_at_10hz": ev["noise_at_10hz"][worst_noise] if worst_noise else None,
+        "noise_limit_at_10hz": ctx.limits[worst_noise] if worst_noise else None,
+        "per_dof": {"decay_time_s": ev["decay_time_s"], "settling_time_s": ev["settling_time_s"],
+                    "noise_at_10hz": ev["noise_at_10hz"],
+                    "noise_limit_at_10hz": {d: ctx.limits[d] for d in lim_dofs}},
+        "meets_decay_goal": bool(max(ev["decay_time_s"].values()) <= ctx.goal_s),
+        "meets_noise_limit": bool(all(ev["noise_at_10hz"][d] <= ctx.limits[d] for d in lim_dofs)),
+        "sweep": [{k: s[k] for k in ("R", "settling_cost", "noise_cost", "cost")}
+                  for s in result["sweep"]],
+    }
+
+
+# --------------------------------------------------------------------------------------
+# Figures (matplotlib, Agg)
+# --------------------------------------------------------------------------------------
+def modal_loop_bode(f_mode, zeta, f_hz, shape=None, modal_mass=1.0):
+    """Loop gain of a single modal oscillator with its damping filter (Fig. 3).
+
+    Returns
+    -------
+    L : ndarray of complex, shape like ``f_hz``
+    k : float
+        The filter gain for ``zeta``.
+    """
+    shape = shape or {}
+    w0 = _TWO_PI * f_mode
+    k = modal.mode_gain_for_damping(f_mode, modal_mass, modal_mass * w0 ** 2, 1.0, zeta, **shape)
+    filt = modal.damping_filter_module(f_mode, k, **shape)
+    s = 1j * _TWO_PI * np.asarray(f_hz, float)
+    return filt.freqresp(f_hz) / (modal_mass * (s ** 2 + w0 ** 2)), k
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
+    plt = _plt()
+    f = np.geomspace(0.05, 100, 2000)
+    L, k = modal_loop_bode(f_mode, zeta, f, shape)
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6, 5))
+    a1.loglog(f, np.abs(L))
+    a1.axhline(1.0, color="k", lw=0.5)
+    a1.set_ylabel("|loop gain|")
+    a1.set_title(f"{f_mode:g} Hz modal loop, k = {k:.4g} (closed-loop zeta {zeta:g})")
+    a2.semilogx(f, np.degrees(np.angle(L)))
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_sweep(path, report):
+    plt = _plt()
+    sw = report["sweep"]
+    R = [s["R"] if np.ndim(s["R"]) == 0 else s["R"][0] for s in sw]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.loglog(R, [s["settling_cost"] for s in sw], label="settling Ts^2")
+    ax.loglog(R, [s["noise_cost"] for s in sw], label="noise N^2")
+    ax.loglog(R, [s["cost"] for s in sw], "k", label="J = Ts^2 + N^2")
+    ax.axhline(1.0, color="grey", lw=0.5)
+    ax.set_xlabel("R")
+    ax.set_ylabel("cost")
+    ax.set_title(f"family {report['family']}: R_opt = {report['R_opt']}, J = {report['cost']:.3g}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def spectrum_at_test_mass(design, ctx, dof="L", f_hz=None):
+    """Test-mass ASD in ``dof`` from ground motion and from OSEM noise (Fig. 5).
+
+    Returns
+    -------
+    dict of ndarray
+        ``f``, ``ground``, ``sensor``, ``total``, ``sensor_noise`` (Euler signal ASD),
+        ``requirement`` (nan outside 10-30 Hz).
+    """
+    from quad_plant_sim import noise as qnoise
+    f = np.geomspace(0.1, 30.0, 600) if f_hz is None else np.asarray(f_hz, float)
+    cl = closed_loop(ctx.plant, design.closed_controller_ss())
+    j = DOFS.index(dof)
+    Cb = cl["C_pos"][ctx.bottom_index[[j]]]
+    osem = np.asarray(qnoise.osem_noise_asd(f), float)
+    sp = np.asarray(qnoise.suspoint_asd(f, dof), float)
+    Bn = cl["B_noise"] @ ctx.sensing
+    Bg = cl["B_sp"][:, [j]]
+    ground = np.empty_like(f)
+    sensor = np.empty_like(f)
+    for i, fi in enumerate(f):
+        X = np.linalg.solve(1j * _TWO_PI * fi * np.eye(cl["A"].shape[0]) - cl["A"],
+                            np.hstack([Bg, Bn]))
+        H = (Cb @ X)[0]
+        ground[i] = abs(H[0]) * sp[i]
+        sensor[i] = np.sqrt(np.sum(np.abs(H[1:]) ** 2)) * osem[i]
+    lim = ctx.limits.get(dof, np.nan)
+    req = np.where((f >= 10) & (f <= 30), lim * (10.0 / f) ** 2, np.nan)
+    sens_e = osem * np.sqrt(np.sum(ctx.sensing[j] ** 2))
+    return {"f": f, "ground": ground, "sensor": sensor, "total": np.hypot(ground, sensor),
+            "sensor_noise": sens_e, "requirement": req}
+
+
+def plot_spectrum(path, spec, dof="L"):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    f = spec["f"]
+    ax.loglog(f, spec["sensor_noise"], "k--", label="sensor noise (M0 Euler)")
+    ax.loglog(f, spec["sensor"], "g", label="sensor noise at test mass")
+    ax.loglog(f, spec["ground"], "b", label="ground motion at test mass")
+    ax.loglog(f, spec["total"], "r", label="total")
+    ax.loglog(f, spec["requirement"], "m", lw=2, label="requirement")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"L3.{dof} ASD [SI/sqrt(Hz)]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------
+# CLI
+# --------------------------------------------------------------------------------------
+def add_subcommands(subparsers):
+    """Add ``modal`` and ``robustness`` to the ``quad-design`` argument parser."""
+    p = subparsers.add_parser("modal", help="modal damping design: R sweep of Eq. (12) per family")
+    p.add_argument("--family", default="L",
+                   help="estimator family (L, V, Y, TRP as in config/modal_design.yaml) or 'all'")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--plots", metavar="DIR", help="write Figs. 3-5 style PNGs to DIR")
+    p.add_argument("--config", default=None, help="modal design YAML (default config/modal_design.yaml)")
+    p.set_defaults(func=run_modal)
+    r = subparsers.add_parser("robustness", help="Monte Carlo robustness of modal vs multi-mode damping")
+    r.add_argument("--trials", type=int, default=100, help="trials per test (default 100)")
+    r.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    r.add_argument("--json", action="store_true", help="print the result as JSON")
+    r.add_argument("--plots", metavar="DIR", help="write Fig. 6 style pole maps to DIR")
+    r.set_defaults(func=run_robustness)
+    return p, r
+
+
+def run_modal(args):
+    """``quad-design modal``: returns the exit code."""
+    import os
+    import sys
+    cfg = modal.load_modal_config(args.config)
+    names = list(cfg["families"])
+    fam = args.family
+    if fam != "all" and fam not in names:
+        print(f"error: unknown family {fam!r}; choose from {names} or 'all'", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    ctx = StudyContext(cfg=cfg)
+    design = modal.design_modal(ctx.model, cfg)
+    todo = list(design.families) if fam == "all" else [fam]
+    design, results = design_families(ctx, todo, design)
+    reports = [family_report(f, results[f], ctx) for f in todo]
+    if args.plots:
+        os.makedirs(args.plots, exist_ok=True)
+        plot_loop_bode(os.path.join(args.plots, "fig3_modal_loop_bode.png"), shape=cfg["filter"])
+        for rep in reports:
+            plot_sweep(os.path.join(args.plots, f"fig4_cost_vs_R_{rep['family']}.png"), rep)
+        if "L" in todo:
+            plot_spectrum(os.path.join(args.plots, "fig5_x_spectrum.png"),
+                          spectrum_at_test_mass(design, ctx, "L"), "L")
+    out = reports[0] if fam != "all" else {"families": reports,
+                                           "design": design.summary(),
+                                           "elapsed_s": time.perf_counter() - t0}
+    if args.json:
+        print(json.dumps(out, indent=1))
+    else:
+        for rep in reports:
+            print(f"family {rep['family']}: R_opt = {rep['R_opt']}, J = {rep['cost']:.3g}, "
+                  f"1/e decay {rep['decay_time_s']:.2f} s, 2 % settling {rep['settling_time_s']:.1f} s, "
+                  f"noise at 10 Hz {rep['noise_at_10hz']:.3g} (limit {rep['noise_limit_at_10hz']:.3g}); "
+                  f"decay goal {'met' if rep['meets_decay_goal'] else 'NOT met'}, "
+                  f"noise limit {'met' if rep['meets_noise_limit'] else 'NOT met'}")
+    return 0
+
+
+def run_robustness(args):
+    """``quad-design robustness``: returns the exit code."""
+    import sys
+    from quad_damping import robustness
+    if args.trials < 1:
+        print(f"error: --trials must be >= 1, got {args.trials}", file=sys.stderr)
+        return 2
+    res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots)
+    summary = robustness.summary(res)
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        for test, by in summary.items():
+            if not isinstance(by, dict) or "modal" not in by:
+                continue
+            print(f"{test}: modal {by['modal']['unstable']}/{by['modal']['trials']} unstable, "
+                  f"multi-mode {by['multimode']['unstable']}/{by['multimode']['trials']} unstable")
+    return 0

@@ -1,0 +1,205 @@
+"""Robustness Monte Carlo of modal and multi-mode damping (Strain & Shapiro 2012, Secs. V, VI.A).
+
+Two tests, each ``trials`` random draws from one seed:
+
+1. parameter variation -- ``model.perturbed(rng)`` (attachment-point heights, pitch/roll
+   inertias, pitch-roll product; see :meth:`quad_plant_sim.model.SuspensionModel.perturbed`)
+   closed with the controllers designed for the *nominal* model;
+2. sensing-matrix errors -- the nominal plant, the controller's OSEM -> Euler matrix
+   replaced by ``quad_plant_sim.osem`` ``sensing_matrix(E)`` with ``E`` uniform in
+   +-10 % in all 36 elements (``uniform_matrix_error``), all six loops at nominal gain.
+
+Stability is judged from the eigenvalues of the full continuous closed loop (plant with
+all stages and DOFs, plus the continuous controller) built with numpy; a trial is
+unstable when a closed-loop pole has ``Re(s) > stability_tol`` [1/s].
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from quad_damping import modal
+from quad_damping import modal_study as ms
+
+__all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "run_study",
+           "summary", "plot_pole_map"]
+
+#: A pole with Re(s) above this [1/s] counts as unstable. The undamped modes of a
+#: Q = 1e6 suspension sit near -3e-6 1/s and eigenvalue round-off of these ~200-state
+#: matrices is ~1e-9 1/s, so 1e-7 separates them cleanly.
+STABILITY_TOL = 1e-7
+
+
+def trial_rngs(seed, trials, stream):
+    """Independent, reproducible generators for ``trials`` draws of one test.
+
+    Parameters
+    ----------
+    seed : int
+    trials : int
+    stream : int
+        Test number (0, 1), so the two tests draw independent numbers.
+
+    Returns
+    -------
+    list of numpy.random.Generator
+    """
+    if int(trials) < 1:
+        raise ValueError(f"trials must be >= 1, got {trials}")
+    ss = np.random.SeedSequence([int(seed), int(stream)])
+    return [np.random.default_rng(s) for s in ss.spawn(int(trials))]
+
+
+def closed_loop_poles(model, controller, sens_map=None):
+    """Eigenvalues [1/s] of the continuous closed loop of ``model`` and ``controller``.
+
+    Parameters
+    ----------
+    model : suspension model
+    controller : tuple ``(A, B, C[, D])`` continuous, Euler signals in, Euler force out
+    sens_map : ndarray (6, 6), optional
+        True map from M0 Euler displacement to the controller's Euler signals.
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    cl = ms.closed_loop(ms.plant_ss(model), controller, sens_map=sens_map)
+    return np.linalg.eigvals(cl["A"])
+
+
+def multimode_continuous_ss(ctrl):
+    """Continuous ``(A, B, C, D)`` of a multi-mode controller, Euler signals -> Euler force.
+
+    Uses the continuous cascade behind every channel of the controller's filter bank
+    (``ctrl.bank.filters[i].cascade``) and the bank's channel gains.
+    """
+    bank = getattr(ctrl, "bank", None)
+    if bank is None:
+        raise TypeError(f"{type(ctrl).__name__} has no filter bank; cannot build its continuous form")
+    gains = np.asarray(bank.gains, float)
+    As, Bs, Cs, Ds = [], [], [], []
+    for i, filt in enumerate(bank.filters):
+        if filt.cascade is None:
+            raise ValueError(f"channel {i} of the bank has no continuous cascade")
+        a, b, c, d = filt.cascade.state_space()
+        As.append(a), Bs.append(b), Cs.append(c * gains[i]), Ds.append(d * gains[i])
+    import scipy.linalg
+    A = scipy.linalg.block_diag(*As)
+    B = scipy.linalg.block_diag(*Bs)
+    C = scipy.linalg.block_diag(*Cs)
+    D = np.diag([float(d[0, 0]) for d in Ds])
+    return A, B, C, D
+
+
+def _default_multimode(fs):
+    from quad_damping import laws
+    return multimode_continuous_ss(laws.make_controller("interrupted", fs, gain_state="damping"))
+
+
+def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=0.1,
+              plots=None, fs=256.0):
+    """Both robustness tests for both controllers.
+
+    Parameters
+    ----------
+    trials : int
+        Draws per test (the paper: 100).
+    seed : int
+        Seed of everything random.
+    model : nominal suspension model (default the quad).
+    design : ModalDesign, optional
+        Nominal modal design (default :func:`quad_damping.modal.design_modal` of ``model``).
+    multimode : tuple ``(A, B, C, D)``, optional
+        Continuous multi-mode controller (default the registry's interrupted law).
+    peak : float
+        Sensing error peak (the paper: 0.1).
+    plots : str, optional
+        Directory for the Fig. 6 style pole maps.
+    fs : float
+        Sample rate used only to instantiate the multi-mode law [Hz].
+
+    Returns
+    -------
+    dict
+        ``poles`` (nominal and per-trial arrays), ``unstable`` counts, ``elapsed_s``.
+    """
+    from quad_plant_sim.osem import load_osem_geometry, uniform_matrix_error
+    t0 = time.perf_counter()
+    if model is None:
+        from quad_plant_sim.model import build_quad_model
+        model = build_quad_model()
+    design = modal.design_modal(model) if design is None else design
+    ctrls = {"modal": design.closed_controller_ss(),
+             "multimode": _default_multimode(fs) if multimode is None else multimode}
+    geo = load_osem_geometry("quad_osems.yaml")
+    T = geo.euler_to_osem()
+    res = {"trials": int(trials), "seed": int(seed), "poles": {}, "unstable": {},
+           "max_real": {}}
+    nominal = {k: closed_loop_poles(model, c) for k, c in ctrls.items()}
+    res["poles"]["nominal"] = nominal
+    # 1. parameter variation
+    models = [model.perturbed(r) for r in trial_rngs(seed, trials, 0)]
+    # 2. sensing errors: the controller sees S_err T x instead of S0 T x = x
+    sens = [geo.sensing_matrix(uniform_matrix_error(r, peak)) @ T for r in trial_rngs(seed, trials, 1)]
+    for test in ("parameter_variation", "sensing_errors"):
+        res["poles"][test], res["unstable"][test], res["max_real"][test] = {}, {}, {}
+        for name, c in ctrls.items():
+            if test == "parameter_variation":
+                poles = [closed_loop_poles(m, c) for m in models]
+            else:
+                poles = [closed_loop_poles(model, c, sens_map=S) for S in sens]
+            mx = np.array([p.real.max() for p in poles])
+            res["poles"][test][name] = poles
+            res["max_real"][test][name] = mx
+            res["unstable"][test][name] = int(np.sum(mx > STABILITY_TOL))
+    res["nominal_stable"] = {k: bool(p.real.max() < STABILITY_TOL) for k, p in nominal.items()}
+    res["elapsed_s"] = time.perf_counter() - t0
+    if plots:
+        import os
+        os.makedirs(plots, exist_ok=True)
+        for test in ("parameter_variation", "sensing_errors"):
+            for name in ctrls:
+                plot_pole_map(os.path.join(plots, f"fig6_poles_{test}_{name}.png"), nominal[name],
+                              res["poles"][test][name],
+                              f"{name}, {test.replace('_', ' ')}: {res['unstable'][test][name]} of "
+                              f"{trials} unstable")
+    return res
+
+
+def summary(res):
+    """JSON-friendly counts: ``{test: {controller: {"unstable", "trials"}}}`` plus metadata."""
+    out = {}
+    for test in ("parameter_variation", "sensing_errors"):
+        out[test] = {name: {"unstable": n, "trials": res["trials"],
+                            "max_real_pole": float(np.max(res["max_real"][test][name]))}
+                     for name, n in res["unstable"][test].items()}
+    out["seed"] = res["seed"]
+    out["nominal_stable"] = res["nominal_stable"]
+    out["elapsed_s"] = res["elapsed_s"]
+    return out
+
+
+def plot_pole_map(path, nominal, trials, title, f_max_hz=6.0):
+    """s-plane map like Fig. 6: nominal poles bold black, trial poles small red."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 5))
+    wmax = 2 * np.pi * f_max_hz
+    for p in trials:
+        q = p[(p.imag >= 0) & (p.imag <= wmax) & (p.real > -wmax)]
+        ax.plot(q.real, q.imag, "r.", ms=2, alpha=0.5)
+    q = nominal[(nominal.imag >= 0) & (nominal.imag <= wmax) & (nominal.real > -wmax)]
+    ax.plot(q.real, q.imag, "kx", ms=7, mew=2, label="nominal")
+    ax.axvline(0.0, color="grey", lw=0.5)
+    ax.set_xlim(-3.0, 0.5)
+    ax.set_xlabel("Re(s) [1/s]")
+    ax.set_ylabel("Im(s) [rad/s]")
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
