@@ -1,0 +1,314 @@
+"""Damping node: runs the chosen control law on ``osem`` and publishes ``drive``.
+
+Subscribes ``osem`` (sensor_msgs/JointState, position [m]); publishes ``drive``
+(JointState, effort = coil force [N], stamped with the ``osem`` sample it answers),
+``damping/wrench`` (geometry_msgs/WrenchStamped, Euler-basis top-mass force/torque),
+``events`` (law and gain changes) and ``/diagnostics``.
+
+Parameters (validated in the on-set callback, rejected with a reason and nothing
+changed; applied in the post-set callback):
+
+============================ ========================================================
+``control_law``              off, velocity, simple, truncated, interrupted, resonant,
+                             modal, hybrid; a change cross-fades over ``ramp_time_s``
+``gain_state``               a named set of gains from ``gain_states_file``
+``damping_enabled``          false ramps the drive to zero (the supervisor's SAFE and
+                             TRIPPED), true ramps the chosen law back in
+``ramp_time_s``              duration of every cross-fade [s], >= 0
+``output_limit_n``           coil force limit [N], > 0
+``gain.L`` ... ``gain.Y``    per-DOF gain multipliers (finite, >= 0)
+``stale_timeout_s``          no ``osem`` for this long: drives ramp to zero [s], > 0
+``sample_rate_hz``           read-only [Hz]
+``gain_states_file`` ...     design files, read-only
+============================ ========================================================
+
+The control law itself lives in ``quad_damping.laws`` / ``quad_damping.switching``;
+the input/output guard in :mod:`quad_damping.drive_guard`. This module only converts
+messages and parameters.
+"""
+
+import math
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
+from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+
+from .drive_guard import DriveGuard, GuardIssue
+
+__all__ = ["DampingNode", "main", "LAW_NAMES"]
+
+#: Control-law names the node accepts (docs/architecture.md).
+LAW_NAMES = ("off", "velocity", "simple", "truncated", "interrupted", "resonant", "modal",
+             "hybrid")
+
+_READ_ONLY = {
+    "sample_rate_hz": (256.0, "sample rate of the osem stream and the laws [Hz]"),
+    "gain_states_file": ("gain_states.yaml", "named gain sets (name in config/ or path)"),
+    "multimode_design": ("multimode_design.yaml", "multi-mode law design file"),
+    "modal_design": ("modal_design.yaml", "modal law design file"),
+    "publish_wrench": (True, "publish damping/wrench"),
+    "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the node clock"),
+}
+_RUNTIME = {
+    "control_law": ("simple", "control law: " + ", ".join(LAW_NAMES)),
+    "gain_state": ("damping", "named set of gains (gain_states_file)"),
+    "damping_enabled": (True, "false ramps the drive to zero"),
+    "ramp_time_s": (1.0, "cross-fade time of law / gain / enable changes [s]"),
+    "output_limit_n": (1.0, "coil force limit [N]"),
+    "stale_timeout_s": (0.5, "osem silence after which drives ramp to zero [s]"),
+}
+_GAINS = {f"gain.{d}": (1.0, f"gain multiplier of the {d} loop") for d in DOFS}
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+class DampingNode(Node):
+    """The damping node.
+
+    Parameters
+    ----------
+    switcher : object, optional
+        Controller stack with ``step(y) -> u``, ``euler_output``, ``reset()``,
+        ``check(law, gain_state, gains) -> reason or None`` and
+        ``switch(law, gain_state, gains, ramp_time_s)``; built from
+        ``quad_damping.switching`` if omitted (:func:`build_switcher`).
+    node_name : str
+    **kwargs
+        Passed to ``rclpy.node.Node``.
+    """
+
+    def __init__(self, switcher=None, node_name="damping", **kwargs):
+        super().__init__(node_name, **kwargs)
+        for name, (default, text) in _READ_ONLY.items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=text, read_only=True))
+        for name, (default, text) in {**_RUNTIME, **_GAINS}.items():
+            self.declare_parameter(name, default, ParameterDescriptor(description=text))
+        p = {n: self.get_parameter(n).value for n in {**_READ_ONLY, **_RUNTIME, **_GAINS}}
+        self.fs = float(p["sample_rate_hz"])
+        if not (_finite(self.fs) and self.fs > 0):
+            raise ValueError(f"sample_rate_hz must be a finite number > 0, got {self.fs!r}")
+        if switcher is None:
+            from .node_laws import build_switcher
+            switcher = build_switcher(self.fs, p)
+        self.switcher = switcher
+        self._settings = {k: p[k] for k in {**_RUNTIME, **_GAINS}}
+        reason = self._check(self._settings)
+        if reason:
+            raise ValueError(reason)
+        self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=p["output_limit_n"],
+                                stale_timeout_s=p["stale_timeout_s"],
+                                ramp_time_s=p["ramp_time_s"])
+        self.switcher.switch(self._effective_law(self._settings), p["gain_state"],
+                             self._gains(self._settings), ramp_time_s=0.0)
+        self.switcher.reset()
+
+        qos = sample_qos()
+        self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos)
+        self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos)
+                           if p["publish_wrench"] else None)
+        self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
+        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+
+        self._msg_drive = JointState()
+        self._msg_wrench = WrenchStamped()
+        self.samples = 0
+        self.last_issue = None            # (kind, text) of the most recent problem
+        self.last_stamp_ns = None
+        self.switches = 0
+        self._prev_counts = {}
+        self._t_rx = []                   # compute time per sample [s], bounded below
+        period = max(0.01, min(0.1, p["stale_timeout_s"] / 5))
+        self._stale_timer = self.create_timer(period, self._check_stale)
+        self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),
+                                             self.publish_diagnostics)
+
+    # ------------------------------------------------------------- parameters
+    @staticmethod
+    def _effective_law(s):
+        return s["control_law"] if s["damping_enabled"] else "off"
+
+    @staticmethod
+    def _gains(s):
+        return {d: float(s[f"gain.{d}"]) for d in DOFS}
+
+    def _check(self, s):
+        if s["control_law"] not in LAW_NAMES:
+            return f"unknown control_law {s['control_law']!r}; expected one of {LAW_NAMES}"
+        for d in DOFS:
+            g = s[f"gain.{d}"]
+            if not _finite(g) or g < 0:
+                return f"gain.{d} must be a finite number >= 0, got {g!r}"
+        reason = DriveGuard.check_settings(s["output_limit_n"], s["stale_timeout_s"],
+                                           s["ramp_time_s"])
+        if reason:
+            return reason
+        return self.switcher.check(self._effective_law(s), s["gain_state"], self._gains(s))
+
+    def _validate(self, params):
+        s = dict(self._settings)
+        for q in params:
+            if q.name in s:
+                s[q.name] = q.value
+        reason = self._check(s)
+        return SetParametersResult(successful=reason is None, reason=reason or "")
+
+    def _apply(self, params):
+        old = dict(self._settings)
+        for q in params:
+            if q.name in self._settings:
+                self._settings[q.name] = q.value
+        s = self._settings
+        self.guard.configure(output_limit_n=s["output_limit_n"],
+                             stale_timeout_s=s["stale_timeout_s"], ramp_time_s=s["ramp_time_s"])
+        law_changed = self._effective_law(s) != self._effective_law(old)
+        gains_changed = s["gain_state"] != old["gain_state"] or self._gains(s) != self._gains(old)
+        if law_changed or gains_changed:
+            self.switcher.switch(self._effective_law(s), s["gain_state"], self._gains(s),
+                                 ramp_time_s=float(s["ramp_time_s"]))
+            self.switches += 1
+        t = None if self.last_stamp_ns is None else self.last_stamp_ns * 1e-9
+        if s["control_law"] != old["control_law"]:
+            self._event({"type": "law_switch", "t": t, "from": old["control_law"],
+                         "to": s["control_law"], "ramp_time_s": s["ramp_time_s"]})
+        if s["gain_state"] != old["gain_state"]:
+            self._event({"type": "gain_state", "t": t, "from": old["gain_state"],
+                         "to": s["gain_state"]})
+        if s["damping_enabled"] != old["damping_enabled"]:
+            self._event({"type": "damping_enabled", "t": t, "value": s["damping_enabled"]})
+
+    def _event(self, obj):
+        obj.setdefault("node", self.get_fully_qualified_name())
+        if obj.get("t") is None:
+            obj["t"] = 0.0
+        try:
+            self.pub_events.publish(qm.json_to_string(obj))
+        except qm.MessageError as exc:
+            self.get_logger().error(f"event not published: {exc}")
+
+    # ----------------------------------------------------------------- sample
+    def _note(self, issues, text=None):
+        # The guard counts; the node keeps the latest reason for the diagnostic.
+        if issues:
+            self.last_issue = (issues[0], text or issues[0])
+
+    def _on_osem(self, msg):
+        t0 = time.perf_counter()
+        now = self.get_clock().now().nanoseconds * 1e-9
+        try:
+            ns = qm.stamp_to_ns(msg.header.stamp)
+        except Exception:  # noqa: BLE001 -- a broken header: nothing to answer
+            self.guard.counts[GuardIssue.MALFORMED] += 1
+            self._note([GuardIssue.MALFORMED], "osem header unreadable")
+            return
+        text = None
+        try:
+            y = qm.jointstate_to_array(msg, OSEM_NAMES, "position")
+        except qm.MessageError as exc:
+            y, text = None, f"osem malformed: {exc}"
+        y_used, issues, reset = self.guard.accept(ns * 1e-9, y, now)
+        if GuardIssue.NONFINITE in issues:
+            text = f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}"
+        elif GuardIssue.OUT_OF_ORDER in issues:
+            text = (f"osem stamp {ns * 1e-9:.9f} s not after the last "
+                    f"{(self.last_stamp_ns or 0) * 1e-9:.9f} s; dropped")
+        self._note(issues, text)
+        if y_used is None:
+            return
+        if reset:
+            self.switcher.reset()
+        u = self.switcher.step(y_used)
+        u_out, issues, reset = self.guard.output(u, ns * 1e-9)
+        if reset:
+            self._note(issues, "controller output non-finite; controller reset")
+            self.switcher.reset()
+        self.last_stamp_ns = ns
+        self.samples += 1
+        self._publish(u_out, ns, None if reset else self.switcher.euler_output)
+        if len(self._t_rx) < 100_000:
+            self._t_rx.append(time.perf_counter() - t0)
+
+    def _publish(self, u, ns, euler):
+        qm.array_to_jointstate(u, OSEM_NAMES, "effort", stamp_ns=ns, msg=self._msg_drive)
+        self.pub_drive.publish(self._msg_drive)
+        if self.pub_wrench is not None:
+            e = np.zeros(6) if euler is None else np.asarray(euler, dtype=float)
+            if not np.all(np.isfinite(e)):
+                e = np.zeros(6)
+            qm.array_to_wrench(e, stamp_ns=ns, msg=self._msg_wrench)
+            self.pub_wrench.publish(self._msg_wrench)
+
+    def _check_stale(self):
+        now = self.get_clock().now().nanoseconds * 1e-9
+        was = self.guard.stale
+        u = self.guard.check_stale(now)
+        if u is None:
+            return
+        if not was:
+            self._note([GuardIssue.STALE], f"no osem for {self.guard.age(now):.3f} s "
+                       f"(stale_timeout_s={self.guard.stale_timeout_s}); ramping drives to zero")
+            self.publish_diagnostics()
+        # Stamp on the osem clock, extrapolated: a stale drive answers no sample.
+        ns = int((self.last_stamp_ns or 0) + round(self.guard.age(now) * 1e9))
+        self._publish(u, ns, np.zeros(6))
+
+    # ------------------------------------------------------------ diagnostics
+    def publish_diagnostics(self):
+        """Publish this node's DiagnosticStatus on /diagnostics."""
+        counts = self.guard.counts
+        values = {"cycles": self.samples, "control_law": self._settings["control_law"],
+                  "gain_state": self._settings["gain_state"],
+                  "damping_enabled": self._settings["damping_enabled"],
+                  "switches": self.switches, "stale": self.guard.stale}
+        values.update({k: counts[k] for k in GuardIssue.ALL})
+        if self._t_rx:
+            a = np.asarray(self._t_rx)
+            values["compute_p50_s"] = float(np.percentile(a, 50))
+            values["compute_max_s"] = float(a.max())
+        fresh = {k for k in GuardIssue.ALL
+                 if counts[k] > self._prev_counts.get(k, 0) and k != GuardIssue.RESUMED}
+        self._prev_counts = dict(counts)
+        if self.guard.stale:
+            level = "WARN"
+            msg = (f"stale: no osem for {self.guard.age(self.get_clock().now().nanoseconds * 1e-9):.3f} s"
+                   f" > stale_timeout_s={self.guard.stale_timeout_s}; drives ramped to zero")
+        elif fresh and self.last_issue is not None:
+            # Only problems since the last report make it a warning.
+            level = "WARN"
+            msg = f"{', '.join(sorted(fresh))} since last report; latest: {self.last_issue[1]}"
+        else:
+            level, msg = "OK", "running" if self.samples else "waiting for osem"
+        status = qm.diagnostic_status(self.get_name(), values, level, msg,
+                                      hardware_id=self.get_namespace())
+        try:
+            self.pub_diag.publish(qm.diagnostic_array([status],
+                                                      self.get_clock().now().nanoseconds))
+        except Exception:  # noqa: BLE001 -- context going down at shutdown
+            pass
+
+    def on_shutdown(self):
+        """Last diagnostics before the node is destroyed."""
+        self.publish_diagnostics()
+
+
+def main(args=None):
+    """Console entry ``quad-damping``: run one damping node (``--ros-args`` for parameters)."""
+    return run_nodes_main(lambda ctx: DampingNode(context=ctx), args=args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
