@@ -34,7 +34,7 @@ viscous equivalent per mode at the configured Q (see :attr:`SuspensionModel.C`).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -339,8 +339,6 @@ class _Assembly:
         c, rot, w = c.copy(), rot.copy(), w.copy()
         free = np.arange(self.nq + self.nt)
         weight = np.sum(self.masses) * self.spec.gravity_m_s2
-        scale = np.ones(free.size)
-        scale[:self.nq] = np.tile([1, 1, 1, 1, 1, 1], self.nq // 6)
         energy = self.energy(c, rot, w, l0, w0)
         for it in range(max_iter):
             grad, hess, _ = self.grad_hess(c, rot, w, l0, w0)
@@ -427,11 +425,17 @@ class SuspensionModel:
         self.perturbation = perturbation or {}
         w2, phi = scipy.linalg.eigh(K, M)
         if w2[0] <= 0:
-            j = int(np.argmax(np.abs(phi[:, 0])))
+            part = phi[:, 0] * (M @ phi[:, 0])
+            chan = self.dof_names[int(np.argmax(np.abs(part)))]
+            stage = chan.split(".")[0]
+            fields = [f"wire_sets[{i}].lower_points_m" for i, ws in enumerate(spec.wire_sets)
+                      if ws.lower == stage]
+            fields += [f"wire_sets[{i}].upper_points_m"
+                       for i, ws in enumerate(spec.wire_sets) if ws.upper == stage]
             raise ConfigError(
-                f"equilibrium: unstable (a mode has stiffness {w2[0]:.3g} s^-2 < 0, "
-                f"dominated by {self.dof_names[j]}); check the attachment heights of the "
-                "wires around that stage")
+                f"equilibrium: no stable equilibrium ({', '.join(fields)}): the hanging "
+                f"position is unstable in {chan} (eigenvalue {w2[0]:.3g} s^-2 < 0); check "
+                "the heights of those attachment points relative to the centre of mass")
         self._w = np.sqrt(w2)
         self._phi = phi
         zeta = 1.0 / (2.0 * spec.mechanical_q)
@@ -537,12 +541,22 @@ class SuspensionModel:
         return StateSpaceModel(a, b, c, d, states, inputs, outputs)
 
     def to_control(self, inputs=None, outputs=None):
-        """The state space as a ``control.StateSpace`` with named signals."""
+        """The state space as a ``control.StateSpace`` with named signals.
+
+        python-control reserves ``.`` in signal names (``system.signal``), so the
+        channel names are given with ``_``: ``M0.L`` -> ``M0_L``, ``SP.L`` -> ``SP_L``,
+        state ``M0.L.vel`` -> ``M0_L_vel``.
+        """
         import control
         ss = self.state_space(inputs, outputs)
-        return control.ss(ss.A, ss.B, ss.C, ss.D, inputs=ss.input_names,
-                          outputs=ss.output_names, states=ss.state_names,
-                          name=self.spec.name.replace(" ", "_"))
+
+        def cn(names):
+            return [n.replace(".", "_") for n in names]
+
+        name = "".join(ch if ch.isalnum() else "_" for ch in self.spec.name)
+        return control.ss(ss.A, ss.B, ss.C, ss.D, inputs=cn(ss.input_names),
+                          outputs=cn(ss.output_names), states=cn(ss.state_names),
+                          name=name)
 
     def discretize(self, fs, inputs=None, outputs=None):
         """Exact zero-order-hold discretisation at sample rate ``fs`` [Hz].
