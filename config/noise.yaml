@@ -16,9 +16,14 @@ osem:
     - [10.0, 7.0e-11]
   # Between knots: monotone cubic (PCHIP) in log10(ASD) vs log10(f), which is smooth
   # (continuous slope) and never overshoots the knots. Above the last knot: flat (the
-  # spec says flat above 10 Hz). Below the first knot: the log-log slope of the first
-  # interval continued (about f^-2.02; an assumption, the spec stops at 0.1 Hz). Guard
-  # knots one decade outside (on those extrapolations) make the joints smooth.
+  # spec says flat above 10 Hz). Guard knots one decade outside (on the extrapolations)
+  # make the joints smooth.
+  # Below the first knot the spec says nothing. 'flat' holds 1.25e-8 m/sqrt(Hz)
+  # (assumption: bounded, 4e-9 m rms from 4 mHz to 0.1 Hz; a kink at 0.1 Hz, the edge
+  # of the spec); 'slope' continues the first interval's f^-2.02, which diverges
+  # towards DC (about 0.5 um rms from the 3.9 mHz bins of the synthesis) and would swamp
+  # the readings with drift.
+  below_first_knot: flat   # 'flat' or 'slope'
 
 suspoint:
   # Default L spectrum: the measured suspension-point ASD shipped in

@@ -74,6 +74,8 @@ def _validate_config(cfg):
         raise ValueError("osem.knots: frequencies and ASDs must be finite and > 0")
     if np.any(np.diff(knots[:, 0]) <= 0):
         raise ValueError("osem.knots: frequencies must increase strictly")
+    if cfg["osem"].get("below_first_knot", "flat") not in ("flat", "slope"):
+        raise ValueError("osem.below_first_knot must be 'flat' or 'slope'")
     sp = cfg["suspoint"]
     if sp.get("model") not in ("measured", "broken_power_law"):
         raise ValueError(f"suspoint.model must be 'measured' or 'broken_power_law', "
@@ -140,11 +142,12 @@ def _osem_interpolant(knots):
     k = np.asarray(knots)
     lf, la = np.log10(k[:, 0]), np.log10(k[:, 1])
     slope0 = (la[1] - la[0]) / (lf[1] - lf[0])
-    # Guard knots one decade outside: on the first-interval line below, flat above. They
-    # make PCHIP's end slopes equal to the extrapolations, so the joints are smooth.
+    # Guard knots one decade outside: flat above, on the first-interval line below.
+    # PCHIP's end slopes then match these extrapolations (smooth joints), and the shape
+    # inside the specified band does not depend on the choice made below it.
     x = np.concatenate([[lf[0] - 1.0], lf, [lf[-1] + 1.0]])
     y = np.concatenate([[la[0] - slope0], la, [la[-1]]])
-    return x, y, slope0, scipy.interpolate.PchipInterpolator(x, y, extrapolate=False)
+    return lf, la, slope0, scipy.interpolate.PchipInterpolator(x, y, extrapolate=False)
 
 
 def osem_noise_asd(f, config=None):
@@ -160,15 +163,18 @@ def osem_noise_asd(f, config=None):
     Returns
     -------
     numpy.ndarray, same shape as ``f``
-        ASD [m/sqrt(Hz)]: PCHIP in log-log through the knots, flat above the last knot,
-        first-interval log-log slope continued below the first.
+        ASD [m/sqrt(Hz)]: PCHIP in log-log through the knots, flat above the last knot;
+        below the first knot flat (``osem.below_first_knot: flat``) or the
+        first-interval log-log slope continued (``slope``).
     """
     f = _freqs(f)
-    knots = tuple(map(tuple, _cfg(config)["osem"]["knots"]))
+    osem = _cfg(config)["osem"]
+    knots = tuple(map(tuple, osem["knots"]))
+    below = osem.get("below_first_knot", "flat")
     lf, la, slope0, interp = _osem_interpolant(knots)
     x = np.log10(f)
     y = interp(x)
-    y = np.where(x < lf[0], la[0] + slope0 * (x - lf[0]), y)
+    y = np.where(x < lf[0], la[0] + (slope0 * (x - lf[0]) if below == "slope" else 0.0), y)
     y = np.where(x > lf[-1], la[-1], y)
     return 10.0 ** y
 

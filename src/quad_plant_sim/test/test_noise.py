@@ -23,16 +23,24 @@ def test_osem_asd_knots_and_shape():
     f = np.array([0.1, 1.0, 3.0, 10.0])
     np.testing.assert_allclose(nz.osem_noise_asd(f), [1.25e-8, 1.2e-10, 9e-11, 7e-11],
                                rtol=1e-12)
-    # Flat above 10 Hz, monotone decreasing below, first-interval slope continued below.
+    # Flat above 10 Hz, monotone decreasing below, flat below 0.1 Hz (config default).
     np.testing.assert_allclose(nz.osem_noise_asd([20.0, 100.0, 1e3]), 7e-11, rtol=1e-12)
     ff = np.geomspace(0.05, 10, 400)
     a = nz.osem_noise_asd(ff)
     assert np.all(np.diff(a) <= 0)
+    np.testing.assert_allclose(nz.osem_noise_asd([0.001, 0.05]), 1.25e-8, rtol=1e-12)
+    # The 'slope' option continues the first interval's log-log slope below.
+    cfg = copy.deepcopy(nz.load_noise_config())
+    cfg["osem"]["below_first_knot"] = "slope"
     slope = np.log10(1.25e-8 / 1.2e-10) / np.log10(0.1)
-    np.testing.assert_allclose(nz.osem_noise_asd(0.01), 1.25e-8 * 0.1 ** slope, rtol=1e-9)
-    # Smooth: log-log slope continuous at the knots and at the ends of the spec.
+    np.testing.assert_allclose(nz.osem_noise_asd(0.01, config=cfg), 1.25e-8 * 0.1 ** slope,
+                               rtol=1e-9)
+    np.testing.assert_allclose(nz.osem_noise_asd(0.3, config=cfg), nz.osem_noise_asd(0.3))
+    # Smooth: log-log slope continuous at the knots and at the ends of the spec (with
+    # the 'slope' option; 'flat' has a kink at 0.1 Hz by construction).
     for fk in (0.1, 1.0, 3.0, 10.0):
-        lo, hi = nz.osem_noise_asd([fk * 0.999, fk]), nz.osem_noise_asd([fk, fk * 1.001])
+        lo = nz.osem_noise_asd([fk * 0.999, fk], config=cfg)
+        hi = nz.osem_noise_asd([fk, fk * 1.001], config=cfg)
         s_lo = np.diff(np.log10(lo)) / np.log10(1 / 0.999)
         s_hi = np.diff(np.log10(hi)) / np.log10(1.001)
         assert abs(s_lo[0] - s_hi[0]) < 0.02
@@ -106,6 +114,7 @@ def test_bad_inputs():
     (lambda c: c["osem"].update(knots=[[1.0, 1e-10]]), "at least two"),
     (lambda c: c["osem"].update(knots=[[1.0, 1e-10], [0.5, 1e-10]]), "increase"),
     (lambda c: c["osem"].update(knots=[[1.0, -1e-10], [2.0, 1e-10]]), "> 0"),
+    (lambda c: c["osem"].update(below_first_knot="cubic"), "below_first_knot"),
     (lambda c: c["suspoint"].update(model="fit"), "suspoint.model"),
     (lambda c: c["suspoint"]["dofs"].pop("Y"), "exactly the DOFs"),
     (lambda c: c["suspoint"]["dofs"].update(R={"from": "P", "lever_m": 1.0}), "translation"),
