@@ -21,7 +21,7 @@ suspension:
         # ASSUMPTION: the 2005 set is perfectly balanced (no products of inertia). The
         # robustness test needs a non-zero pitch-roll product, so a small one is put here:
         # 1 % of sqrt(Ixx Iyy), rounded; tensor element I_xy in kg m^2.
-        xy: 0.0018
+        xy: 0.0018              # kg m^2, ASSUMPTION (see above)
     - name: L1                  # upper intermediate mass (UIM, stage 1)
       mass_kg: 22.011           # kg, m1
       inertia_kg_m2:
