@@ -69,6 +69,8 @@ _RUNTIME = {
     "kick": ("", "kick at the next sample: 'DOF:SIZE[:KIND]' (N s or N)"),
     "ground": (True, "suspension-point (ground) motion on"),
     "sensor_noise": (True, "OSEM sensor noise on"),
+    "ground_scale": (1.0, "factor on the configured ground-motion ASD"),
+    "sensor_noise_scale": (1.0, "factor on the configured OSEM-noise ASD"),
     "fault_channel": ("", "OSEM channel of an injected sinusoidal fault ('' = none)"),
     "fault_amplitude_m": (0.0, "amplitude of the injected OSEM fault [m]"),
     "fault_frequency_hz": (3.0, "frequency of the injected OSEM fault [Hz]"),
@@ -79,10 +81,8 @@ def _build_plant(fs, seed, suspension_config, osem_config):
     """The default plant: PlantSimulator over the configured model and geometry."""
     from quad_plant_sim import model as qmodel
     from quad_plant_sim import osem as qosem
-    from quad_plant_sim.config import load_suspension
     from quad_plant_sim.simulator import PlantSimulator
-    spec = load_suspension(suspension_config)
-    model = qmodel.build_model(spec)
+    model = qmodel.build_quad_model(suspension_config)
     geo = qosem.load_osem_geometry(osem_config)
     return PlantSimulator(model, geo, fs, seed=seed)
 
@@ -127,7 +127,7 @@ class SimNode(Node):
         self.plant = plant if plant is not None else _build_plant(
             self.fs, int(p["seed"]), p["suspension_config"], p["osem_config"])
         self.plant.reset()
-        self._apply_disturbance(p["ground"], p["sensor_noise"])
+        self._apply_disturbance(p)
         self._fault = (p["fault_channel"], float(p["fault_amplitude_m"]),
                        float(p["fault_frequency_hz"]))
         self._pending_kicks = []
@@ -214,6 +214,10 @@ class SimNode(Node):
         a = p.get("fault_amplitude_m")
         if a is not None and (not math.isfinite(a) or a < 0):
             return f"fault_amplitude_m must be finite and >= 0 m, got {a!r}"
+        for name in ("ground_scale", "sensor_noise_scale"):
+            v = p.get(name)
+            if v is not None and (not math.isfinite(v) or v < 0):
+                return f"{name} must be finite and >= 0, got {v!r}"
         f = p.get("fault_frequency_hz")
         if f is not None and (not math.isfinite(f) or f < 0):
             return f"fault_frequency_hz must be finite and >= 0 Hz, got {f!r}"
@@ -228,8 +232,11 @@ class SimNode(Node):
         p = {q.name: q.value for q in params}
         if p.get("kick"):
             self._pending_kicks.append(parse_kick(p["kick"], timed=False))
-        if "ground" in p or "sensor_noise" in p:
-            self._apply_disturbance(p.get("ground"), p.get("sensor_noise"))
+        if {"ground", "sensor_noise", "ground_scale", "sensor_noise_scale"} & set(p):
+            self._apply_disturbance(p)
+            self._event({"type": "disturbance", **{
+                k: self.get_parameter(k).value for k in
+                ("ground", "sensor_noise", "ground_scale", "sensor_noise_scale")}})
         if {"fault_channel", "fault_amplitude_m", "fault_frequency_hz"} & set(p):
             self._fault = (self.get_parameter("fault_channel").value,
                            float(self.get_parameter("fault_amplitude_m").value),
@@ -237,12 +244,11 @@ class SimNode(Node):
             self._event({"type": "fault", "channel": self._fault[0],
                          "amplitude_m": self._fault[1], "frequency_hz": self._fault[2]})
 
-    def _apply_disturbance(self, ground, sensor_noise):
-        # The simulator core owns the switches; the node only forwards them.
-        if ground is not None:
-            self.plant.ground = bool(ground)
-        if sensor_noise is not None:
-            self.plant.sensor_noise = bool(sensor_noise)
+    def _apply_disturbance(self, p):
+        # The simulator core owns (and checks) the disturbances; the node forwards them.
+        self.plant.set_disturbance(**{k: p[k] for k in ("ground", "sensor_noise",
+                                                         "ground_scale", "sensor_noise_scale")
+                                      if k in p})
 
     # --------------------------------------------------------------- stepping
     def stamp_ns(self, k):

@@ -30,10 +30,12 @@ class FakePlant:
     a = 0.9
 
     def __init__(self):
-        self.ground = True
-        self.sensor_noise = True
+        self.disturbance = {}
         self.kicks = []
         self.reset()
+
+    def set_disturbance(self, **kw):
+        self.disturbance.update(kw)
 
     def reset(self):
         self.x = np.arange(1.0, 7.0) * 1e-6
@@ -144,7 +146,10 @@ def test_runtime_parameters_validated_and_applied():
         (res,) = sim.set_parameters([Parameter("sample_rate_hz", value=512.0)])
         assert not res.successful           # read-only
         (res,) = sim.set_parameters([Parameter("ground", value=False)])
-        assert res.successful and plant.ground is False
+        assert res.successful and plant.disturbance["ground"] is False
+        (res,) = sim.set_parameters([Parameter("ground_scale", value=-1.0)])
+        assert not res.successful and "ground_scale" in res.reason
+        assert plant.disturbance["ground_scale"] == 1.0
         (res,) = sim.set_parameters([Parameter("kick", value="Y:2e-6:step")])
         assert res.successful and sim._pending_kicks[0].dof == "Y"
 

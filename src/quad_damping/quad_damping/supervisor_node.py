@@ -1,0 +1,348 @@
+"""Supervisor node: runs :class:`quad_damping.supervisor.Supervisor` on the live streams.
+
+Subscribes ``osem``, ``drive``, ``truth`` (optional) and ``events``; publishes
+``supervisor/state`` (std_msgs/String, the bare state name, transient-local),
+``supervisor/metrics`` (std_msgs/String, JSON, every ``metrics_period_s`` and at
+shutdown), ``state`` and ``trip`` objects on ``events``, and ``/diagnostics``.
+
+It acts on the damping node only through that node's parameter service
+(``rclpy.parameter_client.AsyncParameterClient`` on ``damping_node``):
+
+=========== ==============================================================
+state       parameters set on the damping node
+=========== ==============================================================
+SAFE        ``damping_enabled=false``
+DAMPING     ``damping_enabled=true``, ``gain_state=<damping_gain_state>``
+DAMPED      ``damping_enabled=true``, ``gain_state=<damped_gain_state>``
+TRIPPED     ``damping_enabled=false``
+=========== ==============================================================
+
+A request that the damping node rejects, or that gets no answer within
+``param_timeout_s``, is sent again at the next evaluation; the count is in the
+diagnostics.
+
+Requests: publish a state name (SAFE, DAMPING, DAMPED) on ``supervisor/request``
+(std_msgs/String). At shutdown the metrics are written to ``summary_path`` (JSON) when
+that parameter is set.
+"""
+
+import json
+import math
+import os
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
+from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+
+from .supervisor import STATES, Supervisor, SupervisorConfig
+
+__all__ = ["SupervisorNode", "main"]
+
+_DEFAULTS = SupervisorConfig()
+
+_NODE_PARAMS = {
+    "damping_node": ("damping", "name of the damping node (relative to the namespace)"),
+    "damping_gain_state": ("damping", "gain state used in DAMPING"),
+    "damped_gain_state": ("low_noise", "gain state used in DAMPED"),
+    "evaluate_period_s": (0.1, "simulated time between state-machine evaluations [s]"),
+    "metrics_period_s": (5.0, "period of supervisor/metrics on the node clock [s]"),
+    "param_timeout_s": (2.0, "wall time to wait for the damping node's answer [s]"),
+    "summary_path": ("", "JSON metrics summary written at shutdown ('' = none)"),
+}
+
+
+def _config_params():
+    out = {}
+    for name, value in vars(_DEFAULTS).items():
+        if isinstance(value, tuple):
+            value = [float(v) for v in value]
+        if isinstance(value, float) and math.isinf(value):
+            value = -1.0      # a ROS parameter cannot be inf: -1 stands for 'never'
+        out[name] = value
+    return out
+
+
+class SupervisorNode(Node):
+    """The supervisor node (see the module docstring).
+
+    Parameters
+    ----------
+    node_name : str
+    **kwargs
+        Passed to ``rclpy.node.Node``.
+    """
+
+    def __init__(self, node_name="supervisor", **kwargs):
+        super().__init__(node_name, **kwargs)
+        for name, (default, text) in _NODE_PARAMS.items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=text, read_only=True))
+        for name, default in _config_params().items():
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=f"supervisor setting {name} (see quad_damping.supervisor; "
+                            "-1 = inf for *_s and redamp_rms_m)", read_only=True))
+        cfg = {}
+        for name in _config_params():
+            v = self.get_parameter(name).value
+            if isinstance(v, float) and v == -1.0 and name in ("redamp_rms_m", "engage_after_s"):
+                v = math.inf
+            if name == "band_hz":
+                v = tuple(v)
+            cfg[name] = v
+        self.config = SupervisorConfig.from_dict(cfg)       # ValueError with the reason
+        self.sup = Supervisor(self.config)
+        p = {n: self.get_parameter(n).value for n in _NODE_PARAMS}
+        self.gain_states = {"DAMPING": p["damping_gain_state"], "DAMPED": p["damped_gain_state"]}
+        self.param_timeout_s = float(p["param_timeout_s"])
+        self.summary_path = p["summary_path"]
+        self.block = max(1, int(round(p["evaluate_period_s"] * self.config.fs)))
+
+        qos = sample_qos()
+        self.pub_state = self.create_publisher(String, TOPICS["supervisor_state"], event_qos(10))
+        self.pub_metrics = self.create_publisher(String, TOPICS["metrics"], event_qos(10))
+        self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
+        self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos)
+        self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos)
+        self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos)
+        self.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
+        self.create_subscription(String, "supervisor/request", self._on_request, 10)
+        self.client = AsyncParameterClient(self, p["damping_node"])
+
+        n = self.block
+        self._t = np.empty(n)
+        self._Y = np.empty((n, len(OSEM_NAMES)))
+        self._n = 0
+        self._td = np.empty(n)
+        self._U = np.empty((n, len(OSEM_NAMES)))
+        self._nd = 0
+        self._truth = []
+        self._truth_names = None
+        self.bad_samples = 0
+        self.param_failures = 0
+        self.param_sets = 0
+        self._desired = None         # parameters the damping node should have now
+        self._inflight = None        # (future, wall time sent, params)
+        self._applied = None
+        self.transitions = []
+        self._publish_state()
+        self._apply_state()
+        self.create_timer(float(p["metrics_period_s"]), self.publish_metrics)
+        self.create_timer(1.0, self.publish_diagnostics)
+
+    # ---------------------------------------------------------------- streams
+    def _on_osem(self, msg):
+        try:
+            y = qm.jointstate_to_array(msg, OSEM_NAMES, "position")
+            t = qm.stamp_to_sec(msg.header.stamp)
+        except qm.MessageError:
+            self.bad_samples += 1
+            return
+        if not np.all(np.isfinite(y)) or (self._n and t <= self._t[self._n - 1]):
+            # The damping node guards itself; the supervisor just skips such samples.
+            self.bad_samples += 1
+            return
+        self._t[self._n] = t
+        self._Y[self._n] = y
+        self._n += 1
+        if self._n == self.block:
+            self._evaluate()
+
+    def _on_drive(self, msg):
+        try:
+            u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
+        except qm.MessageError:
+            return
+        if not np.all(np.isfinite(u)) or self._nd >= self.block:
+            return
+        self._td[self._nd] = qm.stamp_to_sec(msg.header.stamp)
+        self._U[self._nd] = u
+        self._nd += 1
+
+    def _on_truth(self, msg):
+        if self._truth_names is None:
+            self._truth_names = list(msg.name)
+        try:
+            self._truth.append(qm.jointstate_to_array(msg, self._truth_names, "position"))
+        except qm.MessageError:
+            return
+        if len(self._truth) >= 4 * self.block:
+            self._flush_truth()
+
+    def _flush_truth(self):
+        if self._truth:
+            X = np.array(self._truth)
+            if np.all(np.isfinite(X)):
+                self.sup.update_truth(self._truth_names, X)
+            self._truth = []
+
+    def _on_event(self, msg):
+        try:
+            ev = qm.string_to_json(msg)
+        except qm.MessageError:
+            return
+        self.sup.note_event(ev)
+
+    def _on_request(self, msg):
+        try:
+            self.sup.request(msg.data.strip())
+        except ValueError as exc:
+            self.get_logger().warning(f"request refused: {exc}")
+            self._event({"type": "request_refused", "state": msg.data, "reason": str(exc)})
+
+    # ---------------------------------------------------------- state machine
+    def _evaluate(self):
+        changes = []
+        try:
+            if self._nd:
+                order = np.argsort(self._td[:self._nd], kind="stable")
+                changes += self.sup.update_drive(self._td[:self._nd][order],
+                                                 self._U[:self._nd][order])
+            changes += self.sup.update_osem(self._t[:self._n], self._Y[:self._n])
+        except ValueError as exc:
+            self.bad_samples += self._n
+            self.get_logger().warning(f"block skipped: {exc}")
+        self._n = 0
+        self._nd = 0
+        for tr in changes:
+            self.transitions.append(tr)
+            self.get_logger().info(f"{tr.from_state} -> {tr.to_state} at t={tr.t:.2f} s "
+                                   f"({tr.reason})")
+            self._event(tr.to_event())
+            if tr.to_state == "TRIPPED" and self.sup.metrics()["trips"]:
+                trip = self.sup.metrics()["trips"][-1]
+                self._event({"type": "trip", **trip})
+        if changes:
+            self._publish_state()
+            self._apply_state()
+        self._service_params()
+
+    def _apply_state(self):
+        state = self.sup.state
+        params = {"damping_enabled": state in ("DAMPING", "DAMPED")}
+        if state in self.gain_states:
+            params["gain_state"] = self.gain_states[state]
+        self._desired = params
+
+    def _service_params(self):
+        """Send the desired damping-node parameters; resend after a failure."""
+        now = time.monotonic()
+        if self._inflight is not None:
+            fut, sent, params = self._inflight
+            if fut.done():
+                self._inflight = None
+                res = fut.result()
+                ok = res is not None and all(r.successful for r in res.results)
+                if ok:
+                    self._applied = params
+                    self.param_sets += 1
+                else:
+                    self.param_failures += 1
+                    reasons = [r.reason for r in res.results] if res is not None else []
+                    self.get_logger().warning(f"damping node refused {params}: {reasons}")
+            elif now - sent > self.param_timeout_s:
+                self._inflight = None
+                self.param_failures += 1
+            else:
+                return
+        if self._desired is None or self._desired == self._applied:
+            return
+        if not self.client.services_are_ready():
+            return
+        params = dict(self._desired)
+        fut = self.client.set_parameters([Parameter(k, value=v) for k, v in params.items()])
+        self._inflight = (fut, now, params)
+
+    # ---------------------------------------------------------------- outputs
+    def _publish_state(self):
+        self.pub_state.publish(String(data=self.sup.state))
+
+    def _event(self, obj):
+        obj = dict(obj)
+        obj.setdefault("node", self.get_fully_qualified_name())
+        try:
+            self.pub_events.publish(qm.json_to_string(obj))
+        except qm.MessageError as exc:
+            self.get_logger().error(f"event not published: {exc}")
+
+    def metrics(self):
+        """The supervisor's metrics plus the node's own counters (dict)."""
+        self._flush_truth()
+        m = self.sup.metrics()
+        m["namespace"] = self.get_namespace()
+        m["bad_samples"] = self.bad_samples
+        m["param_sets"] = self.param_sets
+        m["param_failures"] = self.param_failures
+        return m
+
+    def publish_metrics(self):
+        """Publish the metrics JSON on supervisor/metrics."""
+        try:
+            self.pub_metrics.publish(qm.json_to_string(_json_safe(self.metrics())))
+        except Exception as exc:  # noqa: BLE001 -- at shutdown the context may be gone
+            self.get_logger().debug(f"metrics not published: {exc}")
+
+    def publish_diagnostics(self):
+        """Publish this node's DiagnosticStatus on /diagnostics."""
+        m = self.sup
+        values = {"state": m.state, "saturation_fraction": float(m.saturation_fraction),
+                  "max_blrms_m": float(np.max(m.blrms)), "bad_samples": self.bad_samples,
+                  "param_failures": self.param_failures, "n_trips": len(m._trips)}
+        level = "WARN" if m.state == "TRIPPED" or self.param_failures else "OK"
+        st = qm.diagnostic_status(self.get_name(), values, level, f"state {m.state}",
+                                  hardware_id=self.get_namespace())
+        try:
+            self.pub_diag.publish(qm.diagnostic_array([st], self.get_clock().now().nanoseconds))
+        except Exception:  # noqa: BLE001
+            pass
+
+    def write_summary(self, path=None):
+        """Write the metrics JSON to ``path`` (default ``summary_path``); returns the path."""
+        path = path or self.summary_path
+        if not path:
+            return None
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(_json_safe(self.metrics()), f, indent=2)
+        os.replace(tmp, path)     # never a half-written summary
+        return path
+
+    def on_shutdown(self):
+        """Final metrics on the topic and in the JSON summary."""
+        self.publish_metrics()
+        self.write_summary()
+
+
+def _json_safe(obj):
+    if isinstance(obj, dict):
+        return {str(k): _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def main(args=None):
+    """Console entry ``quad-supervisor``: run one supervisor node (``--ros-args``)."""
+    return run_nodes_main(lambda ctx: SupervisorNode(context=ctx), args=args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,134 @@
+"""The supervisor node with real rclpy nodes in one process.
+
+A stand-in damping node (a plain node with the two parameters the supervisor sets)
+records what the supervisor asks of it through the parameter service; synthetic OSEM
+streams drive the state machine through SAFE -> DAMPING -> DAMPED -> TRIPPED -> ...
+"""
+
+import json
+
+import numpy as np
+import pytest
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.conventions import OSEM_NAMES
+from quad_msgs_tools.node_runtime import event_qos, sample_qos
+from quad_msgs_tools.ros_testing import RosHarness
+from quad_damping.supervisor_node import SupervisorNode
+
+pytestmark = pytest.mark.ros
+
+FS = 128.0
+
+
+def make_rig(h, tmp_path, **over):
+    params = dict(fs=FS, band_hz=[0.1, 10.0], rms_time_s=0.5, settle_rms_m=1e-6,
+                  settle_hold_s=1.0, trip_rms_m=1e-4, trip_holdoff_s=1.0, engage_after_s=0.5,
+                  evaluate_period_s=0.125, summary_path=str(tmp_path / "summary.json"))
+    params.update(over)
+    sup = h.add(SupervisorNode(context=h.context, namespace="/quad", parameter_overrides=[
+        Parameter(k, value=v) for k, v in params.items()]))
+    damp = h.node("damping", namespace="/quad")
+    damp.declare_parameter("damping_enabled", True)
+    damp.declare_parameter("gain_state", "damping")
+    sets = []
+
+    def on_set(ps):
+        bad = [p for p in ps if p.name == "gain_state" and p.value == "refuse_me"]
+        if bad:
+            return SetParametersResult(successful=False, reason="refused")
+        sets.extend((p.name, p.value) for p in ps)
+        return SetParametersResult(successful=True)
+    damp.add_on_set_parameters_callback(on_set)
+    io = h.node("io", namespace="/quad")
+    pub = io.create_publisher(JointState, "osem", sample_qos())
+    ev_pub = io.create_publisher(String, "events", event_qos())
+    req_pub = io.create_publisher(String, "supervisor/request", 10)
+    states, metrics = [], []
+    io.create_subscription(String, "supervisor/state", lambda m: states.append(m.data),
+                           event_qos(10))
+    io.create_subscription(String, "supervisor/metrics", lambda m: metrics.append(m.data),
+                           event_qos(10))
+    assert h.spin_until(lambda: pub.get_subscription_count() > 0
+                        and sup.client.services_are_ready(), 10)
+    return sup, damp, sets, pub, ev_pub, req_pub, states, metrics
+
+
+def send_block(h, pub, t0, Y):
+    for i, y in enumerate(Y):
+        msg = qm.array_to_jointstate(y, OSEM_NAMES, "position",
+                                     stamp_ns=round((t0 + i / FS) * 1e9))
+        pub.publish(msg)
+        if i % 16 == 15:
+            h.spin_for(0.002)
+    h.spin_for(0.05)
+
+
+def test_states_follow_settling_and_faults_and_drive_the_damping_node(tmp_path):
+    with RosHarness() as h:
+        sup, damp, sets, pub, ev_pub, _, states, metrics = make_rig(h, tmp_path)
+        t = np.arange(int(20 * FS)) / FS
+        Y = np.zeros((t.size, 6))
+        kick = t >= 1.0
+        Y[kick, 0] = 1e-5 * np.exp(-(t[kick] - 1.0) / 0.5) * np.sin(2 * np.pi * 1.0 * t[kick])
+        fault = (t >= 7.0) & (t < 8.0)
+        Y[fault, 3] = 1e-3 * np.sin(2 * np.pi * 3.0 * t[fault])
+        ev_pub.publish(qm.json_to_string({"type": "kick", "t": 1.0, "dof": "L", "size": 1e-3}))
+        ev_pub.publish(qm.json_to_string({"type": "law_switch", "t": 2.0, "from": "simple",
+                                          "to": "modal"}))
+        h.spin_for(0.1)
+        send_block(h, pub, 0.0, Y)
+        assert h.spin_until(lambda: states[-1:] == ["DAMPED"] and len(states) >= 5, 5), states
+        assert states[:3] == ["SAFE", "DAMPING", "DAMPED"]
+        assert states[3:] == ["TRIPPED", "DAMPING", "DAMPED"]
+        # what the damping node was told, in order (the latest wish wins, so fast
+        # successive states may merge into one request)
+        assert h.spin_until(lambda: sets[-2:] == [("damping_enabled", True),
+                                                  ("gain_state", "low_noise")], 5), sets
+        assert sets[0] == ("damping_enabled", False)
+        enabled = [v for n, v in sets if n == "damping_enabled"]
+        assert enabled[:2] == [False, True]
+        assert False in enabled[2:] and enabled[-1] is True      # tripped, then back
+        assert damp.get_parameter("damping_enabled").value is True
+        assert damp.get_parameter("gain_state").value == "low_noise"
+        m = sup.metrics()
+        assert m["n_trips"] == 1 and m["trips"][0]["channel"] == "LF"
+        assert m["n_law_switches"] == 1
+        (d,) = m["disturbances"]
+        assert d["settle_time_s"] is not None and 0 < d["settle_time_s"] < 5
+        sup.on_shutdown()
+        summary = json.loads((tmp_path / "summary.json").read_text())
+        assert summary["n_trips"] == 1 and summary["state"] == "DAMPED"
+        assert set(summary["time_in_state_s"]) == {"SAFE", "DAMPING", "DAMPED", "TRIPPED"}
+        assert h.spin_until(lambda: metrics, 2)
+        assert json.loads(metrics[-1])["namespace"] == "/quad"
+
+
+def test_requests_and_refusals(tmp_path):
+    with RosHarness() as h:
+        sup, damp, sets, pub, _, req_pub, states, _ = make_rig(
+            h, tmp_path, engage_after_s=-1.0, damped_gain_state="refuse_me")
+        t = np.arange(int(1 * FS)) / FS
+        send_block(h, pub, 0.0, np.zeros((t.size, 6)))
+        assert states == ["SAFE"]
+        req_pub.publish(String(data="BOGUS"))
+        req_pub.publish(String(data="DAMPED"))
+        h.spin_for(0.1)
+        send_block(h, pub, 1.0, np.zeros((t.size, 6)))
+        assert h.spin_until(lambda: states[-1] == "DAMPED", 3), states
+        # the damping node refused the DAMPED gain state: counted, retried, not applied
+        h.spin_for(0.2)
+        send_block(h, pub, 2.0, np.zeros((t.size, 6)))
+        assert sup.param_failures >= 1
+        assert damp.get_parameter("gain_state").value == "damping"
+
+
+def test_bad_configuration_refuses_to_start(tmp_path):
+    with RosHarness() as h:
+        with pytest.raises(ValueError, match="below trip_rms_m"):
+            SupervisorNode(context=h.context, parameter_overrides=[
+                Parameter("settle_rms_m", value=1.0), Parameter("trip_rms_m", value=0.5)])
