@@ -33,10 +33,10 @@ modal:
   # our reading of paper Sec. V.B), position or velocity.
   Q_states: both
   families:
-    L:   {dofs: [L],       R: 0.1}
-    V:   {dofs: [V],       R: 0.1}
-    Y:   {dofs: [Y],       R: 0.1}
-    TRP: {dofs: [T, R, P], R: [0.1, 0.1, 0.1]}
+    L:   {dofs: [L],       R: 1.01e-2}                     # J = 1.02: 1/e 8.45 s, 5.5e-21 m/rtHz at 10 Hz
+    V:   {dofs: [V],       R: 3.16e-2}                     # J = 1.02: 1/e 8.5 s, 5.4e-18 m/rtHz
+    Y:   {dofs: [Y],       R: 4.64e-4}                     # J = 0.13: 1/e 3.55 s, 7.4e-19 rad/rtHz
+    TRP: {dofs: [T, R, P], R: [8.65e-4, 1.33e-3, 1.57e-3]}  # J = 0.25: 1/e 4.45 s, P 2.2e-18 rad/rtHz
 
   study:
     decay_time_goal_s: 10.0      # s, 1/e damping time goal (paper Sec. II, Eq. 12 normalisation)

@@ -620,7 +620,7 @@ class ModalDesign:
         Cg = g[:, None] * C
         return A + Bu @ Cg, Be, Cg
 
-    def discrete_ss(self, fs, families=None):
+    def discrete_ss(self, fs, families=None, with_layout=False):
         """Discrete realisation at ``fs`` [Hz]: exact ZOH observer, bilinear filters.
 
         ``x[k+1] = Ad x[k] + Bde e[k] + Bdu u[k]``, ``u_raw[k] = Cd x[k]``. The observer
@@ -630,12 +630,16 @@ class ModalDesign:
         Returns
         -------
         Ad, Bde, Bdu, Cd : ndarrays
+        layout : list of (family, start, n_modes, n_filter_states)
+            Only with ``with_layout=True``: where each family's ``[x_hat; filters]``
+            block starts in the state vector (``x_hat = [q_hat; q_hat']``).
         """
         if not (np.isfinite(fs) and fs > 0):
             raise ValueError(f"sample rate must be positive, got {fs}")
         dt = 1.0 / fs
         names = list(self.families) if families is None else list(families)
-        As, Bes, Bus, Cs = [], [], [], []
+        As, Bes, Bus, Cs, layout = [], [], [], [], []
+        start = 0
         for name in names:
             f = self.families[name]
             m = f.modes.size
@@ -667,7 +671,10 @@ class ModalDesign:
             Bes.append(np.vstack([Gam[:, :6], np.zeros((nf, 6))]))
             Bus.append(np.vstack([Gam[:, 6:], np.zeros((nf, 6))]))
             Cs.append(np.hstack([-Pproj @ Df @ Cq, -Pproj @ Cf]))
-        return (scipy.linalg.block_diag(*As), np.vstack(Bes), np.vstack(Bus), np.hstack(Cs))
+            layout.append((name, start, m, nf))
+            start += no + nf
+        out = (scipy.linalg.block_diag(*As), np.vstack(Bes), np.vstack(Bus), np.hstack(Cs))
+        return out + (layout,) if with_layout else out
 
 
 def _zoh(A, B, dt):
@@ -809,7 +816,8 @@ class ModalController:
         self.sensing = np.asarray(sensing, float)
         self.actuation = np.asarray(actuation, float)
         self.families = list(design.families) if families is None else list(families)
-        self._A, self._Be, self._Bu, self._C = design.discrete_ss(self.fs, self.families)
+        self._A, self._Be, self._Bu, self._C, self._layout = design.discrete_ss(
+            self.fs, self.families, with_layout=True)
         # the sensing matrix is folded into the input matrix: one product per sample
         self._By = self._Be @ self.sensing
         self.gains = _gain_vector(gains)
@@ -819,6 +827,17 @@ class ModalController:
     @property
     def n_states(self):
         return self._A.shape[0]
+
+    def estimates(self):
+        """Current modal estimates per family: ``{family: (q_hat (m,), q_hat' (m,))}``.
+
+        ``q_hat[k]`` is the prediction of ``q`` at the current sample from the samples
+        before it (the observer is predictive).
+        """
+        out = {}
+        for name, start, m, _ in self._layout:
+            out[name] = (self._x[start:start + m].copy(), self._x[start + m:start + 2 * m].copy())
+        return out
 
     def set_gains(self, gains):
         """Change the per-DOF gain-state multipliers (6,); validated before use."""
