@@ -14,6 +14,9 @@ suspension:
   gravity_m_s2: 9.81            # m/s^2, value of the 2005 model (quadopt.m g)
   loss:
     mechanical_q: 1.0e6         # structural Q of every mode; Strain & Shapiro 2012 Sec. II ("perhaps Q ~ 1e6")
+    # viscous equivalent: 'modal' = Q exactly per mode (dense C; see docs/model.md),
+    # 'rayleigh' = C = a M + b K (Q at the lowest and highest modes, exact roll-off)
+    model: modal
 
   stages:
     - name: M0                  # top mass (stage N)

@@ -169,6 +169,9 @@ class SuspensionSpec:
     gravity_m_s2 : float
     mechanical_q : float
         Quality factor applied to every mode (structural loss, loss angle 1/Q).
+    damping_model : str
+        ``'modal'`` (Q exactly at every mode) or ``'rayleigh'`` (C = a M + b K, Q at
+        the lowest and highest modes, higher between); see ``SuspensionModel.C``.
     stages : tuple of StageSpec
         Top to bottom.
     wire_sets : tuple of WireSetSpec
@@ -184,6 +187,7 @@ class SuspensionSpec:
     wire_sets: tuple
     perturbation: PerturbationSpec = field(default_factory=PerturbationSpec)
     source: str = "<dict>"
+    damping_model: str = "modal"
 
     @property
     def stage_names(self):
@@ -364,6 +368,13 @@ def parse_suspension(data, source="<dict>"):
     if q < 0.5:
         raise ConfigError(f"loss: mechanical Q {q} < 0.5 is over-damped; structural loss "
                           "expects Q >> 1")
+    damping_model = str(loss.get("model", "modal"))
+    if damping_model not in ("modal", "rayleigh"):
+        raise ConfigError(f"loss.model: expected 'modal' or 'rayleigh', got "
+                          f"{damping_model!r}")
+    unknown = set(loss) - {"mechanical_q", "loss_angle", "model"}
+    if unknown:
+        raise ConfigError(f"loss: unknown entries {sorted(unknown)}")
 
     stages_raw = _req(data, "stages", "suspension")
     if not isinstance(stages_raw, list) or not stages_raw:
@@ -427,7 +438,8 @@ def parse_suspension(data, source="<dict>"):
         raise ConfigError("wire_sets: names must be unique")
 
     pert = _perturbation(data.get("perturbation"), sets, names)
-    spec = SuspensionSpec(name, g, q, tuple(stages), tuple(sets), pert, str(source))
+    spec = SuspensionSpec(name, g, q, tuple(stages), tuple(sets), pert, str(source),
+                          damping_model)
     check_geometry(spec)
     return spec
 

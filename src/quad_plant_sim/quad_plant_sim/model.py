@@ -405,9 +405,15 @@ class SuspensionModel:
         Generalised force per unit suspension-point displacement ``SP.L .. SP.Y``
         [N/m, N/rad, N m/m, N m/rad].
     C : numpy.ndarray, shape (n, n)
-        Viscous equivalent of the structural loss: every mode gets damping ratio
-        1 / (2 Q) at its own frequency, C = M Phi diag(2 zeta w_i) Phi^T M with Phi
-        mass-normalised.
+        Viscous equivalent of the structural loss. ``loss.model: modal`` (default):
+        every mode gets damping ratio 1 / (2 Q) at its own frequency,
+        C = M Phi diag(2 zeta w_i) Phi^T M with Phi mass-normalised; this C is dense,
+        so it adds a direct path between all stages that dominates the top-to-bottom
+        transfer functions far above the modes (relative error of M0.L -> L3.L at Q 1e6:
+        2e-7 at 10 Hz, 3e-4 at 20 Hz, 1.5 % at 30 Hz, x2.5 at 50 Hz).
+        ``loss.model: rayleigh``: C = a M + b K with zeta = 1 / (2 Q) at the lowest and
+        highest modes (Q up to ~3x higher between); it keeps the coupling topology of
+        K, so the high-frequency roll-off is exact.
     equilibrium : dict
         ``com_m`` (n_stages, 3) c.o.m. positions, ``rotation`` (n_stages, 3, 3),
         ``tension_n`` per wire set (array per wire), ``newton_iterations``.
@@ -439,8 +445,14 @@ class SuspensionModel:
         self._w = np.sqrt(w2)
         self._phi = phi
         zeta = 1.0 / (2.0 * spec.mechanical_q)
-        mp = M @ phi
-        self.C = mp @ np.diag(2.0 * zeta * self._w) @ mp.T
+        if spec.damping_model == "rayleigh":
+            w1, wn = self._w[0], self._w[-1]
+            beta = 2.0 * zeta / (w1 + wn)
+            alpha = beta * w1 * wn
+            self.C = alpha * M + beta * K
+        else:
+            mp = M @ phi
+            self.C = mp @ np.diag(2.0 * zeta * self._w) @ mp.T
         for a in (self.M, self.K, self.G, self.C, self._w, self._phi):
             a.setflags(write=False)
         self._modes = None

@@ -374,3 +374,25 @@ def test_unstable_equilibrium_is_rejected():
     spec = parse_suspension(bad)
     with pytest.raises(ConfigError, match=r"wire_sets\[3\]\.lower_points_m.*unstable in L3"):
         build_model(spec)
+
+
+def test_rayleigh_loss_keeps_topology_and_roll_off(quad):
+    from dataclasses import replace
+    ray = build_model(replace(quad.spec, damping_model="rayleigh"))
+    np.testing.assert_allclose(ray.K, quad.K)
+    # C has no entry where neither M nor K couples
+    zero = (np.abs(quad.K) < 1e-12 * np.abs(quad.K).max()) & (quad.M == 0)
+    assert np.all(np.abs(ray.C[zero]) < 1e-12 * np.abs(ray.C).max())
+    i, j = quad.dof_names.index("M0.L"), quad.dof_names.index("L3.L")
+    assert zero[i, j]
+    assert abs(quad.C[i, j]) > 1e-3 * abs(quad.C[i, i])     # modal C couples M0 to L3
+    ev = np.linalg.eigvals(ray.state_space().A)
+    q = np.abs(ev) / (-2 * ev.real)
+    assert q.min() == pytest.approx(quad.spec.mechanical_q, rel=1e-3)
+    assert q.max() < 4 * quad.spec.mechanical_q
+    f = np.array([50.0, 100.0])
+    for mdl, lo, hi in ((ray, -8.3, -7.7), (quad, -7.0, -1.0)):
+        h = np.abs(mdl.frequency_response(f, ["M0.L"], ["L3.L"])[:, 0, 0])
+        slope = np.log(h[1] / h[0]) / np.log(2.0)
+        # modal C's direct path flattens the roll-off far above the modes (documented)
+        assert lo < slope < hi, (mdl.spec.damping_model, slope)
