@@ -27,10 +27,12 @@ topic filters, decoding with the ``rosbags`` Jazzy typestore or handing raw CDR 
 import os
 import shutil
 import sqlite3
+import struct
 import time
 from collections import namedtuple
 from pathlib import Path
 
+import numpy as np
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.errors import ReaderError, WriterError
 from rosbags.typesys import Stores, get_typestore
@@ -81,6 +83,10 @@ def decode_cdr(data, msgtype):
             return deserialize_message(bytes(data), cls)
         except Exception:
             raise BagError(f"cannot decode {msgtype}: {first}") from None
+
+
+class _FallBack(Exception):
+    """Internal: the fast chunk path cannot read this file; use the generic one."""
 
 
 class BagError(RuntimeError):
@@ -461,6 +467,114 @@ class BagReader:
             yield topic, t_ns, msg
         if n_bad > 10:
             self.problems.append(f"{n_bad} messages in all did not decode")
+
+    def batches(self, topics=None, max_messages=65536):
+        """Yield raw messages grouped by topic, a block at a time, in log-time order of blocks.
+
+        Much faster than :meth:`messages` for high-rate topics: for an indexed MCAP each
+        chunk is read once and its message index gives every record's offset, so no
+        per-message parsing happens in Python. Other bags are grouped from
+        :meth:`messages`. Within a block, messages of different topics are not
+        interleaved; blocks follow each other in time.
+
+        Parameters
+        ----------
+        topics : iterable of str, optional
+        max_messages : int
+            Block size of the generic path.
+
+        Yields
+        ------
+        dict
+            topic -> (log times [ns] as int64 array, list of CDR bytes).
+        """
+        want = None if topics is None else set(topics)
+        storages = self._mcap_storages()
+        if storages is not None:
+            try:
+                for st in storages:
+                    yield from self._mcap_chunk_batches(st, want)
+                return
+            except _FallBack:
+                pass      # nothing yielded yet (checked below); take the generic path
+        block = {}
+        n = 0
+        for topic, t_ns, data in self.messages(topics=want, raw=True):
+            logs, raws = block.setdefault(topic, ([], []))
+            logs.append(t_ns)
+            raws.append(data)
+            n += 1
+            if n >= max_messages:
+                yield {t: (np.asarray(a, dtype=np.int64), b) for t, (a, b) in block.items()}
+                block, n = {}, 0
+        if block:
+            yield {t: (np.asarray(a, dtype=np.int64), b) for t, (a, b) in block.items()}
+
+    def _mcap_storages(self):
+        """rosbags MCAP storage readers usable by the chunk path, or None."""
+        if self._reader is None or self.storage != "mcap":
+            return None
+        if getattr(self._reader, "compression_mode", None):
+            return None
+        st = self._reader.storage
+        storages = getattr(st, "storages", None)
+        if storages is None:
+            storages = [st]
+        for s in storages:
+            if not hasattr(s, "chunks") or not s.chunks or s.bio is None:
+                return None
+            if any(c.message_index_length == 0 for c in s.chunks):
+                return None
+        return storages
+
+    def _mcap_chunk_batches(self, st, want):
+        from rosbags.rosbag2.storage_mcap import decompress
+        topic_of = {cid: ch.topic for cid, ch in st.channels.items()}
+        ids = {cid for cid, tp in topic_of.items() if want is None or tp in want}
+        bio = st.bio
+        first = True
+        for ch in sorted(st.chunks, key=lambda c: c.message_start_time):
+            if not any(ch.channel_count.get(c, 0) for c in ids):
+                continue
+            try:
+                bio.seek(ch.chunk_start_offset + 9 + 24)
+                crc = struct.unpack("<I", bio.read(4))[0]
+                bio.seek(ch.chunk_start_offset + 9 + 40 + len(ch.compression))
+                comp = bio.read(ch.compressed_size)
+                data = decompress(comp, ch.compression, ch.uncompressed_size, crc)
+                bio.seek(ch.chunk_start_offset + ch.chunk_length)
+                index = bio.read(ch.message_index_length)
+            except (ReaderError, OSError, struct.error) as exc:
+                if first:
+                    raise _FallBack() from None
+                self.truncated = True
+                self.problems.append(f"reading stopped early in a chunk: {exc}")
+                return
+            first = False
+            u8 = np.frombuffer(data, dtype=np.uint8)
+            base = ch.chunk_start_offset + ch.chunk_length
+            out = {}
+            for cid in sorted(ids):
+                off = ch.message_index_offsets.get(cid)
+                if off is None:
+                    continue
+                p = off - base
+                # MessageIndex: op(1) len(8) channel(2) records_len(4) (time u64, offset u64)*
+                rl = struct.unpack_from("<I", index, p + 11)[0]
+                pairs = np.frombuffer(index, dtype="<u8", count=rl // 8, offset=p + 15)
+                pairs = pairs.reshape(-1, 2)
+                logs = pairs[:, 0].astype(np.int64)
+                offs = pairs[:, 1].astype(np.int64)
+                # Message record: op(1) len(8) channel(2) seq(4) log(8) publish(8) data
+                idx8 = offs[:, None] + 1 + np.arange(8)
+                lens = u8[idx8].copy().view("<u8")[:, 0].astype(np.int64) - 22
+                starts = offs + 31
+                order = np.argsort(logs, kind="stable")
+                logs, starts, lens = logs[order], starts[order], lens[order]
+                raws = [data[a:a + n] for a, n in zip(starts.tolist(), lens.tolist())]
+                out[topic_of[cid]] = (logs, raws)
+            if out:
+                yield out
 
     def _records(self, want):
         if self._reader is None:

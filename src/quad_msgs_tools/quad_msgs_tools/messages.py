@@ -24,7 +24,8 @@ __all__ = [
     "MessageError", "jointstate_to_array", "array_to_jointstate", "wrench_to_array",
     "array_to_wrench", "string_to_json", "json_to_string", "nonfinite_channels",
     "stamp_to_ns", "stamp_to_sec", "ns_to_stamp", "sec_to_stamp", "diagnostic_status",
-    "diagnostic_array", "diagnostic_values", "JointStateBatchDecoder", "WRENCH_FIELDS",
+    "diagnostic_array", "diagnostic_values", "JointStateBatchDecoder", "JointStateBatchEncoder",
+    "WRENCH_FIELDS",
 ]
 
 #: Order of the six numbers of a WrenchStamped as an array: force x, y, z [N], torque
@@ -555,3 +556,57 @@ class JointStateBatchDecoder:
                 if len(self.errors) < 100:
                     self.errors.append((int(i), f"{type(exc).__name__}: {exc}"))
         return stamps, values, ok
+
+
+class JointStateBatchEncoder:
+    """Serialize many JointState messages of one layout at once (the decoder's inverse).
+
+    One template message is serialized with rclpy; stamps and values of a batch are then
+    written into copies of it with numpy. Used to synthesise long bags quickly.
+
+    Parameters
+    ----------
+    names : sequence of str
+    field : {'position', 'velocity', 'effort'}
+    frame_id : str
+    """
+
+    def __init__(self, names, field="position", frame_id=""):
+        from rclpy.serialization import serialize_message
+        m = array_to_jointstate(np.zeros(len(names)), names, field=field, frame_id=frame_id)
+        raw = bytes(serialize_message(m))
+        lay = _cdr_jointstate_layout(raw)
+        self._tmpl = np.frombuffer(raw, dtype=np.uint8).copy()
+        # rclpy leaves padding uninitialised; zero it so output is deterministic
+        keep = np.zeros(raw.__len__(), dtype=bool)
+        for a, b in lay["fixed"]:
+            keep[a:b] = True
+        keep[4:12] = True
+        self._tmpl[~keep] = 0
+        self.L = len(raw)
+        self.m = len(names)
+        self.off = lay["fields"][field][0]
+
+    def encode(self, stamps_ns, values):
+        """Serialized messages for stamps [ns] (k,) and values (k, len(names)).
+
+        Returns
+        -------
+        list of bytes
+        """
+        stamps_ns = np.asarray(stamps_ns, dtype=np.int64)
+        values = np.asarray(values, dtype=np.float64)
+        k = stamps_ns.size
+        if values.shape != (k, self.m):
+            raise MessageError(f"values have shape {values.shape}, expected ({k}, {self.m})")
+        if k and stamps_ns.min() < 0:
+            raise MessageError("negative stamp")
+        buf = np.tile(self._tmpl, (k, 1))
+        sec, nsec = np.divmod(stamps_ns, 1_000_000_000)
+        buf[:, 4:8] = sec.astype("<i4").view(np.uint8).reshape(k, 4)
+        buf[:, 8:12] = nsec.astype("<u4").view(np.uint8).reshape(k, 4)
+        buf[:, self.off:self.off + 8 * self.m] = (
+            values.astype("<f8").view(np.uint8).reshape(k, 8 * self.m))
+        data = buf.tobytes()
+        L = self.L
+        return [data[i * L:(i + 1) * L] for i in range(k)]
