@@ -21,7 +21,7 @@ REFERENCE = {
 }
 # Requirement of issue 2: every mode within 2 %.
 REQUIRED_TOL = 0.02
-# What this model achieves (measured 2026-12-12, max |dev| 0.012 %): a regression guard so
+# What this model achieves (measured 2026-12-12, max |dev| 0.013 %): a regression guard so
 # that a physics change that moves any mode by more than 0.05 % is noticed. No mode needs
 # a wider per-mode tolerance.
 ACHIEVED_TOL = 5e-4
