@@ -425,6 +425,10 @@ class NoiseGenerator:
         noise config (256 s).
     f_min : float, optional
         Nothing is synthesised below this frequency [Hz] (default: all bins above DC).
+    offset : int, optional
+        The stream starts (and restarts on ``reset``) at this sample of the underlying
+        seeded sequence. Streams that share a segment length but differ in offset
+        synthesise their new segments at different times (spreads the cost).
 
     Notes
     -----
@@ -434,7 +438,10 @@ class NoiseGenerator:
     of the record is the integral of the PSD). DC and Nyquist bins are zero.
     """
 
-    def __init__(self, asd, fs, seed, segment_duration=None, f_min=None):
+    def __init__(self, asd, fs, seed, segment_duration=None, f_min=None, offset=0):
+        if isinstance(offset, bool) or int(offset) != offset or offset < 0:
+            raise ValueError(f"offset must be an integer >= 0, got {offset!r}")
+        self.offset = int(offset)
         fs = float(fs)
         if not np.isfinite(fs) or fs <= 0:
             raise ValueError(f"sample rate must be finite and > 0 Hz, got {fs}")
@@ -466,8 +473,8 @@ class NoiseGenerator:
         self.reset()
 
     def reset(self):
-        """Restart the stream at sample 0 (the same samples again)."""
-        self.position = 0
+        """Restart the stream (the same samples again)."""
+        self._pos = self.offset
         self._block_index = -1
         self._block = np.zeros(0)
         self._seg_cache = {}
@@ -506,15 +513,20 @@ class NoiseGenerator:
         out = np.empty(n)
         i = 0
         while i < n:
-            m, off = divmod(self.position, self.hop)
+            m, off = divmod(self._pos, self.hop)
             if m != self._block_index:
                 self._block = self._hop_block(m)
                 self._block_index = m
             take = min(n - i, self.hop - off)
             out[i:i + take] = self._block[off:off + take]
             i += take
-            self.position += take
+            self._pos += take
         return out
+
+    @property
+    def position(self):
+        """Samples delivered since the last ``reset``."""
+        return self._pos - self.offset
 
 
 def synthesize(asd, fs, n, seed, **kwargs):

@@ -18,7 +18,9 @@ suspension cage, which moves rigidly with the suspension point, so a reading is
 
 Noise is deterministic from the seed: stream ``i`` (OSEMs F1..SD are 0..5, the
 suspension-point DOFs L..Y are 6..11) is a :class:`~quad_plant_sim.noise.NoiseGenerator`
-seeded with ``SeedSequence(seed, spawn_key=(i,))``, and sample ``k`` always uses the
+seeded with ``SeedSequence(seed, spawn_key=(i,))`` and started at sample
+``offset = i * H // 12`` of that sequence (``H`` = half a synthesis segment; the
+offsets spread the segment renewals), and sample ``k`` always uses the
 ``k``-th sample of each stream, whether a disturbance is switched on or off (switching
 only multiplies it by 0 or its scale), so runs with the same seed and the same inputs
 are identical.
@@ -156,12 +158,17 @@ class PlantSimulator:
         seg = cfg["synthesis"]["segment_duration_s"]
         fmin = cfg["synthesis"].get("f_min_hz")
         ss = lambda i: np.random.SeedSequence(self.seed, spawn_key=(i,))  # noqa: E731
+        # Stream i starts at sample i * H / 12 of its sequence (H = half a segment), so
+        # the 12 streams renew their segments at different samples: 12 stalls of ~5 ms
+        # instead of one of ~60 ms (matters for the real-time node at 512 Hz).
+        hop = qnoise.NoiseGenerator(lambda f: np.zeros_like(f), fs, 0, seg).hop
+        off = [(i * hop) // 12 for i in range(12)]
         self._gen_osem = [qnoise.NoiseGenerator(
-            lambda f: qnoise.osem_noise_asd(f, config=cfg), fs, ss(i), seg, fmin)
+            lambda f: qnoise.osem_noise_asd(f, config=cfg), fs, ss(i), seg, fmin, off[i])
             for i in range(6)]
         self._gen_sp = [qnoise.NoiseGenerator(
             lambda f, d=d: qnoise.suspoint_asd(f, d, model=suspoint_model, config=cfg),
-            fs, ss(6 + i), seg, fmin) for i, d in enumerate(DOFS)]
+            fs, ss(6 + i), seg, fmin, off[6 + i]) for i, d in enumerate(DOFS)]
         self._block = max(int(noise_block), 2)
         self.reset()
 

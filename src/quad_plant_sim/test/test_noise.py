@@ -147,6 +147,14 @@ def test_same_seed_same_samples_any_blocks():
     h = nz.NoiseGenerator(nz.osem_noise_asd, 512.0, seed=np.random.SeedSequence(5),
                           segment_duration=1.0)
     np.testing.assert_array_equal(h.next(5000), ref)
+    # An offset stream is the same sequence, shifted (and shifts across segment joins).
+    for off in (100, 300):
+        o = nz.NoiseGenerator(nz.osem_noise_asd, 512.0, seed=5, segment_duration=1.0,
+                              offset=off)
+        np.testing.assert_array_equal(o.next(2000), ref[off:off + 2000])
+        assert o.position == 2000
+    with pytest.raises(ValueError, match="offset"):
+        nz.NoiseGenerator(nz.osem_noise_asd, 512.0, seed=5, offset=-1)
     other = nz.NoiseGenerator(nz.osem_noise_asd, 512.0, seed=6, segment_duration=1.0)
     assert np.corrcoef(other.next(5000), ref)[0, 1] < 0.1
 

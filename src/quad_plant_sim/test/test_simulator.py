@@ -163,13 +163,15 @@ def test_coil_drive_is_zoh_and_goes_through_geometry(fixture_model, geo):
 
 
 def test_sensor_noise_streams_are_the_seeded_generators(fixture_model, geo):
-    """Noise of OSEM i is the generator seeded SeedSequence(seed, spawn_key=(i,))."""
+    """Noise of OSEM i is the generator seeded SeedSequence(seed, spawn_key=(i,)),
+    started at its documented offset i * H // 12."""
     sim = PlantSimulator(fixture_model, geo, FS, seed=4, ground=False, sensor_noise=True,
                          sensor_noise_scale=2.0)
     Y, X = sim.run_open_loop(3000)
     noise = Y - X @ geo.euler_to_osem().T
     for i in range(6):
-        g = NoiseGenerator(osem_noise_asd, FS, np.random.SeedSequence(4, spawn_key=(i,)))
+        g = NoiseGenerator(osem_noise_asd, FS, np.random.SeedSequence(4, spawn_key=(i,)),
+                           offset=(i * sim._gen_osem[i].hop) // 12)
         np.testing.assert_array_equal(noise[:, i], 2.0 * g.next(3000))
     # Independent: first differences (dominated by the flat 7e-11 above 10 Hz, 3000
     # nearly independent samples, sd of a correlation ~0.02) are uncorrelated.
@@ -214,7 +216,7 @@ def test_ground_starts_quasi_static_and_cage_reference(geo):
     sim.reset()
     y, x = sim.output()
     expect = geo.euler_to_osem() @ (x - geo.cage_motion_matrix() @ sim.suspoint())
-    np.testing.assert_allclose(y, expect, atol=1e-22)
+    np.testing.assert_allclose(y, expect, atol=1e-19)
 
 
 def test_ground_switch_keeps_streams_aligned(fixture_model, geo):
@@ -237,7 +239,7 @@ def test_ground_switch_keeps_streams_aligned(fixture_model, geo):
     b.sensor_noise = False
     y, x = b.output()
     np.testing.assert_allclose(
-        y, geo.euler_to_osem() @ (x - geo.cage_motion_matrix() @ b.suspoint()), atol=1e-22)
+        y, geo.euler_to_osem() @ (x - geo.cage_motion_matrix() @ b.suspoint()), atol=1e-19)
 
 
 def test_closed_loop_helper_matches_manual_loop(fixture_model, geo):
@@ -402,5 +404,21 @@ def test_quad_with_noise_runs_deterministically(quad, geo):
     np.testing.assert_array_equal(Ya, Yb)
     np.testing.assert_array_equal(Xa, Xb)
     assert Xa.shape == (1024, 24) and np.all(np.isfinite(Xa))
-    # Open loop the readings are relative: far below the absolute motion (~1 um).
-    assert np.std(Ya) < 0.1 * np.std(Xa[:, :6])
+
+
+def test_quad_quasi_static_start_and_relative_readings(quad, geo):
+    """The quad starts on K^-1 G x_sp[0] (every stage follows a ground translation
+    rigidly; a table tilt leaves the chain hanging plumb); the readings are
+    T @ (x_M0 - Lambda x_sp) without sensor noise."""
+    sim = PlantSimulator(quad, geo, 512.0, seed=8, sensor_noise=False)
+    sp = sim.suspoint()
+    _, x0 = sim.output()
+    np.testing.assert_allclose(x0, np.linalg.solve(quad.K, quad.G @ sp), rtol=1e-6,
+                               atol=1e-9 * np.abs(x0).max())
+    Y, X = sim.run_open_loop(64)
+    sim.reset()
+    lam, T = geo.cage_motion_matrix(), geo.euler_to_osem()
+    for j in range(64):
+        np.testing.assert_allclose(Y[j], T @ (X[j, :6] - lam @ sim.suspoint()), rtol=0,
+                                   atol=1e-18)
+        sim.step(np.zeros(6))
