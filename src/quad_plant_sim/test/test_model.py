@@ -396,3 +396,43 @@ def test_rayleigh_loss_keeps_topology_and_roll_off(quad):
         slope = np.log(h[1] / h[0]) / np.log(2.0)
         # modal C's direct path flattens the roll-off far above the modes (documented)
         assert lo < slope < hi, (mdl.spec.damping_model, slope)
+
+
+def test_without_assumed_products_of_inertia_matches_to_printed_precision(quad):
+    """The 2005 set has no products of inertia; without the config's assumed ones the
+    model reproduces the printed table to its 4-digit rounding (|dev| < 0.01 %)."""
+    spec = quad.spec
+    for s in spec.stages:
+        inertia = s.inertia_kg_m2.copy()
+        inertia[0, 1] = inertia[1, 0] = 0.0
+        spec = spec.replace_stage(s.name, inertia_kg_m2=inertia)
+    fams = _by_family(build_model(spec))
+    for fam, ref in REFERENCE.items():
+        got = np.array(fams[fam])
+        # half a unit of the 4th printed digit, relative
+        assert np.all(np.abs(got - np.array(ref)) <= 1e-4 * np.array(ref) + 5e-5), fam
+
+
+def test_newton_failure_and_compressed_wire_are_reported():
+    spec = load_suspension("quad_aligo.yaml")
+    asm = qmodel._Assembly(spec)
+    c, rot, w = asm.nominal_state()
+    l0, w0 = asm.rest_from_statics(c, rot, w)
+    start = asm._apply(c, rot, w, np.r_[np.full(asm.nq, 2e-3), np.zeros(asm.nt)])
+    with pytest.raises(ConfigError, match="equilibrium: Newton iteration did not converge"):
+        asm.solve_equilibrium(*start, l0, w0, max_iter=1)
+    # converges from the same start with the default budget
+    asm.solve_equilibrium(*start, l0, w0)
+    # all four wires on one side of the c.o.m.: the far pair would have to push
+    one_side = {"suspension": {
+        "name": "lopsided", "stages": [{"name": "M0", "mass_kg": 10.0,
+                                        "inertia_kg_m2": {"xx": 0.2, "yy": 0.1, "zz": 0.25}}],
+        "wire_sets": [{"upper": "SP", "lower": "M0", "count": 4, "length_m": 0.5,
+                       "radius_m": 2e-4, "youngs_modulus_pa": 2e11,
+                       "upper_points_m": [[0.05, 0.1, 0], [-0.05, 0.1, 0], [0.05, 0.2, 0],
+                                          [-0.05, 0.2, 0]],
+                       "lower_points_m": [[0.05, 0.1, 0], [-0.05, 0.1, 0], [0.05, 0.2, 0],
+                                          [-0.05, 0.2, 0]]}]}}
+    with pytest.raises(ConfigError, match=r"wire_sets\[0\]: wire \d would need a tension of "
+                                          r"-.* a wire cannot push"):
+        build_model(parse_suspension(one_side))
