@@ -60,6 +60,7 @@ _READ_ONLY = {
     "kicks": (Parameter.Type.STRING_ARRAY, "scheduled kicks 'T:DOF:SIZE[:KIND]'"),
     "lockstep_timeout_s": (0.5, "wall time to wait for a drive before counting a miss [s]"),
     "lockstep_peers": (1, "drive publishers to wait for before lockstep starts"),
+    "wait_for_subscribers": (0, "osem subscribers to wait for before the run starts"),
     "start_wait_s": (20.0, "longest wall time to wait for the peers [s]"),
     "publish_truth": (True, "publish every stage's Euler displacement on truth"),
     "truth_decimation": (1, "publish truth every N-th sample"),
@@ -119,6 +120,7 @@ class SimNode(Node):
         self.schedule = KickSchedule(p["kicks"] or [], self.fs)
         self.timeout_s = float(p["lockstep_timeout_s"])
         self.peers = int(p["lockstep_peers"])
+        self.listeners = int(p["wait_for_subscribers"])
         self.start_wait_s = float(p["start_wait_s"])
         self.publish_truth = bool(p["publish_truth"])
         self.truth_decimation = int(p["truth_decimation"])
@@ -164,6 +166,8 @@ class SimNode(Node):
         self.latencies = deque(maxlen=200_000)   # osem publish -> drive receive [s]
         self._t_start_wall = None
         self._t_created = time.monotonic()
+        self._t_ready = None
+        self.settle_s = 0.3 if (self.peers or self.listeners) else 0.0
         self._warned = set()
 
         if self.mode == "lockstep":
@@ -342,14 +346,8 @@ class SimNode(Node):
         if self.done:
             return
         if not self.started:
-            n = self.count_publishers(self.sub_drive.topic_name)
-            waited = time.monotonic() - self._t_created
-            if n < self.peers and waited < self.start_wait_s:
-                return
-            if n < self.peers:
-                self.get_logger().warning(
-                    f"starting lockstep with {n} of {self.peers} drive publishers")
-            self._start()
+            if self._peers_ready():
+                self._start()
             return
         if not self._got_reply and time.perf_counter() - self._t_pub > self.timeout_s:
             self.missed += 1
@@ -359,6 +357,22 @@ class SimNode(Node):
             if not self.done:
                 self._publish_sample()
 
+    def _peers_ready(self):
+        """True once the drive publishers and osem subscribers are matched (or waited out)."""
+        n = self.count_publishers(self.sub_drive.topic_name)
+        m = self.pub_osem.get_subscription_count()
+        if n >= self.peers and m >= self.listeners:
+            if self._t_ready is None:
+                self._t_ready = time.monotonic()
+            # Discovery is matched on our side; give the other side a moment too.
+            return time.monotonic() - self._t_ready >= self.settle_s
+        if time.monotonic() - self._t_created < self.start_wait_s:
+            return False
+        self.get_logger().warning(
+            f"starting with {n} of {self.peers} drive publishers and {m} of "
+            f"{self.listeners} osem subscribers after {self.start_wait_s} s")
+        return True
+
     def _start(self):
         self.started = True
         self._t_start_wall = time.perf_counter()
@@ -367,8 +381,7 @@ class SimNode(Node):
 
     # --------------------------------------------------------------- realtime
     def _realtime_start(self):
-        n = self.count_publishers(self.sub_drive.topic_name)
-        if n < self.peers and time.monotonic() - self._t_created < self.start_wait_s:
+        if not self._peers_ready():
             return
         self._wait_timer.cancel()
         self._start()

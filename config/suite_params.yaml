@@ -1,0 +1,81 @@
+# ROS 2 parameters of the suite's nodes (ros__parameters format), read by quad-bringup and
+# the XML launch file (`--params-file`). `/**/NAME` matches the node NAME in any namespace,
+# so one file serves every suspension (/quad, /h1/etmx, ...). Units in each comment;
+# "design choice" marks numbers chosen for this suite rather than taken from a source.
+
+/**/sim:
+  ros__parameters:
+    sample_rate_hz: 256.0         # Hz; design choice: 10x above the 24 modes (<= 13 Hz) and the
+                                  #   10 Hz noise band; the bring-up's default (--rate overrides)
+    mode: lockstep                # lockstep (deterministic, /clock) | realtime (wall clock)
+    seed: 0                       # seed of the ground-motion and OSEM-noise streams
+    suspension_config: quad_aligo.yaml   # config/ file of the plant (quad-parameters.md)
+    osem_config: quad_osems.yaml         # config/ file of the OSEM geometry
+    duration_s: 0.0               # s of simulated time; 0 = until stopped (bring-up sets it)
+    lockstep_timeout_s: 0.5       # s wall; a drive later than this counts as a miss (design
+                                  #   choice: 100x the measured p99 round trip of ~5 ms)
+    lockstep_peers: 1             # drive publishers (the damping node) to wait for
+    wait_for_subscribers: 0       # osem subscribers to wait for (bring-up sets 1-3)
+    start_wait_s: 20.0            # s wall; start anyway after this, with a warning
+    publish_truth: true           # publish every stage's Euler displacement on `truth`
+    truth_decimation: 1           # publish truth every N-th sample (1 = all)
+    ground: true                  # suspension-point motion on (config/noise.yaml spectra)
+    sensor_noise: true            # OSEM noise on (config/noise.yaml, 7e-11 m/sqrt(Hz) at 10 Hz)
+    ground_scale: 1.0             # factor on the ground-motion ASD (1 = as measured)
+    sensor_noise_scale: 1.0       # factor on the OSEM-noise ASD (1 = paper's value)
+    fault_channel: ""             # OSEM of an injected sinusoidal fault ('' = none)
+    fault_amplitude_m: 0.0        # m, amplitude of the injected fault (0 = none)
+    fault_frequency_hz: 3.0       # Hz, design choice: inside the watchdog band
+
+/**/damping:
+  ros__parameters:
+    sample_rate_hz: 256.0         # Hz, must equal the simulator's (bring-up sets both)
+    control_law: interrupted      # the paper's best multi-mode law (Table II: 36 s yaw settling)
+    gain_state: damping           # named gains of config/gain_states.yaml (fast damping)
+    damping_enabled: true         # the supervisor turns it off in SAFE and TRIPPED
+    ramp_time_s: 2.0              # s; design choice: > 1 period of the lowest mode (0.33 Hz)
+                                  #   so a law switch is bumpless
+    output_limit_n: 1.0           # N per coil; design choice (assumption: a BOSEM-class coil
+                                  #   driver's range, well above the damping drive of a kick)
+    stale_timeout_s: 0.5          # s without osem before the drives ramp to zero (design
+                                  #   choice: 128 samples at 256 Hz)
+    gain.L: 1.0                   # per-DOF multipliers on the gain state (1 = as designed)
+    gain.T: 1.0
+    gain.V: 1.0
+    gain.R: 1.0
+    gain.P: 1.0
+    gain.Y: 1.0
+    gain_states_file: gain_states.yaml        # config/ file, read-only
+    multimode_design: multimode_design.yaml   # config/ file, read-only
+    modal_design: modal_design.yaml           # config/ file, read-only
+    publish_wrench: true
+    diagnostics_period_s: 1.0     # s on the node clock
+
+/**/supervisor:
+  ros__parameters:
+    fs: 256.0                     # Hz, sample rate of the streams (bring-up sets it)
+    damping_node: damping         # node whose parameters it sets (same namespace)
+    damping_gain_state: damping   # gain state in DAMPING (config/gain_states.yaml)
+    damped_gain_state: low_noise  # gain state in DAMPED (config/gain_states.yaml)
+    band_hz: [0.1, 10.0]          # Hz, band-limited rms band: LIGO's SUS watchdog BLRMS band
+                                  #   covers the suspension modes (0.3-13 Hz here)
+    band_order: 2                 # Butterworth order of each band edge
+    rms_time_s: 2.0               # s, averaging time of the mean square (design choice)
+    settle_rms_m: 2.0e-7          # m; DAMPED once every OSEM BLRMS is below (design choice,
+                                  #   a few times the damped ground-driven level, see docs/nodes.md)
+    settle_hold_s: 5.0            # s the rms must stay below settle_rms_m
+    redamp_rms_m: -1.0            # m; DAMPED -> DAMPING above it; -1 = never
+    trip_rms_m: 1.0e-4            # m; watchdog: any OSEM BLRMS above it trips (design choice,
+                                  #   10x the motion of the default 1e-3 N s kick)
+    output_limit_n: 1.0           # N, the damping node's output_limit_n
+    saturation_level: 0.999       # a sample counts as saturated at |u| >= 0.999 limit
+    trip_saturation_fraction: 0.5 # watchdog: averaged fraction of saturated samples above it
+    clear_fraction: 0.5           # watchdog clears below 0.5 x its thresholds (hysteresis)
+    trip_holdoff_s: 5.0           # s the watchdog must stay clear before TRIPPED -> DAMPING
+    engage_after_s: 2.0           # s after start SAFE -> DAMPING; -1 = only on request
+    initial_state: SAFE
+    auto_recover: true
+    evaluate_period_s: 0.25       # s of simulated time between evaluations
+    metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
+    param_timeout_s: 2.0          # s wall to wait for the damping node's answer
+    summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
