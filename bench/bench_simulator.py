@@ -13,6 +13,7 @@ Usage: .venv/bin/python bench/bench_simulator.py [--fs 512] [--seconds 300]
 
 import argparse
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -52,8 +53,15 @@ def main(argv=None):
         sim.step(u)
         per[i] = clock() - t0
     total = clock() - t_all
-    hop = sim._gen_sp[0].hop                     # samples between segment renewals
-    renew = per[hop::hop] if n > hop else np.array([])
+    # Samples at which some stream synthesises a new segment: stream with offset o
+    # needs one when k + o crosses a multiple of the hop; the simulator draws noise in
+    # blocks of B samples, so the work happens at the block's first sample.
+    hop, B = sim._gen_sp[0].hop, sim._block
+    offsets = [g.offset for g in sim._gen_osem + sim._gen_sp]
+    ks = sorted({((j * hop - o) // B) * B for o in offsets for j in range(1, n // hop + 2)
+                 if 0 < j * hop - o < n})
+    renew = per[ks] if ks else np.array([])
+    others = np.delete(per, ks)
 
     sim2 = PlantSimulator(model, geo, args.fs, seed=1, ground=False, sensor_noise=False)
     t = clock()
@@ -74,8 +82,11 @@ def main(argv=None):
         "sample_p99_us": float(np.percentile(us, 99)),
         "sample_p999_us": float(np.percentile(us, 99.9)),
         "sample_max_us": float(us.max()),
+        "sample_max_excluding_renewals_us": float(others.max() * 1e6),
         "segment_renewals": int(renew.size),
-        "segment_renewal_us": [float(x) for x in renew * 1e6],
+        "segment_renewal_median_us": float(np.median(renew) * 1e6) if renew.size else None,
+        "segment_renewal_max_us": float(renew.max() * 1e6) if renew.size else None,
+        "load_average_1min": os.getloadavg()[0],
         "sample_mean_noise_off_us": quiet * 1e6,
         "realtime_factor": (n / args.fs) / total,
         "budget_us_at_fs": 1e6 / args.fs,
@@ -87,8 +98,11 @@ def main(argv=None):
           f"p99 {res['sample_p99_us']:.1f} us, p99.9 {res['sample_p999_us']:.1f} us, "
           f"max {res['sample_max_us']:.0f} us (budget {res['budget_us_at_fs']:.0f} us)")
     if renew.size:
-        print(f"  noise-segment renewals ({renew.size}, every {hop / args.fs:g} s): "
-              + ", ".join(f"{x * 1e3:.1f} ms" for x in renew))
+        print(f"  noise-segment renewals: {renew.size} (each stream every "
+              f"{hop / args.fs:g} s, staggered): median {np.median(renew) * 1e3:.1f} ms, "
+              f"max {renew.max() * 1e3:.1f} ms; max of the other samples "
+              f"{others.max() * 1e3:.2f} ms")
+    print(f"  machine load average (1 min) {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print(f"  noise off: mean {quiet * 1e6:.1f} us/sample; real-time factor with noise "
           f"{res['realtime_factor']:.0f}x")
     out = Path(args.out)
