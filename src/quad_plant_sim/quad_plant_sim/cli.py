@@ -3,7 +3,7 @@
 Usage::
 
     quad-model modes [--config FILE] [--json] [--perturb-seed N]
-    quad-model plot --out DIR [--config FILE] [--fmin HZ] [--fmax HZ]
+    quad-model plot --out DIR [--config FILE] [--fmin HZ] [--fmax HZ] [--points N]
 
 ``modes --json`` prints ``{"config": ..., "modes": [{"frequency_hz", "family",
 "dominant"}, ...]}`` with ``family`` one of ``L/P``, ``T/R``, ``Y``, ``V`` and
@@ -143,6 +143,7 @@ def main(argv=None):
     p_plot.add_argument("--out", required=True, help="output directory")
     p_plot.add_argument("--fmin", type=float, default=0.05, help="lowest frequency [Hz]")
     p_plot.add_argument("--fmax", type=float, default=50.0, help="highest frequency [Hz]")
+    p_plot.add_argument("--points", type=int, default=2000, help="frequencies per curve")
     args = parser.parse_args(argv)
 
     try:
@@ -166,10 +167,11 @@ def main(argv=None):
                       f"{r['dominant']:>9}")
         return 0
 
-    if not (0 < args.fmin < args.fmax):
-        print("quad-model: error: need 0 < --fmin < --fmax", file=sys.stderr)
+    if not (0 < args.fmin < args.fmax) or args.points < 2:
+        print("quad-model: error: need 0 < --fmin < --fmax and --points >= 2",
+              file=sys.stderr)
         return 2
-    files = write_bode_plots(model, args.out, args.fmin, args.fmax)
+    files = write_bode_plots(model, args.out, args.fmin, args.fmax, args.points)
     for p in files:
         print(p)
     return 0

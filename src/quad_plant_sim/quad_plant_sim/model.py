@@ -46,7 +46,7 @@ from .config import SUSPOINT, ConfigError, SuspensionSpec, load_suspension
 
 __all__ = [
     "Mode", "StateSpaceModel", "DiscreteStateSpaceModel", "SuspensionModel",
-    "build_model", "build_quad_model", "FAMILIES",
+    "build_model", "build_quad_model", "perturb_spec", "FAMILIES",
 ]
 
 #: Mode families by the Euler DOFs that carry their kinetic energy.
@@ -461,6 +461,12 @@ class SuspensionModel:
     def n(self):
         """Number of generalised coordinates (6 per stage)."""
         return len(self.dof_names)
+
+    def __repr__(self):
+        f = self.frequencies_hz()
+        return (f"SuspensionModel({self.spec.name!r}, stages={self.stages}, "
+                f"{self.n} modes {f[0]:.4g}-{f[-1]:.4g} Hz"
+                + (", perturbed" if self.perturbation else "") + ")")
 
     # -- modes ----------------------------------------------------------------
     def modes(self):

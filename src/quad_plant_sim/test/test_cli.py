@@ -55,7 +55,8 @@ def test_bad_config_exits_2_and_names_the_field(tmp_path, capsys):
 
 def test_plot_writes_pngs(tmp_path, capsys):
     out = tmp_path / "plots"
-    assert main(["plot", "--out", str(out), "--fmin", "0.1", "--fmax", "20"]) == 0
+    assert main(["plot", "--out", str(out), "--fmin", "0.1", "--fmax", "20",
+                 "--points", "300"]) == 0
     files = sorted(p.name for p in out.glob("*.png"))
     for name in ("bode_M0L_to_M0L.png", "bode_M0L_to_L3L.png", "bode_M0P_to_L3P.png",
                  "bode_M0Y_to_L3Y.png", "bode_SPL_to_L3L.png", "bode_overview.png"):
