@@ -83,7 +83,10 @@ def test_triple_from_config_alone():
     assert tri.stages == ("M0", "L1", "L2")
     assert len(tri.modes()) == 18
     assert tri.M.shape == (18, 18) and tri.G.shape == (18, 6)
-    assert {m.family for m in tri.modes()} == set(qmodel.FAMILIES)
+    counts = {}
+    for m in tri.modes():
+        counts[m.family] = counts.get(m.family, 0) + 1
+    assert counts == {"L/P": 6, "T/R": 6, "Y": 3, "V": 3}
 
 
 def test_matrices_symmetric_positive_definite(quad):
