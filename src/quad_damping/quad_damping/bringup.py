@@ -494,6 +494,11 @@ def _print_summary(s, out_dir):
 def main(args=None):
     """Console entry ``quad-bringup``. Returns 0 when the scenario ran to its end."""
     a = parse_args(sys.argv[1:] if args is None else args)
+    import importlib.util
+    if not a.no_bag and importlib.util.find_spec(NODES["recorder"][0]) is None:
+        print(f"[bringup] WARNING: {NODES['recorder'][0]} is not installed; running "
+              "without a bag", file=sys.stderr)
+        a.no_bag = True
     out_dir = Path(a.out) if a.out else _default_out_dir()
     out_dir.mkdir(parents=True, exist_ok=True)
     plan, info = build_plan(a, out_dir)

@@ -1,0 +1,326 @@
+#!/usr/bin/env python3
+"""ROS benchmark of the suite: the bare stack's limit, then the suite's closed loop.
+
+All in one run, so the ratios hold on a noisy machine:
+
+1. Bare ping-pong (nothing computed): a pinger publishes a 6-channel JointState, a
+   ponger answers with a WrenchStamped of the same stamp; same executor
+   (EventsExecutor in a spin_once loop) and QoS (``sample_qos``) as the suite.
+   Lockstep: the next ping leaves when the pong is back -> round trips per second.
+   Realtime: a timer at the rate; a cycle misses when its pong is not back before the
+   next tick.
+2. The suite's closed loop: the simulator node (real PlantSimulator) and the damping node
+   (real law, ``--law``), in lockstep -> steps per second and the ratio to (1); in
+   realtime at 256, 512, 1024, 2048 Hz -> osem-to-drive latency p50/p99 and the fraction
+   of cycles whose drive missed the next sample.
+
+Both across processes (the peer in a child process) and in one process (both nodes on one
+executor). Prints a table and writes ``bench/results/ros.json``.
+
+Usage: ``.venv/bin/python bench/bench_ros.py [--quick] [--law interrupted]``
+"""
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+RATES = (256, 512, 1024, 2048)
+
+
+# ------------------------------------------------------------------ bare stack
+
+def _ponger_node(ctx, ns):
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from quad_msgs_tools.node_runtime import sample_qos
+    node = Node("ponger", namespace=ns, context=ctx)
+    pub = node.create_publisher(WrenchStamped, "pong", sample_qos())
+    msg = WrenchStamped()
+
+    def cb(ping):
+        msg.header.stamp = ping.header.stamp
+        pub.publish(msg)
+    node.create_subscription(JointState, "ping", cb, sample_qos())
+    return node
+
+
+class _Pinger:
+    def __init__(self, ctx, ns, n_lockstep, name="pinger"):
+        from geometry_msgs.msg import WrenchStamped
+        from rclpy.node import Node
+        from sensor_msgs.msg import JointState
+        from quad_msgs_tools.conventions import OSEM_NAMES
+        from quad_msgs_tools.node_runtime import sample_qos
+        self.node = Node(name, namespace=ns, context=ctx)
+        self.pub = self.node.create_publisher(JointState, "ping", sample_qos())
+        self.node.create_subscription(WrenchStamped, "pong", self._on_pong, sample_qos())
+        self.msg = JointState()
+        self.msg.name = list(OSEM_NAMES)
+        self.msg.position = [0.0] * 6
+        self.k = 0
+        self.n = n_lockstep
+        self.mode = None
+        self.done = False
+        self.t_sent = 0.0
+        self.replied = True
+        self.missed = 0
+        self.lat = []
+
+    def _send(self):
+        self.msg.header.stamp.sec, self.msg.header.stamp.nanosec = divmod(self.k, 10**9)
+        self.replied = False
+        self.t_sent = time.perf_counter()
+        self.pub.publish(self.msg)
+
+    def _on_pong(self, m):
+        if m.header.stamp.nanosec + m.header.stamp.sec * 10**9 != self.k or self.replied:
+            return
+        self.replied = True
+        self.lat.append(time.perf_counter() - self.t_sent)
+        if self.mode == "lockstep":
+            self.k += 1
+            if self.k >= self.n:
+                self.done = True
+            else:
+                self._send()
+
+    def start_lockstep(self):
+        self.mode = "lockstep"
+        self._send()
+
+    def start_realtime(self, rate, n):
+        self.mode = "realtime"
+        self.n = n
+        self.t0 = time.perf_counter()
+        self.node.create_timer(1.0 / rate, lambda: self._tick(rate))
+        self._send()
+
+    def _tick(self, rate):
+        if self.done:
+            return
+        if not self.replied:
+            self.missed += 1
+        behind = int((time.perf_counter() - self.t0) * rate) - self.k - 1
+        if behind > 0:
+            self.missed += behind
+            self.k += behind
+        self.k += 1
+        if self.k >= self.n:
+            self.done = True
+            return
+        self._send()
+
+
+def _child(role, ns, domain, extra):
+    """Run a peer in this (child) process until SIGINT."""
+    from quad_msgs_tools.node_runtime import run_nodes_main
+    if role == "ponger":
+        return run_nodes_main(lambda ctx: _ponger_node(ctx, ns), args=["bench"])
+    raise SystemExit(f"unknown role {role}")
+
+
+def _spawn(args, domain):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _stop(proc):
+    import signal
+    for sig, wait in ((signal.SIGINT, 5), (signal.SIGTERM, 3), (signal.SIGKILL, 3)):
+        if proc.poll() is not None:
+            break
+        proc.send_signal(sig)
+        try:
+            proc.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            pass
+    return proc.returncode
+
+
+def _harness(domain):
+    from quad_msgs_tools.ros_testing import RosHarness
+    return RosHarness(domain_id=domain)
+
+
+def bare(setup, domain, n_lockstep, rt_seconds, rates):
+    """Bare ping-pong figures for one setup ('processes' or 'single')."""
+    out = {}
+    ns = "/bench_bare"
+    proc = None
+    with _harness(domain) as h:
+        if setup == "processes":
+            proc = _spawn([__file__, "--child", "ponger", "--ns", ns], domain)
+        else:
+            h.add(_ponger_node(h.context, ns))
+        try:
+            p = _Pinger(h.context, ns, n_lockstep)
+            h.add(p.node)
+            if not h.spin_until(lambda: p.pub.get_subscription_count() > 0
+                                and p.node.count_publishers(f"{ns}/pong") > 0, 30):
+                raise RuntimeError("bare: peer not discovered")
+            h.spin_for(0.5)
+            t0 = time.perf_counter()
+            p.start_lockstep()
+            h.spin_until(lambda: p.done, 120)
+            wall = time.perf_counter() - t0
+            out["lockstep_steps_per_s"] = p.k / wall
+            out["lockstep_rtt_p50_s"] = float(np.percentile(p.lat, 50))
+            out["lockstep_rtt_p99_s"] = float(np.percentile(p.lat, 99))
+            out["realtime"] = {}
+            for rate in rates:
+                # a fresh pinger per rate on the same topics, the same peer
+                h.executor.remove_node(p.node)
+                h.nodes.remove(p.node)
+                p.node.destroy_node()
+                p = _Pinger(h.context, ns, 0, name=f"pinger_{rate}")
+                h.add(p.node)
+                h.spin_until(lambda: p.pub.get_subscription_count() > 0, 10)
+                h.spin_for(0.3)
+                n = int(rate * rt_seconds)
+                p.start_realtime(rate, n)
+                h.spin_until(lambda: p.done, rt_seconds * 3 + 10)
+                lat = np.asarray(p.lat)
+                out["realtime"][str(rate)] = {
+                    "cycles": p.k, "missed": p.missed,
+                    "missed_fraction": p.missed / max(p.k, 1),
+                    "latency_p50_s": float(np.percentile(lat, 50)) if lat.size else None,
+                    "latency_p99_s": float(np.percentile(lat, 99)) if lat.size else None}
+        finally:
+            if proc is not None:
+                _stop(proc)
+    return out
+
+
+# ------------------------------------------------------------------- the suite
+
+def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
+    """The suite's closed loop (sim + damping node) for one setup."""
+    from rclpy.parameter import Parameter
+    from quad_plant_sim.sim_node import SimNode
+    from quad_damping.damping_node import DampingNode
+
+    out = {"law": law, "publish_truth": truth}
+    ns = "/bench_suite"
+    runs = [("lockstep", 256, n_lockstep / 256)] + [("realtime", r, rt_seconds) for r in rates]
+    for mode, rate, duration in runs:
+        proc = None
+        with _harness(domain) as h:
+            damping_args = ["-p", f"sample_rate_hz:={float(rate)!r}", "-p", f"control_law:={law}",
+                            "-p", "output_limit_n:=10.0",
+                            "-p", f"use_sim_time:={'true' if mode == 'lockstep' else 'false'}"]
+            try:
+                if setup == "processes":
+                    proc = _spawn(["-m", "quad_damping.damping_node", "--ros-args", "-r",
+                                   f"__ns:={ns}", *damping_args], domain)
+                else:
+                    h.add(DampingNode(context=h.context, cli_args=[
+                        "--ros-args", "-r", f"__ns:={ns}", *damping_args]))
+                sim = SimNode(context=h.context, namespace=ns, parameter_overrides=[
+                    Parameter("sample_rate_hz", value=float(rate)),
+                    Parameter("mode", value=mode), Parameter("duration_s", value=duration),
+                    Parameter("publish_truth", value=truth),
+                    Parameter("lockstep_timeout_s", value=1.0),
+                    Parameter("start_wait_s", value=60.0)])
+                h.add(sim)
+                ok = h.spin_until(lambda: sim.done, duration * 3 + 120)
+                if not ok:
+                    raise RuntimeError(f"suite {setup} {mode} {rate} Hz did not finish")
+                wall = time.perf_counter() - sim._t_start_wall
+                p50, p99, mx = sim.latency_stats()
+                rec = {"rate_hz": rate, "cycles": sim.cycles, "missed": sim.missed,
+                       "missed_fraction": sim.missed / max(sim.cycles, 1),
+                       "latency_p50_s": p50, "latency_p99_s": p99, "latency_max_s": mx,
+                       "wall_s": wall}
+                if mode == "lockstep":
+                    rec["steps_per_s"] = sim.cycles / wall
+                    out["lockstep"] = rec
+                else:
+                    out.setdefault("realtime", {})[str(rate)] = rec
+            finally:
+                if proc is not None:
+                    _stop(proc)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="shorter runs (smoke test)")
+    ap.add_argument("--law", default="interrupted")
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--ns", default="/bench", help=argparse.SUPPRESS)
+    ap.add_argument("--domain-id", type=int, default=None)
+    ap.add_argument("--out", default=str(HERE / "results" / "ros.json"))
+    a = ap.parse_args(argv)
+    if a.child:
+        return _child(a.child, a.ns, None, None)
+    from quad_msgs_tools.ros_testing import unique_domain_id
+    domain = a.domain_id if a.domain_id is not None else unique_domain_id(7)
+    n_lock = 3000 if a.quick else 10000
+    rt_s = 3.0 if a.quick else 8.0
+    t_start = time.time()
+    res = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
+                       "loadavg_start": os.getloadavg()},
+           "settings": {"lockstep_steps": n_lock, "realtime_seconds": rt_s, "law": a.law,
+                        "executor": "events (spin_once loop)", "qos": "reliable, keep_last 50"}}
+    for setup in ("processes", "single"):
+        print(f"[bench_ros] bare ping-pong, {setup} ...", flush=True)
+        res.setdefault("bare", {})[setup] = bare(setup, domain, n_lock, rt_s, RATES)
+        print(f"[bench_ros] suite closed loop, {setup} ...", flush=True)
+        res.setdefault("suite", {})[setup] = suite(setup, domain, a.law, n_lock, rt_s, RATES,
+                                                   truth=True)
+        b = res["bare"][setup]["lockstep_steps_per_s"]
+        s = res["suite"][setup]["lockstep"]["steps_per_s"]
+        res["suite"][setup]["lockstep_ratio_to_bare"] = s / b
+    res["machine"]["loadavg_end"] = os.getloadavg()
+    res["wall_time_s"] = time.time() - t_start
+    targets = {
+        "ratio_processes>=0.7": res["suite"]["processes"]["lockstep_ratio_to_bare"] >= 0.7,
+        "ratio_single>=0.7": res["suite"]["single"]["lockstep_ratio_to_bare"] >= 0.7,
+        "missed_512Hz_processes<=0.1%":
+            res["suite"]["processes"]["realtime"]["512"]["missed_fraction"] <= 0.001,
+        "missed_1024Hz_single<=0.5%":
+            res["suite"]["single"]["realtime"]["1024"]["missed_fraction"] <= 0.005,
+    }
+    res["targets_met"] = targets
+
+    print()
+    print(f"{'':28s}{'processes':>18s}{'single':>18s}")
+    for key, label in (("bare", "bare ping-pong"), ("suite", "suite closed loop")):
+        v = [res[key][s]["lockstep_steps_per_s"] if key == "bare"
+             else res[key][s]["lockstep"]["steps_per_s"] for s in ("processes", "single")]
+        print(f"{label + ' steps/s':28s}{v[0]:18.0f}{v[1]:18.0f}")
+    print(f"{'ratio suite/bare':28s}{res['suite']['processes']['lockstep_ratio_to_bare']:18.2f}"
+          f"{res['suite']['single']['lockstep_ratio_to_bare']:18.2f}")
+    print()
+    print(f"{'realtime':10s}{'setup':>11s}{'bare miss':>11s}{'suite p50 ms':>14s}"
+          f"{'p99 ms':>9s}{'suite miss':>12s}")
+    for r in RATES:
+        for s in ("processes", "single"):
+            b = res["bare"][s]["realtime"][str(r)]
+            q = res["suite"][s]["realtime"][str(r)]
+            print(f"{r:7d} Hz{s:>11s}{100 * b['missed_fraction']:10.2f}%"
+                  f"{1e3 * (q['latency_p50_s'] or float('nan')):14.3f}"
+                  f"{1e3 * (q['latency_p99_s'] or float('nan')):9.3f}"
+                  f"{100 * q['missed_fraction']:11.2f}%")
+    print()
+    for k, v in targets.items():
+        print(f"target {k:34s} {'met' if v else 'NOT met'}")
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    with open(a.out, "w") as f:
+        json.dump(res, f, indent=2)
+    print(f"[bench_ros] wrote {a.out} ({res['wall_time_s']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
