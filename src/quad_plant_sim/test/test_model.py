@@ -439,3 +439,34 @@ def test_newton_failure_and_compressed_wire_are_reported():
     with pytest.raises(ConfigError, match=r"wire_sets\[0\]: wire \d would need a tension of "
                                           r"-.* a wire cannot push"):
         build_model(parse_suspension(one_side))
+
+
+def test_suspension_point_coupling_matches_finite_differences(quad):
+    """H[free, SP] (which gives G after condensation) against FD of the free gradient."""
+    asm = qmodel._Assembly(quad.spec)
+    c, rot, w = asm.nominal_state()
+    l0, w0 = asm.rest_from_statics(c, rot, w)
+    _, hess, _ = asm.grad_hess(c, rot, w, l0, w0)
+    free = asm.nq + asm.nt
+    h = 1e-7
+    fd = np.zeros((free, 6))
+    for j in range(6):
+        grads = []
+        for sgn in (1, -1):
+            e = np.zeros(6)
+            e[j] = sgn * h
+            cc, rr = c.copy(), rot.copy()
+            cc[0] += e[:3]
+            rr[0] = qmodel._rotation(e[3:]) @ rr[0]
+            g, _, _ = asm.grad_hess(cc, rr, w, l0, w0, hessian=False)
+            grads.append(g[:free])
+        fd[:, j] = (grads[0] - grads[1]) / (2 * h)
+    np.testing.assert_allclose(fd, hess[:free, free:], atol=1e-6 * np.abs(hess).max(),
+                               rtol=1e-5)
+    # and G is the condensed coupling: G = -(K_qs - K_qt K_tt^-1 K_ts)
+    t = np.arange(asm.nq, free)
+    q = np.arange(asm.nq)
+    s = np.arange(free, free + 6)
+    kqs = hess[np.ix_(q, s)] - hess[np.ix_(q, t)] @ np.linalg.solve(hess[np.ix_(t, t)],
+                                                                   hess[np.ix_(t, s)])
+    np.testing.assert_allclose(quad.G, -kqs, atol=1e-9 * np.abs(kqs).max())
