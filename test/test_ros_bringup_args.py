@@ -1,0 +1,61 @@
+"""quad-bringup's command line and plan (no ROS processes started)."""
+
+import pytest
+
+from quad_damping.bringup import build_plan, parse_args
+
+
+def test_defaults_are_the_readme_scenario(tmp_path):
+    a = parse_args([])
+    assert a.mode == "lockstep" and a.duration == 160.0 and a.namespace == "/quad"
+    assert [(k.t, k.dof, k.kind) for k in a.kicks] == [(5.0, "L", "impulse")]
+    assert a.switches == [(80.0, "hybrid")]
+    plan, info = build_plan(a, tmp_path)
+    names = [p.name for p in plan]
+    assert names[:3] == ["sim", "damping", "supervisor"]
+    args = " ".join(plan[0].ros_args)
+    assert "__ns:=/quad" in args and "mode:=lockstep" in args and "duration_s:=160.0" in args
+    assert "kicks:=['5.0:L:0.001:impulse']" in args and "exit_when_done:=true" in args
+    damping = " ".join(plan[1].ros_args)
+    assert "use_sim_time:=true" in damping and "damping_enabled:=false" in damping
+    assert info["rate_hz"] == 256.0 and info["bag"] in (None, str(tmp_path / "bag"))
+
+
+def test_options(tmp_path):
+    a = parse_args(["--duration", "30", "--mode", "realtime", "--law", "modal",
+                    "--switch-at", "20:off", "--switch-at", "10:hybrid", "--kick", "3:Y:2e-4:step",
+                    "--namespace", "/h1/etmx", "--seed", "7", "--rate", "512", "--no-bag",
+                    "--no-supervisor", "--clock-topic", "/h1/etmx/clock"])
+    assert a.switches == [(10.0, "hybrid"), (20.0, "off")]       # sorted by time
+    plan, info = build_plan(a, tmp_path)
+    assert [p.name for p in plan] == ["sim", "damping"]
+    sim = " ".join(plan[0].ros_args)
+    assert "seed:=7" in sim and "sample_rate_hz:=512.0" in sim and "mode:=realtime" in sim
+    assert "/clock:=/h1/etmx/clock" in sim
+    damping = " ".join(plan[1].ros_args)
+    assert "use_sim_time:=false" in damping and "control_law:=modal" in damping
+    assert "damping_enabled" not in damping
+    assert info["bag"] is None and info["supervisor_summary"] is None
+
+
+def test_none_disables_defaults():
+    a = parse_args(["--kick", "none", "--switch-at", "none"])
+    assert a.kicks == [] and a.switches == []
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--duration", "-5"], "--duration"),
+    (["--law", "pid"], "unknown --law"),
+    (["--switch-at", "10:pid"], "unknown law"),
+    (["--switch-at", "ten:modal"], "not a number"),
+    (["--kick", "5:Q:1"], "unknown DOF"),
+    (["--kick", "500:L:1"], "not inside --duration"),
+    (["--switch-at", "170:off"], "not inside --duration"),
+    (["--namespace", "quad"], "--namespace"),
+    (["--mode", "fast"], "invalid choice"),
+])
+def test_bad_arguments_fail_before_anything_starts(argv, match, capsys):
+    with pytest.raises(SystemExit) as e:
+        parse_args(argv)
+    assert e.value.code == 2
+    assert match in capsys.readouterr().err
