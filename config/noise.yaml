@@ -56,14 +56,19 @@ suspoint:
     P: {from: V, lever_m: 1.0}
     Y: {from: T, lever_m: 1.0}
   # Optional analytic alternative: a continuous broken power law a * f^-b per band,
-  # fitted (least squares in log10 ASD, breakpoints free, starting from the values
-  # below) to the measured L data over the fit band. Fit result: bench/bench_noise.py
-  # prints it and writes bench/results/noise.json.
+  # fitted (least squares in log10 ASD over 1/100-decade bins, breakpoints free,
+  # starting from the values below) to the measured L data over the fit band.
+  # Result (bench/bench_noise.py, bench/results/noise.json): breaks 0.153, 0.390,
+  # 1.055, 19.8 Hz; b = -3.71, 7.39, 4.46, 1.56, -0.04 (ASD ~ f^-b); rms log10 error
+  # 0.121 (a factor 1.32) against the data points.
   broken_power_law:
     fit_band_hz: [0.1, 30.0]                    # [Hz] band of the fit
-    initial_breaks_hz: [0.15, 0.3, 0.85, 1.05, 10.0]   # [Hz] start values, read off the data
-    # Microseism peak at 0.15 Hz, steep fall to 0.3 Hz, shoulder to 0.85 Hz, a step
-    # near 1 Hz, then ~f^-1.3 to 10 Hz and ~f^-1 above (from a log-log plot of the data).
+    initial_breaks_hz: [0.15, 0.35, 1.0, 10.0]  # [Hz] start values, read off the data
+    # Microseism peak at 0.15 Hz, steep fall to ~0.35 Hz, a shoulder to ~1 Hz, then
+    # ~f^-1.5 to the flattening of the data above ~10-20 Hz (from a log-log plot).
+    # A fifth break (splitting the 0.4-1 Hz shoulder) lowers the error by < 2 %.
+    # Outside the fit band the end power laws continue: below 0.1 Hz this model falls
+    # (f^3.7) where the data keep rising, above 30 Hz it stays near 1e-13.
 
 synthesis:
   # Streaming Gaussian noise by overlap-add of FFT-synthesised segments (NoiseGenerator).

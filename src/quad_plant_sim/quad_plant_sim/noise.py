@@ -332,8 +332,13 @@ def _hinge_design(x, log_breaks):
     return np.stack(cols, axis=1)
 
 
-def fit_broken_power_law(f, asd, initial_breaks, band=(0.1, 30.0), free_breaks=True):
+def fit_broken_power_law(f, asd, initial_breaks, band=(0.1, 30.0), free_breaks=True,
+                         bins_per_decade=100):
     """Least-squares fit of a continuous broken power law in log10(ASD).
+
+    The data are first PSD-averaged in log-spaced bins, so that every part of the band
+    weighs the same (the measured spectrum is linearly spaced: two thirds of its points
+    lie between 10 and 30 Hz) and the fit is fast.
 
     Parameters
     ----------
@@ -346,11 +351,14 @@ def fit_broken_power_law(f, asd, initial_breaks, band=(0.1, 30.0), free_breaks=T
     free_breaks : bool
         Optimise the break positions (variable projection: amplitudes and slopes are
         solved linearly for each trial set of breaks).
+    bins_per_decade : int or None
+        Log-spaced averaging bins (None: fit the points as given).
 
     Returns
     -------
     BrokenPowerLaw
-        With ``rms_log10_error`` (rms of ``log10(fit / data)`` over the band).
+        With ``rms_log10_error``: rms of ``log10(fit / data)`` over the data points in
+        the band (not the bins).
     """
     f = np.asarray(f, dtype=float)
     asd = np.asarray(asd, dtype=float)
@@ -360,7 +368,18 @@ def fit_broken_power_law(f, asd, initial_breaks, band=(0.1, 30.0), free_breaks=T
         raise ValueError("f and asd must be > 0")
     lo, hi = band
     m = (f >= lo) & (f <= hi)
-    x, y = np.log10(f[m]), np.log10(asd[m])
+    x_all, y_all = np.log10(f[m]), np.log10(asd[m])
+    if m.sum() < 3:
+        raise ValueError("fewer than 3 data points in the fit band")
+    if bins_per_decade:
+        nb = int(np.ceil((x_all.max() - x_all.min()) * bins_per_decade))
+        idx = np.minimum(((x_all - x_all.min()) * bins_per_decade).astype(int), nb - 1)
+        cnt = np.bincount(idx, minlength=nb)
+        keep = cnt > 0
+        x = (np.bincount(idx, x_all, nb)[keep]) / cnt[keep]
+        y = 0.5 * np.log10(np.bincount(idx, asd[m] ** 2, nb)[keep] / cnt[keep])
+    else:
+        x, y = x_all, y_all
     b0 = np.log10(np.asarray(initial_breaks, dtype=float))
     if b0.size == 0 or np.any(b0 <= x.min()) or np.any(b0 >= x.max()) or np.any(np.diff(b0) <= 0):
         raise ValueError("initial breaks must be increasing and inside the fit band")
@@ -376,10 +395,10 @@ def fit_broken_power_law(f, asd, initial_breaks, band=(0.1, 30.0), free_breaks=T
             lambda v: solve(v)[1], b0, bounds=(x.min() + 1e-3, x.max() - 1e-3),
             diff_step=1e-3)
         lb = np.sort(res.x)
-    c, r = solve(lb)
+    c, _ = solve(lb)
     slopes = np.concatenate([[c[1]], c[1] + np.cumsum(c[2:])])
     out = BrokenPowerLaw(10 ** lb, c[0], slopes)
-    out.rms_log10_error = float(np.sqrt(np.mean(r ** 2)))
+    out.rms_log10_error = float(np.sqrt(np.mean((out.log10(10 ** x_all) - y_all) ** 2)))
     out.fit_band = (float(lo), float(hi))
     return out
 

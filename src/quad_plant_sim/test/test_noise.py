@@ -73,7 +73,8 @@ def test_suspoint_other_dofs_follow_config():
 def test_broken_power_law_fit_recovers_known_law():
     f = np.geomspace(0.05, 50, 2000)
     true = nz.BrokenPowerLaw([0.3, 2.0], np.log10(1e-10), [3.0, 1.0, 2.0])
-    fit = nz.fit_broken_power_law(f, true(f), [0.25, 2.5], band=(0.1, 30))
+    fit = nz.fit_broken_power_law(f, true(f), [0.25, 2.5], band=(0.1, 30),
+                                  bins_per_decade=None)
     np.testing.assert_allclose(fit.breaks, [0.3, 2.0], rtol=1e-3)
     np.testing.assert_allclose(fit.slopes, [3.0, 1.0, 2.0], atol=1e-3)
     assert fit.rms_log10_error < 1e-4
@@ -86,8 +87,10 @@ def test_broken_power_law_fit_recovers_known_law():
 def test_broken_power_law_fit_of_measured_data():
     """The fit of the shipped data is within a factor 10^0.15 (41 %) rms in 0.1-30 Hz."""
     fd, ad = nz.load_suspoint_data()
-    fit = nz.fit_broken_power_law(fd, ad, [0.15, 0.3, 0.85, 1.05, 10.0])
+    fit = nz.fit_broken_power_law(fd, ad, [0.15, 0.35, 1.0, 10.0])
     assert fit.rms_log10_error < 0.15
+    # the microseism peak and the falling edge are where the data put them
+    assert 0.14 < fit.breaks[0] < 0.17 and fit.slopes[0] < 0 < fit.slopes[1]
     m = (fd >= 0.1) & (fd <= 30)
     err = np.log10(fit(fd[m]) / ad[m])
     assert abs(np.mean(err)) < 0.02
