@@ -67,7 +67,8 @@ class StreamingWelch:
         self.n_samples = 0
 
     def gap(self):
-        """Discard the partial segment: the next sample is not contiguous with the last."""
+        """End a contiguous stretch: use its whole segments, drop the partial one."""
+        self._consume()
         self._buf = np.empty((0, self.m))
 
     def feed(self, x):

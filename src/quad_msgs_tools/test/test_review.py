@@ -1,0 +1,256 @@
+"""quad-review on synthetic bags with known content: numbers, bad bags, CLI, HTML."""
+
+import copy
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quad_msgs_tools.bag import BagWriter
+from quad_msgs_tools.review import (ReviewConfigError, load_review_config, review_bag,
+                                   summary_text, write_report)
+from quad_msgs_tools.review.cli import main as cli_main
+from quad_msgs_tools.review.signal_tools import settling_times
+from quad_msgs_tools.synth import synth_run
+
+TAU, F_MODE = 6.0, 0.45
+KICKS = ((10.0, "L", 1e-6), (70.0, "Y", 2e-7))
+STATES = ((0.0, "SAFE"), (1.0, "DAMPING"), (40.0, "DAMPED"))
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    p = tmp_path_factory.mktemp("rv") / "run"
+    info = synth_run(p, duration_s=110.0, kicks=KICKS, tau_s=TAU, mode_hz=F_MODE,
+                     states=STATES, law_switches=((30.0, "velocity", "modal"),),
+                     gain_changes=((35.0, "damping", "low_noise"),),
+                     watchdogs=((50.0, "osem_timeout"),), trips=((100.0, "osem_range"),),
+                     missed_every=1000, latency_s=4e-4, bad_event_at=55.0)
+    res, rv = review_bag(p)
+    return p, info, res, rv
+
+
+def test_events_states_and_switches_at_commanded_times(run):
+    _p, _info, res, _rv = run
+    assert [(k["t"], k["dof"]) for k in res["kicks"]] == [(10.0, "L"), (70.0, "Y")]
+    assert [(s["t"], s["state"]) for s in res["states"]] == list(STATES)
+    assert res["states"][-1]["t_end"] == pytest.approx(110.0, abs=0.01)
+    assert [(e["t"], e["from"], e["to"]) for e in res["law_switches"]] == [(30.0, "velocity", "modal")]
+    assert res["gain_changes"][0]["t"] == 35.0 and res["gain_changes"][0]["to"] == "low_noise"
+    # the same changes seen on /parameter_events, placed with the recorder clock offset removed
+    pc = {p["name"]: p for p in res["parameter_changes"]}
+    assert pc["law"]["value"] == "modal" and pc["law"]["t"] == pytest.approx(30.0, abs=1e-3)
+    assert [w["reason"] for w in res["watchdog"]] == ["osem_timeout"]
+    assert [t["t"] for t in res["trips"]] == [100.0]
+    assert any("not JSON" in p for p in res["problems"])       # the malformed event
+
+
+def test_settling_agrees_with_offline_computation(run):
+    _p, info, res, _rv = run
+    cfg = load_review_config()
+    fr = cfg["settling"]["fractions"]
+    assert [s["event"] for s in res["settling"]] == ["kick", "kick", "trip"]
+    for s, (tk, dof, a), t_next in zip(res["settling"], KICKS, (70.0, 100.0)):
+        assert s["primary"] == f"L3.{dof}"
+        ch = s["channels"][s["primary"]]
+        # offline: the noise-free response over the same window
+        t = np.arange(tk - 2, t_next, 1 / 512)
+        y = info["response"](t)[:, "LTVRPY".index(dof)]
+        ref = settling_times(t, y, tk, fractions=fr)
+        assert ch["t_2pct"] == pytest.approx(ref["fractions"][fr[0]]["t"], rel=0.02)
+        assert ch["t_1e"] == pytest.approx(ref["fractions"][fr[1]]["t"], rel=0.02)
+        assert ch["t_2pct_settled"] and ch["t_1e_settled"]
+        # and the closed form of the envelope: 2 % within half a period below tau ln(1/0.02/peak_env)
+        bound = TAU * math.log(1 / (0.02 * ch["peak"] / a))
+        assert bound - 1 / (2 * F_MODE) - 0.01 <= ch["t_2pct"] <= bound + 0.01
+        assert ch["peak"] == pytest.approx(ref["peak"], rel=0.01)
+
+
+def test_rms_asd_latency_missed(run):
+    _p, _info, res, _rv = run
+    for key in ("duration_s", "topics", "events", "settling", "rms", "asd_at_10hz", "states"):
+        assert key in res
+    assert res["duration_s"] == pytest.approx(110.0, abs=0.01)
+    assert res["sample_rate_hz"] == pytest.approx(512.0)
+    # SAFE lasts 1 s before any kick: only white noise of rms 1e-12 on the test mass
+    safe = res["rms"]["SAFE"]["testmass"]
+    assert safe["n"] == 512
+    assert safe["L3.L"]["rms"] == pytest.approx(1e-12, rel=0.15)
+    # in DAMPED (40..110 s) the test mass carries the kick at 70 s
+    assert res["rms"]["DAMPED"]["testmass"]["L3.Y"]["rms"] > 10 * safe["L3.Y"]["rms"]
+    a = res["asd_at_10hz"]["all"]["testmass"]
+    assert a["f_hz"] == pytest.approx(10.0, abs=0.07)
+    assert a["L3.L_limit"] == pytest.approx(1e-20) and "L3.R_limit" not in a
+    # white noise of rms s sampled at fs: one-sided ASD sqrt(2/fs) s (plus a tail of the kick)
+    assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 512), rel=0.25)
+    lat = res["latency"]
+    assert lat["n"] == 512 * 110 and lat["n_drive_unmatched"] == 0 and lat["n_osem_unanswered"] == 0
+    assert lat["p50"] == pytest.approx(4e-4, rel=0.05) and lat["max"] == pytest.approx(4e-4, rel=1e-6)
+    m = res["missed_cycles"]["sim"]
+    assert (m["cycles"], m["missed_cycles"]) == (512 * 110, 56)
+    txt = summary_text(res)
+    assert "law_switch" in txt and "2 % in" in txt and "missed cycles (sim): 56" in txt
+
+
+def test_json_cli_is_strict_and_documented_keys(run, capsys):
+    p = run[0]
+    assert cli_main([str(p), "--json", "--progress", "off"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["schema"] == "quad-review/1"
+    assert out["kicks"][0]["t"] == 10.0
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "review.md").read_text()
+    for key in out:
+        assert f"`{key}`" in doc, f"--json key {key!r} is not documented in docs/review.md"
+
+
+def test_sqlite3_bag_gives_same_numbers(run, tmp_path):
+    p = tmp_path / "sq"
+    synth_run(p, duration_s=30.0, storage="sqlite3", kicks=((5.0, "L", 1e-6),), tau_s=2.0,
+              states=STATES[:2], law_switches=(), gain_changes=())
+    q = tmp_path / "mc"
+    synth_run(q, duration_s=30.0, storage="mcap", kicks=((5.0, "L", 1e-6),), tau_s=2.0,
+              states=STATES[:2], law_switches=(), gain_changes=())
+    a, _ = review_bag(p)
+    b, _ = review_bag(q)
+    assert a["bag"]["storage"] == "sqlite3" and b["bag"]["storage"] == "mcap"
+    assert a["settling"] == b["settling"]
+    # same samples, batched differently: equal up to summation order
+    assert _flat(a["rms"]) == pytest.approx(_flat(b["rms"]), rel=1e-9)
+    assert _flat(a["asd_at_10hz"]) == pytest.approx(_flat(b["asd_at_10hz"]), rel=1e-9)
+
+
+def _flat(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}/"))
+        else:
+            out[prefix + k] = v
+    return out
+
+
+def test_missing_topics_reviews_the_rest(tmp_path):
+    p = tmp_path / "notruth"
+    synth_run(p, duration_s=20.0, roles=("osem", "drive", "events", "state"),
+              kicks=((5.0, "L", 1e-6),), states=STATES[:2], law_switches=(), gain_changes=())
+    res, _ = review_bag(p)
+    miss = [x for x in res["problems"] if x.startswith("missing topics")]
+    assert miss and "/quad/truth" in miss[0] and "/diagnostics" in miss[0]
+    assert res["kicks"][0]["t"] == 5.0
+    assert res["settling"][0]["note"] == "no test-mass samples after this event"
+    assert res["latency"]["n"] == 20 * 512
+    assert "testmass" not in res["rms"]["all"]
+
+
+def test_empty_bag(tmp_path, capsys):
+    p = tmp_path / "empty"
+    with BagWriter(p) as w:
+        w.add_topic("/quad/osem", "sensor_msgs/msg/JointState")
+    res, rv = review_bag(p)
+    assert res["problems"][0] == "the bag holds no messages"
+    assert res["duration_s"] == 0.0 and res["settling"] == [] and res["states"] == []
+    write_report(res, rv, tmp_path / "rep")                     # still renders
+    assert (tmp_path / "rep" / "index.html").is_file()
+    assert cli_main([str(p), "--progress", "off"]) == 0
+    assert "the bag holds no messages" in capsys.readouterr().out
+
+
+def test_not_a_bag(tmp_path, capsys):
+    f = tmp_path / "x.txt"
+    f.write_text("not a bag")
+    assert cli_main([str(f)]) == 2
+    assert "not a rosbag2" in capsys.readouterr().err
+    assert cli_main([str(tmp_path / "nope")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_truncated_bag_reviews_what_is_readable(tmp_path):
+    p = tmp_path / "cut"
+    info = synth_run(p, duration_s=60.0, kicks=((10.0, "L", 1e-6),), tau_s=3.0,
+                     states=STATES[:2], law_switches=((25.0, "velocity", "modal"),),
+                     gain_changes=(), stop_after_s=40.0, flush_period_s=0.2)
+    w = info["writer"]
+    w.flush()
+    w._w.storage.bio.close()          # the process "dies": no summary, footer or metadata
+    f = p / "cut.mcap"
+    data = f.read_bytes()
+    f.write_bytes(data[:len(data) - 5000])                       # and the last write was torn
+    res, _ = review_bag(p)
+    assert res["bag"]["mode"] == "stream" and res["bag"]["truncated"]
+    assert any("metadata.yaml is missing" in x for x in res["problems"])
+    assert any("ends inside a record" in x for x in res["problems"])
+    assert res["kicks"][0]["t"] == 10.0 and res["law_switches"][0]["t"] == 25.0
+    assert 35.0 < res["duration_s"] < 40.0
+    s = res["settling"][0]["channels"]["L3.L"]
+    assert s["t_2pct_settled"] and s["t_2pct"] == pytest.approx(
+        3.0 * math.log(1 / (0.02 * s["peak"] / 1e-6)), abs=1.2)
+
+
+def test_bad_config_is_a_clear_error(tmp_path, capsys):
+    bad = tmp_path / "r.yaml"
+    bad.write_text("review: {requirements: {reference_hz: -1}}\n")
+    with pytest.raises(ReviewConfigError, match="reference_hz must be a number > 0"):
+        load_review_config(bad)
+    bad.write_text("review: {requirements: {reference_hz: 10}}\n")
+    with pytest.raises(ReviewConfigError, match="incomplete or malformed"):
+        load_review_config(bad)
+    assert cli_main([str(tmp_path), "--config", str(bad)]) == 2
+    assert "incomplete or malformed" in capsys.readouterr().err
+    with pytest.raises(ReviewConfigError, match="cannot read"):
+        load_review_config(tmp_path / "missing.yaml")
+
+
+_PROBE = """<script>
+window.__errs = [];
+window.addEventListener('error', function (e) {
+  window.__errs.push(String(e.message || (e.target && (e.target.tagName + ' failed'))));
+}, true);
+window.addEventListener('load', function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var out = document.createElement('pre'); out.id = 'imgcheck';
+  out.textContent = JSON.stringify({widths: imgs.map(function (i) { return i.naturalWidth; }),
+                                    errors: window.__errs});
+  document.body.appendChild(out);
+});
+</script>"""
+
+
+def _chromium():
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        exe = shutil.which(name)
+        if exe:
+            return exe
+    return None
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (apt-get install chromium)")
+def test_html_report_renders_in_headless_chromium(run, tmp_path):
+    _p, _info, res, rv = run
+    rv.cfg = copy.deepcopy(rv.cfg)
+    rv.cfg["plots"]["max_event_plots"] = 4
+    page = write_report(res, rv, tmp_path / "report")
+    text = page.read_text()
+    assert "src=\"data:image/png;base64," in text and "src=\"http" not in text
+    n_img = text.count("<img ")
+    assert n_img >= 7
+    probe = tmp_path / "probe.html"
+    probe.write_text(text.replace("<head>", "<head>" + _PROBE, 1))
+    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
+           "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    start = out.stdout.find('<pre id="imgcheck">')
+    assert start >= 0, "the page's load handler did not run"
+    body = out.stdout[start + len('<pre id="imgcheck">'):out.stdout.find("</pre>", start)]
+    check = json.loads(body.replace("&quot;", '"').replace("&amp;", "&"))
+    assert check["errors"] == []
+    assert len(check["widths"]) == n_img and all(w > 0 for w in check["widths"])
+    assert "Uncaught" not in out.stderr and ":CONSOLE(" not in out.stderr
