@@ -419,8 +419,10 @@ class SuspensionModel:
         ``tension_n`` per wire set (array per wire), ``newton_iterations``.
     """
 
-    def __init__(self, spec, M, K, G, equilibrium, perturbation=None):
+    def __init__(self, spec, M, K, G, equilibrium, perturbation=None, rest=None):
         self.spec = spec
+        # wire rest lengths and blade rest positions, kept by perturbed() models
+        self._rest = rest
         self.stages = spec.stage_names
         self.dof_names = euler_channels(self.stages)
         self.suspoint_names = suspoint_channels()
@@ -700,9 +702,7 @@ def _build(spec, rest=None, perturbation=None):
     eq = {"com_m": c[1:].copy(), "rotation": rot[1:].copy(),
           "tension_n": {k: np.array(v) for k, v in tensions.items()},
           "blade_tip_m": w.copy(), "newton_iterations": iters}
-    model = SuspensionModel(spec, M, K, G, eq, perturbation)
-    model._rest = (l0, w0)
-    return model
+    return SuspensionModel(spec, M, K, G, eq, perturbation, rest=(l0, w0))
 
 
 def build_model(spec):
