@@ -1,0 +1,48 @@
+"""Node processes start, report bad parameters with a reason, and stop cleanly on SIGINT."""
+
+import signal
+import time
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+
+from quad_msgs_tools import messages as qm
+from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, unique_domain_id
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+def test_sim_process_runs_reports_and_stops_on_sigint(tmp_path):
+    domain = unique_domain_id(31)
+    with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+            "-r", "__ns:=/rt", "-p", "mode:=realtime", "-p", "lockstep_peers:=0",
+            "-p", "sample_rate_hz:=128.0"])
+        diags = []
+        node = h.node("watch")
+        node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)
+        assert h.spin_until(lambda: any(s.hardware_id == "/rt" and
+                                        int(qm.diagnostic_values(s)[0]["cycles"]) > 50
+                                        for d in diags for s in d.status), 30), \
+            procs.output("sim")
+        t0 = time.monotonic()
+        codes = procs.stop(["sim"])
+        assert codes["sim"] == 0, procs.output("sim")
+        assert time.monotonic() - t0 < 5.0
+        assert "Traceback" not in procs.output("sim")
+
+
+def test_bad_parameter_exits_nonzero_with_the_reason(tmp_path):
+    with ProcessGroup(unique_domain_id(32), log_dir=str(tmp_path)) as procs:
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=["-p", "mode:=sideways"])
+        assert procs.wait("sim", 60) == 1
+        assert "mode must be one of" in procs.output("sim")
+
+
+def test_second_signal_forces_exit(tmp_path):
+    with ProcessGroup(unique_domain_id(33), log_dir=str(tmp_path)) as procs:
+        p = procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+            "-p", "mode:=lockstep", "-p", "lockstep_peers:=5", "-p", "start_wait_s:=1000.0"])
+        time.sleep(4.0)
+        p.send_signal(signal.SIGTERM)
+        assert procs.wait("sim", 10) == 0, procs.output("sim")
