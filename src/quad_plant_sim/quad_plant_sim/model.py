@@ -29,6 +29,10 @@ geometry is perturbed) and the model is the Hessian there; the massless blade ti
 removed exactly by static condensation (Schur complement). This gives M x'' + K x =
 F + G x_sp, with G the coupling to suspension-point displacement. Structural loss is a
 viscous equivalent per mode at the configured Q (see :attr:`SuspensionModel.C`).
+
+Wire axial stiffness is k_w = E pi r^2 / l with l the configured (loaded) length, the
+convention of the 2005 aLIGO model. Physics notes and the validation table:
+``docs/model.md``.
 """
 
 from __future__ import annotations
