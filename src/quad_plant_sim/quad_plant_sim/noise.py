@@ -52,15 +52,6 @@ DEFAULT_CONFIG = "noise.yaml"
 
 # ---------------------------------------------------------------------------- config
 
-def _repo_or_config(name):
-    p = Path(name)
-    if p.is_file():
-        return p
-    # The repository's config/ next to src/ (works before quad_aligo.yaml exists).
-    repo = Path(__file__).resolve().parents[3] / "config" / name
-    return repo if repo.is_file() else config_path(name)
-
-
 def _validate_config(cfg):
     if not isinstance(cfg, dict):
         raise ValueError("noise config must be a mapping")
@@ -117,7 +108,7 @@ def load_noise_config(name=DEFAULT_CONFIG):
     dict
         The parsed YAML (cached; do not modify it in place).
     """
-    return _load_config_cached(str(_repo_or_config(name).resolve()))
+    return _load_config_cached(str(Path(config_path(name)).resolve()))
 
 
 def _cfg(config):

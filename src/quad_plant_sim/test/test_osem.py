@@ -62,6 +62,11 @@ def test_T_rows_match_closed_form(geo):
 def test_sensing_times_T_is_identity(geo):
     np.testing.assert_allclose(geo.sensing_matrix() @ geo.euler_to_osem(), np.eye(6),
                                atol=1e-12)
+    np.testing.assert_allclose(geo.euler_to_osem() @ geo.sensing_matrix(), np.eye(6),
+                               atol=1e-12)
+    np.testing.assert_allclose(geo.actuation_matrix().T @ geo.euler_to_osem(), np.eye(6),
+                               atol=1e-12)
+    assert geo.condition_number < 100
 
 
 @pytest.mark.parametrize("dof", range(6))

@@ -365,8 +365,10 @@ def test_quad_impulse_matches_continuous_response(quad, geo, channel, watch):
 
     python-control propagates the continuous system with its own matrix exponential;
     both are exact up to roundoff, which grows with the number of steps (2048 here) and
-    the Q = 1e6 modes' near-unit eigenvalues: 1e-7 of each channel's peak is a bound
-    with margin (the observed difference is ~1e-10).
+    the Q = 1e6 modes' near-unit eigenvalues: 1e-9 of each channel's peak is a bound
+    with wide margin (the observed difference is ~1e-14 of the peak). A kick realised
+    as a force J*fs over one sample instead differs by O(dt) (checked below for M0.L:
+    3 % of the peak at 256 Hz), so the bound discriminates between the two.
     """
     J = 1e-2
     sim = PlantSimulator(quad, geo, FS, seed=0, ground=False, sensor_noise=False)
@@ -381,7 +383,14 @@ def test_quad_impulse_matches_continuous_response(quad, geo, channel, watch):
         got = X[:, sim.truth_names.index(name)]
         peak = np.abs(ref[i]).max()
         assert peak > 0
-        np.testing.assert_allclose(got, ref[i], rtol=0, atol=1e-7 * peak)
+        np.testing.assert_allclose(got, ref[i], rtol=0, atol=1e-9 * peak)
+    if channel == "M0.L":
+        sim.reset()
+        U = np.zeros((2048, 6))
+        U[0] = geo.actuation_matrix() @ np.array([J * FS, 0, 0, 0, 0, 0])
+        _, Xf = sim.run_block(U)
+        err = np.abs(Xf[:, sim.truth_names.index("M0.L")] - ref[0]).max()
+        assert err > 1e-3 * np.abs(ref[0]).max()
 
 
 def test_quad_coil_wrench_reaches_top_mass(quad, geo):
