@@ -181,7 +181,11 @@ class PlantSimulator:
         microns, mostly below 0.1 Hz) would ring the Q ~ 1e6 modes; the default start is
         the static response to the ground position of sample 0, ``(I - A)^-1 B_sp
         x_sp[0]``, with the velocities of the static response's change to sample 1
-        (all zero when the ground is off). Disturbance switches and scales are kept.
+        (all zero when the ground is off). It is computed at the first use after the
+        reset (output, step, kick, state), so disturbance settings made between the
+        reset and the first sample count. Disturbance switches and scales are kept.
+        A change of the ground switch or scale later, at runtime, is a step of the
+        suspension point and excites the modes, as it would physically.
 
         Parameters
         ----------
@@ -202,18 +206,23 @@ class PlantSimulator:
         self._buf_osem = np.zeros((0, 6))
         self._buf_sp = np.zeros((0, 6))
         self._buf_pos = 0
-        if state is None:
-            x = np.zeros(self.nx)
-            if self._ground and self._ground_scale:
-                self._noise_now()  # fills the buffer (at least 2 samples)
-                sp = self._ground_now(self._buf_sp[:2])
-                i_minus_a = np.eye(self.nx) - self._A
-                xs = np.linalg.solve(i_minus_a, self._B_sp @ sp.T)  # (nx, 2)
-                x = xs[:, 0].copy()
-                for j, name in enumerate(self.state_names):
-                    if name + ".vel" in self.state_names:
-                        v = self.state_names.index(name + ".vel")
-                        x[v] = (xs[j, 1] - xs[j, 0]) * self.fs
+        self._x = np.zeros(self.nx) if state is None else x
+        self._pending_init = state is None
+
+    def _ensure_init(self):
+        """Put the state on the quasi-static ground response (first use after reset)."""
+        if not self._pending_init:
+            return
+        self._pending_init = False
+        if not (self._ground and self._ground_scale):
+            return
+        self._noise_now()  # fills the buffer (at least 2 samples)
+        sp = self._ground_now(self._buf_sp[self._buf_pos:self._buf_pos + 2])
+        xs = np.linalg.solve(np.eye(self.nx) - self._A, self._B_sp @ sp.T)  # (nx, 2)
+        x = xs[:, 0].copy()
+        for j, name in enumerate(self.state_names):
+            if name + ".vel" in self.state_names:
+                x[self.state_names.index(name + ".vel")] = (xs[j, 1] - xs[j, 0]) * self.fs
         self._x = x
 
     @property
@@ -224,6 +233,7 @@ class PlantSimulator:
     @property
     def state(self):
         """Copy of the current state ``[x; x']`` (2n,)."""
+        self._ensure_init()
         return self._x.copy()
 
     @property
@@ -315,6 +325,7 @@ class PlantSimulator:
         truth : numpy.ndarray, shape (n,)
             Every stage's Euler displacement ``M0.L ... L3.Y`` [m, rad].
         """
+        self._ensure_init()
         raw_n, raw_sp = self._noise_now()
         sp = self._ground_now(raw_sp)
         truth = self._C @ self._x + self._D_sp @ sp
@@ -356,6 +367,7 @@ class PlantSimulator:
             Wrong shape or non-finite value; the state and sample index are untouched.
         """
         u = self._check_drive(coil_forces)
+        self._ensure_init()
         sp = self._ground_now(self._noise_now()[1])
         self._x = self._A @ self._x + self._B_coil @ u + self._B_sp @ sp + self._b_step
         self.k += 1
@@ -398,6 +410,7 @@ class PlantSimulator:
             raise ValueError(f"kick size must be a number, got {size!r}") from None
         if not np.isfinite(s):
             raise ValueError(f"kick size must be finite, got {size!r}")
+        self._ensure_init()
         if kind == "impulse":
             self._x = self._x + self._B_cont[:, i] * s
         else:

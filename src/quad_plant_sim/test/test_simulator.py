@@ -219,6 +219,22 @@ def test_ground_starts_quasi_static_and_cage_reference(geo):
     np.testing.assert_allclose(y, expect, atol=1e-19)
 
 
+def test_settings_after_reset_count_for_the_start(fixture_model, geo):
+    """The quasi-static start uses the disturbance settings at the first sample, so a
+    node that resets and then applies ground=False starts at rest."""
+    sim = PlantSimulator(fixture_model, geo, FS, seed=2, sensor_noise=False)
+    sim.reset()
+    sim.ground = False
+    y, x = sim.output()
+    assert not x.any() and not y.any()
+    _, X = sim.run_open_loop(100)
+    assert not X.any()
+    ref = PlantSimulator(fixture_model, geo, FS, seed=2, sensor_noise=False).state
+    sim.reset()
+    sim.set_disturbance(ground=True, ground_scale=2.0)
+    np.testing.assert_allclose(sim.state, 2.0 * ref, rtol=1e-12)
+
+
 def test_ground_switch_keeps_streams_aligned(fixture_model, geo):
     a = PlantSimulator(fixture_model, geo, FS, seed=3)
     b = PlantSimulator(fixture_model, geo, FS, seed=3)
