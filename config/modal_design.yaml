@@ -33,10 +33,10 @@ modal:
   # our reading of paper Sec. V.B), position or velocity.
   Q_states: both
   families:
-    L:   {dofs: [L],       R: 1.01e-2}                     # J = 1.02: 1/e 8.45 s, 5.5e-21 m/rtHz at 10 Hz
-    V:   {dofs: [V],       R: 3.16e-2}                     # J = 1.02: 1/e 8.5 s, 5.4e-18 m/rtHz
-    Y:   {dofs: [Y],       R: 4.64e-4}                     # J = 0.13: 1/e 3.55 s, 7.4e-19 rad/rtHz
-    TRP: {dofs: [T, R, P], R: [8.65e-4, 1.33e-3, 1.57e-3]}  # J = 0.25: 1/e 4.45 s, P 2.2e-18 rad/rtHz
+    L:   {dofs: [L],       R: 1.01e-2}                      # J = 0.61: 1/e 5.65 s, 5.4e-21 m/rtHz at 10 Hz
+    V:   {dofs: [V],       R: 1.24e-2}                      # J = 1.50: 1/e 8.68 s, 8.7e-18 m/rtHz
+    Y:   {dofs: [Y],       R: 1.27e-3}                      # J = 0.06: 1/e 2.46 s, 4.7e-19 rad/rtHz
+    TRP: {dofs: [T, R, P], R: [6.53e-5, 2.21e-3, 1.38e-3]}  # J = 0.10: 1/e 2.81 s, P 1.4e-18 rad/rtHz
 
   study:
     decay_time_goal_s: 10.0      # s, 1/e damping time goal (paper Sec. II, Eq. 12 normalisation)
@@ -44,8 +44,9 @@ modal:
     # Table I of the paper: test-mass noise limits at 10 Hz [m/sqrt(Hz), rad/sqrt(Hz)];
     # roll (R) has no limit of its own.
     limits_at_10hz: {L: 1.0e-20, T: 1.0e-17, V: 1.0e-17, P: 1.0e-17, Y: 1.0e-17}
-    horizon_s: 80.0              # s, impulse-response length for the decay times
-    dt_s: 0.05                   # s, output sampling of that response (envelope only)
+    horizon_s: 150.0             # s, impulse-response length for the settling times
+    dt_s: 0.05                   # s, time step of that response (an analytic modal sum,
+                                 # so dt only sets where the 2 % crossing is interpolated)
     R_grid: [-5.0, 2.0, 29]      # log10(R) from, to, number of points (the Fig. 4 sweep)
     max_evaluations: 60          # Nelder-Mead budget for the diagonal R of multi-channel families
     cost_cap: 1000.0             # each cost term is capped here (unsettled or unstable loops)

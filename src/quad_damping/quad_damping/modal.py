@@ -997,5 +997,5 @@ def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None
     g = _gain_vector(gain_state)
     modal = ModalController(d, fs, S, A, gains=g, families=["L"])
     from quad_damping import laws
-    mm = laws.make_controller(multimode, fs, gain_state=gain_state)
+    mm = laws.make_controller(multimode, fs, gain_state=gain_state, sensing=S, actuation=A)
     return HybridController(modal, mm)

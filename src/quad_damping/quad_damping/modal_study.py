@@ -7,10 +7,10 @@ match these to well below the margins that matter here).
 
 Per family, for each trial ``R``:
 
-- ``Ts`` -- the stage-4 (test-mass) 1/e decay time after a unit impulse force on the top
-  mass in each of the family's DOFs, observed in the same DOF at the test mass (the time
-  after which ``|x(t)|`` stays below ``max|x| / e``), the max over DOFs, divided by the
-  10 s goal;
+- ``Ts`` -- the stage-4 (test-mass) 1/e decay time after a unit impulse at the Euler
+  sensor input of each of the family's DOFs, observed in the same DOF at the test mass
+  (:func:`quad_damping.analysis.impulse_metrics`, the suite's common definition), the max
+  over DOFs, divided by the 10 s goal;
 - ``N`` -- the OSEM sensor-noise contribution to the test-mass ASD at 10 Hz, per DOF with
   a Table I limit, divided by that limit, the max over DOFs;
 - ``J = Ts^2 + N^2`` (Eq. 12) and ``R_opt = argmin J`` (Eq. 13).
@@ -32,7 +32,7 @@ from quad_msgs_tools.conventions import DOFS
 from quad_damping import modal
 
 __all__ = [
-    "plant_ss", "closed_loop", "impulse_times", "noise_asd", "StudyContext",
+    "plant_ss", "closed_loop", "analysis_loop", "noise_asd", "StudyContext",
     "evaluate", "sweep_family", "optimise_family", "design_families",
     "modal_loop_bode", "plot_loop_bode", "plot_sweep", "plot_spectrum",
     "add_subcommands", "run_modal", "run_robustness",
@@ -116,52 +116,6 @@ def closed_loop(plant, controller, sens_map=None, act_map=None):
             "n_plant": npl}
 
 
-def impulse_times(A, B, C, horizon_s=80.0, dt=0.05, level=np.exp(-1)):
-    """Decay times of impulse responses ``C exp(A t) B`` (columns of B, rows of C paired).
-
-    Parameters
-    ----------
-    A : ndarray (ns, ns)
-    B : ndarray (ns, k)
-        One impulse input per column.
-    C : ndarray (k, ns)
-        Row ``j`` is the output observed for input ``j``.
-    horizon_s, dt : float
-        Simulated time and output sampling [s].
-    level : float or sequence of float
-        Fractions of the peak |y| (default 1/e).
-
-    Returns
-    -------
-    ndarray, shape (len(level), k)
-        Last time [s] at which ``|y_j(t)| > level * max|y_j|``; ``inf`` if that is within
-        the last 5 % of the horizon (not settled) or the loop is unstable.
-    """
-    levels = np.atleast_1d(np.asarray(level, float))
-    k = B.shape[1]
-    nsteps = int(round(horizon_s / dt))
-    Ad = scipy.linalg.expm(A * dt)
-    x = B.copy()
-    y = np.empty((nsteps + 1, k))
-    y[0] = np.einsum("ij,ji->i", C, x)
-    for i in range(1, nsteps + 1):
-        x = Ad @ x
-        y[i] = np.einsum("ij,ji->i", C, x)
-    ay = np.abs(y)
-    peak = ay.max(axis=0)
-    t = np.arange(nsteps + 1) * dt
-    out = np.full((levels.size, k), np.inf)
-    for li, lev in enumerate(levels):
-        for j in range(k):
-            above = np.nonzero(ay[:, j] > lev * peak[j])[0]
-            if above.size == 0 or not np.isfinite(peak[j]):
-                continue
-            last = t[above[-1]]
-            if last < 0.95 * horizon_s:
-                out[li, j] = last
-    return out
-
-
 def noise_asd(A, B, C, f_hz, input_asd):
     """ASD at the outputs from uncorrelated inputs at one frequency.
 
@@ -227,38 +181,61 @@ class StudyContext:
         return [DOFS.index(d) for d in self.cfg["families"][family]["dofs"]]
 
 
+def analysis_loop(cl, dof_names):
+    """The closed loop as a :class:`quad_damping.analysis.ClosedLoop`.
+
+    Inputs: Euler sensor noise ``n.L .. n.Y`` (added to the controller's Euler signals);
+    outputs: every coordinate. This is the loop the multi-mode analysis uses, so both
+    laws are measured with the same impulse metrics.
+    """
+    from quad_damping.analysis import ClosedLoop
+    return ClosedLoop(cl["A"], cl["B_noise"], cl["C_pos"], [f"n.{d}" for d in DOFS],
+                      list(dof_names))
+
+
 def evaluate(design, ctx, family, gains=None):
     """Settling, decay and 10 Hz noise of one family's DOFs with all of ``design`` closed.
+
+    Decay and settling times are those of :func:`quad_damping.analysis.impulse_metrics`
+    (unit impulse at the Euler sensor input of the DOF, observed at the test mass in the
+    same DOF: 2 % envelope settling time, and the 1/e time of the slowest pole carrying
+    at least 2 % of the response). The 10 Hz noise is the test-mass ASD from the six
+    independent OSEM noises through the sensing matrix and the whole loop (so the
+    correlation of the Euler signals is kept).
 
     Returns
     -------
     dict
-        ``decay_time_s``, ``settling_time_s`` (2 %), ``noise_at_10hz`` per DOF name,
+        ``decay_time_s``, ``settling_time_s``, ``noise_at_10hz`` per DOF name,
         ``settling_cost`` (Ts^2), ``noise_cost`` (N^2), ``cost``, ``stable``.
     """
+    from quad_damping.analysis import impulse_metrics
     cl = closed_loop(ctx.plant, design.closed_controller_ss(gains))
+    acl = analysis_loop(cl, ctx.model.dof_names)
     dofs = ctx.family_dofs(family)
     st = ctx.cfg["study"]
-    stable = bool(np.max(np.linalg.eigvals(cl["A"]).real) < 0)
+    names = [DOFS[d] for d in dofs]
+    decay, settle = [], []
+    acl.modal()                 # one eigen-decomposition serves poles and all responses
+    stable = acl.stable()
+    for d in dofs:
+        met = impulse_metrics(acl, int(ctx.bottom_index[d]), d, t_end=float(st["horizon_s"]),
+                              dt=float(st["dt_s"]))
+        decay.append(met["decay_time_s"])
+        settle.append(met["settling_time_s"])
     Cb = cl["C_pos"][ctx.bottom_index[dofs]]
-    if stable:
-        times = impulse_times(cl["A"], cl["B_force"][:, dofs], Cb, st["horizon_s"], st["dt_s"],
-                              level=[np.exp(-1), 0.02])
-    else:
-        times = np.full((2, len(dofs)), np.inf)
     Bn = cl["B_noise"] @ ctx.sensing      # OSEM noise -> Euler signals -> controller
     asd = noise_asd(cl["A"], Bn, Cb, ctx.f_noise, np.full(6, ctx.osem_asd))
-    names = [DOFS[d] for d in dofs]
-    Ts = np.max(times[0]) / ctx.goal_s
+    Ts = np.max(decay) / ctx.goal_s
     lim = [(asd[i] / ctx.limits[n]) for i, n in enumerate(names) if n in ctx.limits]
     Nn = max(lim) if lim else 0.0
     cap = float(st.get("cost_cap", 1e3))
     sc = min(Ts ** 2, cap)
     nc = min(Nn ** 2, cap)
     return {
-        "stable": stable,
-        "decay_time_s": {n: float(times[0, i]) for i, n in enumerate(names)},
-        "settling_time_s": {n: float(times[1, i]) for i, n in enumerate(names)},
+        "stable": bool(stable),
+        "decay_time_s": {n: float(decay[i]) for i, n in enumerate(names)},
+        "settling_time_s": {n: float(settle[i]) for i, n in enumerate(names)},
         "noise_at_10hz": {n: float(asd[i]) for i, n in enumerate(names)},
         "settling_cost": float(sc), "noise_cost": float(nc), "cost": float(sc + nc),
     }

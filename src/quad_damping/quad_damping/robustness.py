@@ -71,27 +71,33 @@ def closed_loop_poles(model, controller, sens_map=None):
 
 
 def multimode_continuous_ss(ctrl):
-    """Continuous ``(A, B, C, D)`` of a multi-mode controller, Euler signals -> Euler force.
+    """Continuous ``(A, B, C, D)`` of a multi-mode law, Euler signals -> Euler force.
 
-    Uses the continuous cascade behind every channel of the controller's filter bank
-    (``ctrl.bank.filters[i].cascade``) and the bank's channel gains.
+    Channel ``d`` applies ``-g_d K_d(s)`` (:meth:`quad_damping.laws.Controller.continuous`
+    gives the cascade ``K_d`` and the total gain ``g_d``); channels that are off are left
+    out.
     """
-    bank = getattr(ctrl, "bank", None)
-    if bank is None:
-        raise TypeError(f"{type(ctrl).__name__} has no filter bank; cannot build its continuous form")
-    gains = np.asarray(bank.gains, float)
-    As, Bs, Cs, Ds = [], [], [], []
-    for i, filt in enumerate(bank.filters):
-        if filt.cascade is None:
-            raise ValueError(f"channel {i} of the bank has no continuous cascade")
-        a, b, c, d = filt.cascade.state_space()
-        As.append(a), Bs.append(b), Cs.append(c * gains[i]), Ds.append(d * gains[i])
     import scipy.linalg
-    A = scipy.linalg.block_diag(*As)
-    B = scipy.linalg.block_diag(*Bs)
-    C = scipy.linalg.block_diag(*Cs)
-    D = np.diag([float(d[0, 0]) for d in Ds])
-    return A, B, C, D
+    from quad_msgs_tools.conventions import DOFS
+    if not hasattr(ctrl, "continuous"):
+        raise TypeError(f"{type(ctrl).__name__} has no continuous() channel description")
+    As, Bs, Cs, Ds = [], [], [], []
+    for i, d in enumerate(DOFS):
+        cascade, g = ctrl.continuous(d)
+        b_col = np.zeros((1, 6))
+        b_col[0, i] = 1.0
+        c_row = np.zeros((6, 1))
+        c_row[i, 0] = -g
+        if cascade is None or g == 0:
+            continue
+        a, b, c, dd = cascade.state_space()
+        As.append(a)
+        Bs.append(b @ b_col)
+        Cs.append(c_row @ c)
+        Ds.append(c_row @ dd @ b_col)
+    if not As:
+        return np.zeros((0, 0)), np.zeros((0, 6)), np.zeros((6, 0)), np.zeros((6, 6))
+    return (scipy.linalg.block_diag(*As), np.vstack(Bs), np.hstack(Cs), sum(Ds))
 
 
 def _default_multimode(fs):
