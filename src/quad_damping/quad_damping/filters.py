@@ -278,6 +278,24 @@ def _pair_roots(r, tol=1e-9):
     return polys
 
 
+def _block_ss(num, den):
+    """Controllable-canonical (A, B, C, D) of a proper first- or second-order block."""
+    den = np.asarray(den, float)
+    num = np.asarray(num, float)
+    if len(den) == 2:
+        a1 = den[1] / den[0]
+        n = np.concatenate([np.zeros(2 - len(num)), num]) / den[0]
+        d = n[0]
+        return (np.array([[-a1]]), np.array([[1.0]]), np.array([[n[1] - d * a1]]), np.array([[d]]))
+    a1, a2 = den[1] / den[0], den[2] / den[0]
+    n = np.concatenate([np.zeros(3 - len(num)), num]) / den[0]
+    d = n[0]
+    A = np.array([[-a1, -a2], [1.0, 0.0]])
+    B = np.array([[1.0], [0.0]])
+    C = np.array([[n[1] - d * a1, n[2] - d * a2]])
+    return A, B, C, np.array([[d]])
+
+
 def zpk_to_ss_cascade(z, p, k):
     """Continuous state space of ``k prod(s-z)/prod(s-p)`` built as a cascade of 2nd-order blocks.
 
@@ -322,7 +340,7 @@ def zpk_to_ss_cascade(z, p, k):
             n1, d1 = np.trim_zeros(n, 'f'), np.trim_zeros(d, 'f')
         else:
             n1, d1 = n, d
-        a, b, c, dd = sig.tf2ss(n1, d1)
+        a, b, c, dd = _block_ss(n1, d1)
         # series: x' = [A 0; b C  a] x + [B; b D] u, y = [dd C, c] x + dd D u
         na, nb = A.shape[0], a.shape[0]
         A2 = np.zeros((na + nb, na + nb))
@@ -468,7 +486,6 @@ class SosFilter:
         self.fs = float(fs)
         self.cascade = cascade
         self._coef = [tuple(map(float, row[[0, 1, 2, 4, 5]])) for row in sos]
-        self.zi = np.zeros((sos.shape[0], 2))
         self._state = [[0.0, 0.0] for _ in range(sos.shape[0])]
 
     @property

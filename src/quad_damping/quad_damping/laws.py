@@ -1,0 +1,394 @@
+"""Damping laws and the controller registry.
+
+Every law is a :class:`Controller`: six SISO channels (L, T, V, R, P, Y) between the
+sensing matrix (OSEM -> Euler) and the actuation matrix (Euler -> coils), realised by a
+:class:`quad_damping.bank.FilterBank`. Channel ``d`` computes the Euler force/torque::
+
+    e_d = -g_d * K_d(s) * u_d,   g_d = design gain x gain-state multiplier x override
+
+with ``u_d`` the Euler displacement [m, rad] and ``K_d`` the law's filter cascade
+(damping law then low-pass). The minus sign makes it negative feedback: a positive
+displacement is pushed back.
+
+Laws (``make_controller`` names):
+
+``off``
+    zero drive.
+``velocity``
+    velocity damping at M0, the baseline of Fig. 7: ``K = s / (1 + s / w_p)`` (an ideal
+    derivative rolled off at ``velocity.pole_hz`` so it can be sampled), gain = damping
+    coefficient [N s/m or N m s/rad].
+``simple``, ``truncated``, ``interrupted``, ``resonant``
+    the four multi-mode laws of Sec. VI, each followed by a low-pass of the paper's
+    generic type; designs in ``config/multimode_design.yaml``.
+``modal``, ``hybrid``
+    provided by :mod:`quad_damping.modal` (imported lazily).
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from quad_msgs_tools.conventions import DOFS
+from quad_msgs_tools.paths import config_path
+
+from .bank import BankError, FilterBank
+from .filters import Cascade, FilterError, FilterModule, discretize
+
+__all__ = [
+    "LAW_NAMES", "MULTIMODE_LAWS", "Controller", "make_controller", "load_design",
+    "load_gain_states", "gain_state_multipliers", "law_cascade", "ControllerError",
+    "DESIGN_FILE", "GAIN_STATES_FILE",
+]
+
+#: Laws of this module.
+MULTIMODE_LAWS = ("simple", "truncated", "interrupted", "resonant")
+#: Every name the registry accepts.
+LAW_NAMES = ("off", "velocity") + MULTIMODE_LAWS + ("modal", "hybrid")
+
+DESIGN_FILE = "multimode_design.yaml"
+GAIN_STATES_FILE = "gain_states.yaml"
+
+
+class ControllerError(ValueError):
+    """Invalid controller request or configuration (with the reason)."""
+
+
+def _repo_config(name):
+    """A config file: an existing path, the repository's config/, or the installed one."""
+    p = Path(name)
+    if p.is_file():
+        return p
+    repo = Path(__file__).resolve().parents[3] / "config" / name
+    if repo.is_file():
+        return repo
+    return config_path(name)
+
+
+def load_design(path=None):
+    """Load the multi-mode design file (``config/multimode_design.yaml``).
+
+    Parameters
+    ----------
+    path : str or Path or dict, optional
+        A path, or an already-loaded mapping (returned after validation).
+
+    Returns
+    -------
+    dict
+        With ``design_inputs`` and ``designs`` sections.
+
+    Raises
+    ------
+    ControllerError
+        If the file is missing, is not a mapping or lacks a section.
+    """
+    if isinstance(path, dict):
+        d = path
+    else:
+        p = _repo_config(path or DESIGN_FILE)
+        if not Path(p).is_file():
+            raise ControllerError(f"design file {p} not found; run `quad-design multimode --dof all --write`")
+        with open(p) as fh:
+            d = yaml.safe_load(fh)
+    if not isinstance(d, dict) or "design_inputs" not in d:
+        raise ControllerError("design file must be a mapping with a 'design_inputs' section")
+    d.setdefault("designs", {})
+    return d
+
+
+def load_gain_states(path=None):
+    """Load ``config/gain_states.yaml``: ``{state: {dof: multiplier}}`` plus settings.
+
+    Returns
+    -------
+    dict
+        ``{'gain_states': {...}, 'output_limit_n': float, 'ramp_time_s': float}``.
+    """
+    if isinstance(path, dict):
+        d = path
+    else:
+        p = _repo_config(path or GAIN_STATES_FILE)
+        if not Path(p).is_file():
+            raise ControllerError(f"gain-state file {p} not found")
+        with open(p) as fh:
+            d = yaml.safe_load(fh)
+    if not isinstance(d, dict) or not isinstance(d.get("gain_states"), dict):
+        raise ControllerError("gain-state file must have a 'gain_states' mapping")
+    for name, m in d["gain_states"].items():
+        _multipliers_from_mapping(m, f"gain state {name!r}")
+    return d
+
+
+def _multipliers_from_mapping(m, what):
+    if isinstance(m, dict):
+        unknown = set(m) - set(DOFS)
+        if unknown:
+            raise ControllerError(f"{what}: unknown DOFs {sorted(unknown)}; valid: {', '.join(DOFS)}")
+        missing = [d for d in DOFS if d not in m]
+        if missing:
+            raise ControllerError(f"{what}: missing DOFs {missing}")
+        v = np.array([m[d] for d in DOFS], dtype=float)
+    else:
+        v = np.asarray(m, dtype=float)
+        if v.ndim == 0:
+            v = np.full(6, float(v))
+    if v.shape != (6,) or not np.all(np.isfinite(v)):
+        raise ControllerError(f"{what}: need six finite multipliers (L, T, V, R, P, Y), got {m!r}")
+    return v
+
+
+def gain_state_multipliers(gain_state, states=None):
+    """Per-DOF multipliers (6,) of a named gain state, or of explicit multipliers.
+
+    Parameters
+    ----------
+    gain_state : str, dict or array_like
+        A state name of ``gain_states.yaml`` or ``{dof: m}`` / six numbers.
+    states : dict, optional
+        Loaded gain-state config (default: the file).
+    """
+    if isinstance(gain_state, str):
+        cfg = load_gain_states(states)
+        table = cfg["gain_states"]
+        if gain_state not in table:
+            raise ControllerError(f"unknown gain state {gain_state!r}; valid: {', '.join(table)}")
+        return _multipliers_from_mapping(table[gain_state], f"gain state {gain_state!r}")
+    return _multipliers_from_mapping(gain_state, "gain state")
+
+
+def law_cascade(law, dof, design=None):
+    """Continuous filter cascade and design gain of one law's channel.
+
+    Parameters
+    ----------
+    law : str
+        'velocity' or one of ``MULTIMODE_LAWS``.
+    dof : str
+        'L' ... 'Y'.
+    design : dict, optional
+        Loaded design (default: the file).
+
+    Returns
+    -------
+    (Cascade, float)
+        The filter ``K_d`` (unit gain modules) and the design gain ``g_d``
+        [N/m, N m/rad; for 'velocity' N s/m, N m s/rad].
+    """
+    if dof not in DOFS:
+        raise ControllerError(f"unknown DOF {dof!r}; valid: {', '.join(DOFS)}")
+    d = load_design(design)
+    designs = d.get("designs") or {}
+    if law not in designs or dof not in (designs[law] or {}):
+        raise ControllerError(
+            f"no design for law {law!r}, DOF {dof}; run `quad-design multimode --dof all --write`")
+    entry = designs[law][dof]
+    try:
+        cascade = Cascade([FilterModule.from_dict(m) for m in entry["modules"]])
+        gain = float(entry["gain"])
+    except (KeyError, TypeError, FilterError) as exc:
+        raise ControllerError(f"design {law}/{dof} is malformed: {exc}") from None
+    if not math.isfinite(gain):
+        raise ControllerError(f"design {law}/{dof}: gain must be finite")
+    return cascade, gain
+
+
+class Controller:
+    """A damping law over the six Euler channels (see module docstring).
+
+    Parameters
+    ----------
+    name : str
+        Law name (for reports).
+    fs : float
+        Sample rate [Hz].
+    cascades : sequence of 6 Cascade or None
+        Continuous filter per DOF (None: the channel is off).
+    design_gains : (6,)
+        Design gains g_d.
+    multipliers : (6,)
+        Gain-state multipliers.
+    overrides : (6,) or dict, optional
+        Per-DOF extra multipliers (default 1).
+    sensing, actuation : (6, 6)
+        Matrices (OSEM -> Euler, Euler -> coil).
+    output_limit_n : float
+        Coil force limit [N] (inf: none).
+    ramp_time_s : float
+        Default ramp for gain changes inside the controller [s].
+    """
+
+    def __init__(self, name, fs, cascades, design_gains, multipliers, overrides=None,
+                 sensing=None, actuation=None, output_limit_n=math.inf, ramp_time_s=0.0,
+                 gain_state_name=None):
+        self.name = str(name)
+        self.fs = float(fs)
+        self.cascades = list(cascades)
+        if len(self.cascades) != 6:
+            raise ControllerError(f"need 6 cascades, got {len(self.cascades)}")
+        self.design_gains = np.asarray(design_gains, dtype=float).copy()
+        self.multipliers = np.asarray(multipliers, dtype=float).copy()
+        self.overrides = np.ones(6) if overrides is None else _multipliers_from_mapping(overrides, "overrides")
+        self.gain_state = gain_state_name
+        filters = []
+        for d, c in zip(DOFS, self.cascades):
+            if c is None:
+                filters.append(discretize(FilterModule(gain=0.0, name="off"), self.fs))
+            else:
+                try:
+                    filters.append(discretize(c, self.fs))
+                except FilterError as exc:
+                    raise ControllerError(f"law {self.name!r}, DOF {d}: {exc}") from None
+        try:
+            self.bank = FilterBank(filters, self.fs, sensing=sensing, actuation=actuation,
+                                   gains=-self.total_gains(), output_limit=output_limit_n,
+                                   ramp_time_s=ramp_time_s)
+        except BankError as exc:
+            raise ControllerError(str(exc)) from None
+
+    def total_gains(self):
+        """Per-DOF g_d = design x multiplier x override, shape (6,)."""
+        return self.design_gains * self.multipliers * self.overrides
+
+    # -- interface of docs/architecture.md -------------------------------------------
+    def reset(self):
+        """Zero all filter states and outputs."""
+        self.bank.reset()
+
+    def step(self, y_osem):
+        """(6,) OSEM readings [m] -> (6,) coil forces [N]."""
+        return self.bank.step(y_osem)
+
+    def block(self, Y):
+        """(k, 6) -> (k, 6), the same numbers as k calls of :meth:`step`."""
+        return self.bank.block(Y)
+
+    @property
+    def euler_output(self):
+        """Last Euler-basis force/torque (6,) [N, N m]."""
+        return self.bank.euler_output
+
+    @property
+    def euler_input(self):
+        """Last Euler-basis displacement (6,) [m, rad]."""
+        return self.bank.euler_input
+
+    @property
+    def saturated(self):
+        """(6,) bool: coils clipped at the last sample."""
+        return self.bank.saturated
+
+    @property
+    def faults(self):
+        """(6,) bool: channels that held their output at the last sample (non-finite input)."""
+        return self.bank.faults
+
+    # -- gain changes --------------------------------------------------------------
+    def set_gain_state(self, gain_state, ramp_time_s=None, states=None):
+        """Ramp to another gain state (name or six multipliers) over ``ramp_time_s``."""
+        m = gain_state_multipliers(gain_state, states)
+        self.multipliers = m
+        self.gain_state = gain_state if isinstance(gain_state, str) else None
+        self.bank.set_gains(-self.total_gains(), ramp_time_s=ramp_time_s)
+
+    def set_overrides(self, overrides, ramp_time_s=None):
+        """Ramp to new per-DOF override multipliers."""
+        self.overrides = _multipliers_from_mapping(overrides, "overrides")
+        self.bank.set_gains(-self.total_gains(), ramp_time_s=ramp_time_s)
+
+    def settle_to(self, u_euler=None):
+        """Set every channel's filter state to its steady state for a constant Euler input.
+
+        Used when a law is switched in with ``new_state='steady'``: a DC offset in the
+        OSEM readings then causes no start-up transient.
+        """
+        import scipy.signal as sig
+        u = self.bank.euler_input if u_euler is None else np.asarray(u_euler, float)
+        u = np.where(np.isfinite(u), u, 0.0)
+        for i, f in enumerate(self.bank.filters):
+            zi = sig.sosfilt_zi(f.sos) * u[i]
+            self.bank._core.set_state(i, zi)
+
+    def continuous(self, dof):
+        """(Cascade, g_d) of one channel, for loop analysis; Cascade None if off."""
+        i = DOFS.index(dof)
+        return self.cascades[i], float(self.total_gains()[i])
+
+    def __repr__(self):
+        return f"Controller({self.name!r}, fs={self.fs}, gains={self.total_gains().tolist()})"
+
+
+def _default_matrices(sensing, actuation):
+    if sensing is not None and actuation is not None:
+        return sensing, actuation
+    from quad_plant_sim.osem import load_osem_geometry
+    geo = load_osem_geometry()
+    return (geo.sensing_matrix() if sensing is None else sensing,
+            geo.actuation_matrix() if actuation is None else actuation)
+
+
+def make_controller(name, fs, gain_state="damping", overrides=None, design=None,
+                    sensing=None, actuation=None, output_limit_n=None, ramp_time_s=0.0,
+                    gain_states=None):
+    """Build a damping law by name (the registry of docs/architecture.md).
+
+    Parameters
+    ----------
+    name : str
+        One of ``LAW_NAMES``.
+    fs : float
+        Sample rate [Hz].
+    gain_state : str, dict or (6,)
+        Named state of ``config/gain_states.yaml`` or explicit multipliers.
+    overrides : dict or (6,), optional
+        Per-DOF extra gain multipliers.
+    design : dict or path, optional
+        Design file contents (default ``config/multimode_design.yaml``).
+    sensing, actuation : (6, 6), optional
+        Matrices; default the nominal ones of ``config/quad_osems.yaml``.
+    output_limit_n : float, optional
+        Coil force limit [N]; default from ``gain_states.yaml``.
+    ramp_time_s : float
+        Default ramp of gain changes inside the controller [s].
+    gain_states : dict or path, optional
+        Gain-state config (default the file).
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    ControllerError
+        For an unknown name (the message lists the valid ones), a missing design or a
+        filter the sample rate cannot realise.
+    """
+    if not isinstance(name, str) or name not in LAW_NAMES:
+        raise ControllerError(f"unknown control law {name!r}; valid names: {', '.join(LAW_NAMES)}")
+    fs = float(fs)
+    if not (math.isfinite(fs) and fs > 0):
+        raise ControllerError(f"fs must be a positive sample rate [Hz], got {fs!r}")
+    if name in ("modal", "hybrid"):
+        from . import modal  # lazy: modal laws are another module's work
+        maker = modal.make_modal_controller if name == "modal" else modal.make_hybrid_controller
+        return maker(fs=fs, gain_state=gain_state, overrides=overrides, design=design,
+                     sensing=sensing, actuation=actuation)
+    gcfg = load_gain_states(gain_states)
+    if output_limit_n is None:
+        output_limit_n = float(gcfg.get("output_limit_n", math.inf))
+    mult = gain_state_multipliers(gain_state, gcfg)
+    sensing, actuation = _default_matrices(sensing, actuation)
+    if name == "off":
+        cascades = [None] * 6
+        gains = np.zeros(6)
+    else:
+        cascades, gains = [], []
+        for d in DOFS:
+            c, g = law_cascade(name, d, design)
+            cascades.append(c)
+            gains.append(g)
+    return Controller(name, fs, cascades, gains, mult, overrides=overrides, sensing=sensing,
+                      actuation=actuation, output_limit_n=output_limit_n, ramp_time_s=ramp_time_s,
+                      gain_state_name=gain_state if isinstance(gain_state, str) else None)

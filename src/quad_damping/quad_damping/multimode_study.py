@@ -1,0 +1,644 @@
+"""Multi-mode damping design studies (paper Sec. VI): velocity sweep, law designs, figures.
+
+* :func:`velocity_sweep` -- Fig. 7: velocity damping of variable strength at M0 on the
+  four x (L) modes; settling to 2 % at the test mass and the 1/e time of the slowest mode.
+* :func:`design_channel` / :func:`design_all` -- one SISO channel per DOF and law: the
+  paper's damping law followed by a low-pass of its generic type (complex pole pairs and
+  complex zero pairs), gain and low-pass chosen by ``scipy.optimize`` for the shortest
+  settling under ~30 deg phase margin at the top unity-gain crossing and the Table I
+  noise limit at 10 Hz. Design is done per channel on the DOF's symmetry-family plant
+  (as the paper does); every design is then checked with all six loops closed at once
+  on the full model (:func:`evaluate_mimo`).
+* :func:`write_design` -- saves designs to ``config/multimode_design.yaml`` (below the
+  marker line, keeping the hand-written inputs), which :mod:`quad_damping.laws` loads.
+* :func:`plot_velocity_sweep`, :func:`plot_open_loops`, :func:`plot_noise` -- Figs. 7-9.
+"""
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.optimize as opt
+import yaml
+
+from quad_msgs_tools.conventions import DOFS
+
+from . import analysis as an
+from .filters import Cascade, FilterModule
+from .laws import DESIGN_FILE, MULTIMODE_LAWS, _repo_config, load_design
+
+__all__ = [
+    "load_inputs", "law_module", "lowpass_module", "velocity_module", "velocity_sweep",
+    "velocity_design", "design_channel", "design_all", "evaluate_channel", "evaluate_mimo",
+    "write_design", "multimode_report", "plot_velocity_sweep", "plot_open_loops",
+    "plot_noise", "GENERATED_MARKER",
+]
+
+GENERATED_MARKER = "# ---- generated below this line by: quad-design multimode --dof all --write (do not edit) ----"
+FREQS = np.geomspace(0.02, 100.0, 700)
+
+
+def load_inputs(path=None):
+    """The ``design_inputs`` section of the design file (dict)."""
+    return load_design(path)["design_inputs"]
+
+
+def _model(model):
+    if model is None:
+        from quad_plant_sim.model import build_quad_model
+        model = build_quad_model()
+    return model
+
+
+def law_module(inputs, law):
+    """The paper's damping law as a unit-factor FilterModule (see filters docstring)."""
+    spec = inputs["laws"][law]
+    return FilterModule(zeros=spec.get("zeros", []), poles=spec.get("poles", []), gain=1.0,
+                        gain_at_hz=None, name=law)
+
+
+def _r(x, n=5):
+    return float(f"{x:.{n}g}")
+
+
+def lowpass_module(inputs, stages=3, alpha=1.0, beta=1.0, gamma=1.0):
+    """Generic low-pass: the paper's pole/zero pattern, scaled.
+
+    Parameters
+    ----------
+    stages : int
+        Number of pole pairs (and zero pairs), 3..5.
+    alpha, beta, gamma : float
+        Pole-frequency, zero-frequency and pole-Q scale factors.
+
+    Returns
+    -------
+    FilterModule
+        Unit DC gain (``gain_at_hz=0``), roots rounded to 5 significant digits so that
+        the saved design reproduces exactly.
+    """
+    lp = inputs["paper_lowpass"]
+    poles = list(lp["poles"]) + list(lp.get("extra_poles", []))
+    zeros = list(lp["zeros"]) + list(lp.get("extra_zeros", []))
+    if not 1 <= stages <= len(poles):
+        raise ValueError(f"stages must be 1..{len(poles)}, got {stages}")
+    p = [[_r(f * alpha), _r(q * gamma)] for f, q in poles[:stages]]
+    z = [[_r(f * beta), _r(q)] for f, q in zeros[:stages]]
+    return FilterModule(zeros=z, poles=p, gain=1.0, gain_at_hz=0.0, name="lowpass")
+
+
+def velocity_module(inputs):
+    """Velocity law ``s / (1 + s / w_p)`` (unit-factor gain: ``gain`` = damping coefficient)."""
+    return FilterModule(zeros=[0.0], poles=[float(inputs["velocity"]["pole_hz"])], gain=1.0,
+                        gain_at_hz=None, name="velocity")
+
+
+# ------------------------------------------------------------------ velocity sweep (Fig. 7)
+
+def _velocity_point(plant, vel, c, t_end, dt, level):
+    cl = an.siso_closed_loop(plant, Cascade([vel]), c)
+    met = an.impulse_metrics(cl, 1, 0, t_end=t_end, dt=dt, level=level)
+    p = cl.poles()
+    # per-mode settling of the plant's oscillatory modes: ln(1/level) / sigma (Fig. 7)
+    osc = p[(p.imag > 1e-6)]
+    osc = osc[np.argsort(osc.imag)]
+    # the controller's own real pole (w_p) is not a suspension mode
+    mode_ts = [float(math.log(1.0 / level) / -x.real) if x.real < 0 else math.inf for x in osc]
+    return {"damping_kg_per_s": float(c), "settling_time_s": met["settling_time_s"],
+            "decay_time_s": met["decay_time_s"], "mode_frequencies_hz": [float(abs(x) / (2 * math.pi)) for x in osc],
+            "mode_settling_times_s": mode_ts}
+
+
+def velocity_design(model, dof, inputs=None, chain=False):
+    """Sweep the velocity-damping coefficient for one DOF and find the optimum.
+
+    Parameters
+    ----------
+    model : SuspensionModel
+    dof : str
+    inputs : dict, optional
+    chain : bool
+        True: the ``dof`` coordinates alone (the paper's Fig. 7 model); False: the DOF's
+        symmetry-family plant.
+
+    Returns
+    -------
+    dict
+        ``optimum`` (the point of shortest settling, refined by a bounded scalar
+        minimisation in log c) and ``sweep`` (list of points).
+    """
+    inputs = inputs or load_inputs()
+    v = inputs["velocity"]
+    level = float(inputs["targets"]["settle_level"])
+    plant = an.chain_plant(model, dof) if chain else an.dof_plant(model, dof, reduce="family")
+    vel = velocity_module(inputs)
+    cs = np.geomspace(float(v["sweep_min"]), float(v["sweep_max"]), int(v["sweep_points"]))
+    sweep = [_velocity_point(plant, vel, c, float(v["t_end_s"]), float(v["dt_s"]), level) for c in cs]
+    ts = np.array([p["settling_time_s"] for p in sweep])
+    k = int(np.argmin(ts))
+    lo, hi = cs[max(k - 1, 0)], cs[min(k + 1, len(cs) - 1)]
+
+    def f(logc):
+        return _velocity_point(plant, vel, math.exp(logc), float(v["t_end_s"]), float(v["dt_s"]), level)["settling_time_s"]
+
+    res = opt.minimize_scalar(f, bounds=(math.log(lo), math.log(hi)), method="bounded",
+                              options={"xatol": 1e-3})
+    best = _velocity_point(plant, vel, math.exp(res.x), float(v["t_end_s"]), float(v["dt_s"]), level)
+    if best["settling_time_s"] > sweep[k]["settling_time_s"]:
+        best = sweep[k]
+    return {"optimum": best, "sweep": sweep}
+
+
+def velocity_sweep(model=None, inputs=None):
+    """The Fig. 7 study on the L modes, with the paper's numbers and the differences.
+
+    Returns
+    -------
+    dict
+        ``{"optimum": {"damping_kg_per_s", "settling_time_s", "decay_time_s", ...},
+        "sweep": [...], "full_model_optimum": {...}, "paper": {...}, "difference": str}``;
+        the optimum is that of the 4-mass longitudinal chain (the paper's model),
+        ``full_model_optimum`` that of the L/P family plant.
+    """
+    model = _model(model)
+    inputs = inputs or load_inputs()
+    chain = velocity_design(model, "L", inputs, chain=True)
+    full = velocity_design(model, "L", inputs, chain=False)
+    paper = inputs["paper"]
+    o = chain["optimum"]
+    diff = (
+        f"settling {o['settling_time_s']:.1f} s vs paper {paper['velocity_settling_time_s']} s "
+        f"({100 * (o['settling_time_s'] / paper['velocity_settling_time_s'] - 1):+.0f} %), 1/e decay "
+        f"{o['decay_time_s']:.2f} s vs {paper['velocity_decay_time_s']} s "
+        f"({100 * (o['decay_time_s'] / paper['velocity_decay_time_s'] - 1):+.0f} %), at "
+        f"{o['damping_kg_per_s']:.0f} kg/s (force = -c v at M0) vs the quoted "
+        f"{paper['velocity_damping_kg_per_s']} kg/s: the paper's unit of damping strength "
+        "evidently differs (a factor ~{:.0f}); the public 2005 parameter set is not the "
+        "production suspension the paper modelled. With the L/P coupling kept (full "
+        "family plant) the optimum settles in {:.1f} s.".format(
+            o["damping_kg_per_s"] / paper["velocity_damping_kg_per_s"],
+            full["optimum"]["settling_time_s"]))
+    return {"optimum": o, "sweep": chain["sweep"], "full_model_optimum": full["optimum"],
+            "paper": {"settling_time_s": paper["velocity_settling_time_s"],
+                      "decay_time_s": paper["velocity_decay_time_s"],
+                      "damping_kg_per_s": paper["velocity_damping_kg_per_s"]},
+            "difference": diff}
+
+
+# ---------------------------------------------------------------- multi-mode channel design
+
+class _Channel:
+    """Precomputed plant responses of one DOF for fast evaluation of candidate filters."""
+
+    def __init__(self, model, dof, inputs, noise_asd_10):
+        self.dof = dof
+        self.plant = an.dof_plant(model, dof, reduce="family")
+        self.P = self.plant.freqresp(FREQS)
+        fn = float(inputs["targets"]["noise_frequency_hz"])
+        self.fn = fn
+        self.P10 = self.plant.freqresp([fn])[:, 0]
+        self.noise = float(noise_asd_10)
+        self.limit = float(inputs["targets"]["noise_limits"][dof])
+        self.margin = float(inputs["targets"].get("noise_margin", 1.0))
+        self.pm_target = float(inputs["targets"]["phase_margin_deg"])
+        self.level = float(inputs["targets"]["settle_level"])
+        o = inputs["optimiser"]
+        self.t = np.arange(0.0, float(o["t_end_s"]) + 1e-9, float(o["dt_s"]))
+        self.pm_w = float(o["pm_weight"])
+        self.noise_w = float(o["noise_weight"])
+
+    def evaluate(self, cascade, gain):
+        """Metrics of the SISO closed loop (dict)."""
+        K = cascade.freqresp(FREQS)
+        L = gain * K * self.P[0]
+        mg = an.loop_margins(FREQS, L)
+        K10 = cascade.freqresp([self.fn])[0]
+        T10 = abs(self.P10[1] * gain * K10 / (1.0 + gain * K10 * self.P10[0]))
+        out = {"phase_margin_deg": mg["phase_margin_deg"], "top_ugf_hz": mg["top_ugf_hz"],
+               "gain_margin_db": mg["gain_margin_db"], "noise_at_10hz": T10 * self.noise,
+               "noise_limit_at_10hz": self.limit}
+        cl = an.siso_closed_loop(self.plant, cascade, gain)
+        p = cl.poles()
+        mr = float(np.max(p.real))
+        out["max_real_pole"] = mr
+        if mr >= 0:
+            out.update(stable=False, settling_time_s=math.inf, decay_time_s=math.inf)
+            return out
+        ts, tau, _ = an.envelope_metrics(cl, 1, 0, self.t, self.level)
+        out["stable"] = True
+        out["settling_time_s"] = ts
+        out["decay_time_s"] = tau
+        return out
+
+    def cost(self, met):
+        if not met["stable"]:
+            return 1e4 * (1.0 + met["max_real_pole"])
+        ts = met["settling_time_s"]
+        if not math.isfinite(ts):
+            ts = self.t[-1] + min(met["decay_time_s"], 1e4)
+        pen = 1.0
+        pm = met["phase_margin_deg"]
+        if pm is not None and pm < self.pm_target:
+            pen += self.pm_w * (self.pm_target - pm) ** 2
+        ratio = met["noise_at_10hz"] / (self.limit * self.margin)
+        if ratio > 1.0:
+            pen += self.noise_w * math.log10(ratio) ** 2 * 10.0
+        return ts * pen
+
+
+def _lp_from_x(inputs, stages, x, max_pole_hz):
+    alpha, beta, gamma = (math.exp(v) for v in x)
+    top = max(f for f, _ in (list(inputs["paper_lowpass"]["poles"]) + list(inputs["paper_lowpass"].get("extra_poles", [])))[:stages])
+    alpha = min(max(alpha, 0.2), max_pole_hz / top)
+    beta = min(max(beta, 0.3), 3.0)
+    gamma = min(max(gamma, 0.2), 4.0)
+    return lowpass_module(inputs, stages, alpha, beta, gamma), (alpha, beta, gamma)
+
+
+def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None):
+    """Design one law's channel for one DOF.
+
+    Gain and low-pass minimise the settling time with penalties for a phase margin
+    below the target and for noise above the limit (module docstring). Yaw with the
+    interrupted law keeps the paper's own low-pass and optimises only the gain.
+
+    Returns
+    -------
+    dict
+        ``gain``, ``modules`` (law, lowpass as dicts), ``metrics`` (SISO design metrics),
+        ``stages``, ``scales`` ``[alpha, beta, gamma]``.
+    """
+    model = _model(model)
+    inputs = inputs or load_inputs()
+    if noise_asd_10 is None:
+        fn = float(inputs["targets"]["noise_frequency_hz"])
+        noise_asd_10 = an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0]
+    ch = channel or _Channel(model, dof, inputs, noise_asd_10)
+    lawm = law_module(inputs, law)
+    o = inputs["optimiser"]
+    max_pole = float(o["max_pole_hz"])
+    gains = np.geomspace(1e-2, 1e5, int(o["gain_scan_points"]))
+
+    def run(stages, fixed_lp=False):
+        def lp_of(x):
+            if fixed_lp:
+                return lowpass_module(inputs, 3), (1.0, 1.0, 1.0)
+            return _lp_from_x(inputs, stages, x, max_pole)
+
+        # coarse scan of gain x pole-frequency scale for a deterministic start point
+        best0 = (math.inf, 0.0, 0.0)
+        for la in ([0.0] if fixed_lp else [math.log(a) for a in o.get("start_pole_scales", [1.0])]):
+            c0 = Cascade([lawm, lp_of(np.array([la, 0.0, 0.0]))[0]])
+            for g in gains:
+                cst = ch.cost(ch.evaluate(c0, g))
+                if cst < best0[0]:
+                    best0 = (cst, math.log(g), la)
+        g0, la0 = best0[1], best0[2]
+        c0 = Cascade([lawm, lp_of(np.array([la0, 0.0, 0.0]))[0]])
+        if fixed_lp:
+            res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg))),
+                                      bounds=(g0 - 1.2, g0 + 1.2), method="bounded",
+                                      options={"xatol": 1e-3})
+            x = np.array([res.x, 0.0, 0.0, 0.0])
+        else:
+            def f(x):
+                lp, _ = lp_of(x[1:])
+                return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0])))
+            x0 = np.array([g0, la0, 0.0, 0.0])
+            simplex = np.vstack([x0] + [x0 + d for d in np.diag([0.5, 0.15, 0.1, 0.3])])
+            res = opt.minimize(f, x0, method="Nelder-Mead",
+                               options={"maxfev": int(o["max_evaluations"]), "xatol": 1e-3,
+                                        "fatol": 1e-3, "initial_simplex": simplex})
+            x = res.x
+        lp, scales = lp_of(x[1:])
+        gain = _r(math.exp(x[0]))
+        casc = Cascade([lawm, lp])
+        met = ch.evaluate(casc, gain)
+        return {"gain": gain, "lp": lp, "scales": [_r(s) for s in scales], "stages": stages,
+                "metrics": met, "cost": ch.cost(met)}
+
+    if law == "interrupted" and dof == "Y":
+        best = run(3, fixed_lp=True)
+    else:
+        best = None
+        for st in o["stages"]:
+            r = run(int(st))
+            if best is not None and r["cost"] > (1.0 - float(o["stage_gain"])) * best["cost"]:
+                break   # one more stage does not pay: keep the simpler filter
+            best = r
+    return {"gain": best["gain"], "modules": [lawm.to_dict(), best["lp"].to_dict()],
+            "stages": best["stages"], "scales": best["scales"], "metrics": _clean(best["metrics"])}
+
+
+def _clean(d):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, (float, np.floating)):
+            v = float(v)
+            out[k] = _r(v, 6) if math.isfinite(v) else (None if math.isnan(v) else float(v))
+        elif isinstance(v, (bool, np.bool_)):
+            out[k] = bool(v)
+        elif isinstance(v, list):
+            out[k] = [float(x) for x in v]
+        else:
+            out[k] = v
+    return out
+
+
+def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity=True):
+    """Design every requested law for every requested DOF (plus the velocity law).
+
+    Returns
+    -------
+    dict
+        ``{law: {dof: design}}`` including ``'velocity'`` if requested.
+    """
+    model = _model(model)
+    inputs = inputs or load_inputs()
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    noise = an.euler_sensor_noise_asd([fn])[:, 0]
+    out = {}
+    for dof in dofs:
+        ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)])
+        for law in laws:
+            out.setdefault(law, {})[dof] = design_channel(model, law, dof, inputs, noise[DOFS.index(dof)], ch)
+    if velocity:
+        vm = velocity_module(inputs)
+        for dof in dofs:
+            vd = velocity_design(model, dof, inputs)
+            o = vd["optimum"]
+            out.setdefault("velocity", {})[dof] = {
+                "gain": _r(o["damping_kg_per_s"]), "modules": [vm.to_dict()],
+                "metrics": _clean({"settling_time_s": o["settling_time_s"],
+                                   "decay_time_s": o["decay_time_s"]})}
+    return out
+
+
+# ------------------------------------------------------------------------- MIMO evaluation
+
+def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, dt=0.05):
+    """All six channels of one law closed at once on the full model.
+
+    Parameters
+    ----------
+    model : SuspensionModel
+    law_designs : dict
+        ``{dof: design}`` (the ``designs[law]`` mapping of the design file).
+    geometry : OsemGeometry, optional (default the nominal one)
+
+    Returns
+    -------
+    dict
+        ``stable``, ``max_real_pole``, and per DOF ``settling_time_s``,
+        ``decay_time_s``, ``noise_at_10hz`` (with the Euler sensor noise of the
+        nominal sensing matrix).
+    """
+    inputs = inputs or load_inputs()
+    if geometry is None:
+        from quad_plant_sim.osem import load_osem_geometry
+        geometry = load_osem_geometry()
+    chans = {}
+    for d in DOFS:
+        e = law_designs.get(d)
+        if e:
+            chans[d] = (Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"]))
+    cl = an.mimo_closed_loop(model, chans, geometry=geometry)
+    st, mr = an.stability(cl)
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    noise = an.euler_sensor_noise_asd([fn], sensing=geometry.sensing_matrix())[:, 0]
+    out = {"stable": st, "max_real_pole": mr, "dofs": {}}
+    L3 = model.stages[-1]
+    for i, d in enumerate(DOFS):
+        if d not in chans:
+            continue
+        io = cl.output_names.index(f"{L3}.{d}")
+        met = an.impulse_metrics(cl, io, i, t_end=t_end, dt=dt,
+                                 level=float(inputs["targets"]["settle_level"]))
+        T10 = abs(cl.freqresp([fn], io, i)[0])
+        out["dofs"][d] = _clean({"settling_time_s": met["settling_time_s"],
+                                 "decay_time_s": met["decay_time_s"],
+                                 "noise_at_10hz": T10 * noise[i],
+                                 "noise_limit_at_10hz": float(inputs["targets"]["noise_limits"][d])})
+    return out
+
+
+def evaluate_channel(model, law, dof, design=None, inputs=None):
+    """SISO metrics of a saved design (family plant), as :func:`design_channel` reports them."""
+    model = _model(model)
+    d = load_design(design)
+    inputs = inputs or d["design_inputs"]
+    e = d["designs"][law][dof]
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0])
+    return _clean(ch.evaluate(Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"])))
+
+
+# ------------------------------------------------------------------------------- file I/O
+
+def write_design(designs, path=None, provenance="quad-design multimode --dof all --write"):
+    """Write ``designs`` below the marker of the design file, keeping the inputs section.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    p = Path(_repo_config(path or DESIGN_FILE))
+    text = p.read_text()
+    if GENERATED_MARKER in text:
+        head = text[: text.index(GENERATED_MARKER)]
+    else:
+        head = text if text.endswith("\n") else text + "\n"
+    body = {"generated_by": provenance,
+            "generated_utc": time.strftime("%Y-%m-%d", time.gmtime()),
+            "designs": designs}
+    note = ("# gain: N/m (L, T, V) or N m/rad (R, P, Y); velocity: N s/m or N m s/rad. Roots in Hz or\n"
+            "# [Hz, Q]. metrics: design-time SISO values on the family plant (settling and decay in\n"
+            "# s, phase margin in deg, noise in m or rad /sqrt(Hz) at 10 Hz); scales = low-pass\n"
+            "# [pole-frequency, zero-frequency, pole-Q] factors on the paper's pattern.\n")
+    p.write_text(head + GENERATED_MARKER + "\n" + note
+                 + yaml.safe_dump(body, sort_keys=False, default_flow_style=None, width=100))
+    return p
+
+
+# ------------------------------------------------------------------------------- reports
+
+def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
+    """Table II style results for the given DOFs from saved (or given) designs.
+
+    Returns
+    -------
+    dict or list of dict
+        Per DOF ``{"dof", "laws": {law: {settling_time_s, decay_time_s,
+        phase_margin_deg, noise_at_10hz, noise_limit_at_10hz, ...}}, "paper",
+        "difference"}``. Settling/decay come from the MIMO closed loop with all six
+        channels of that law closed (``siso_*`` keep the single-channel values).
+    """
+    model = _model(model)
+    d = load_design(designs)
+    inputs = inputs or d["design_inputs"]
+    des = d["designs"]
+    missing = [law for law in MULTIMODE_LAWS if law not in des]
+    if missing:
+        raise ValueError(f"design file has no designs for {missing}; run `quad-design multimode --dof all --write`")
+    mim = {law: evaluate_mimo(model, des[law], inputs=inputs) for law in MULTIMODE_LAWS} if mimo else {}
+    reports = []
+    for dof in dofs:
+        laws = {}
+        for law in MULTIMODE_LAWS:
+            siso = evaluate_channel(model, law, dof, d, inputs)
+            entry = {"settling_time_s": siso["settling_time_s"], "decay_time_s": siso["decay_time_s"],
+                     "phase_margin_deg": siso["phase_margin_deg"],
+                     "noise_at_10hz": siso["noise_at_10hz"],
+                     "noise_limit_at_10hz": siso["noise_limit_at_10hz"],
+                     "top_ugf_hz": siso["top_ugf_hz"], "gain": des[law][dof]["gain"]}
+            if mimo:
+                m = mim[law]["dofs"][dof]
+                entry.update({"siso_settling_time_s": entry["settling_time_s"],
+                              "siso_decay_time_s": entry["decay_time_s"],
+                              "siso_noise_at_10hz": entry["noise_at_10hz"],
+                              "settling_time_s": m["settling_time_s"],
+                              "decay_time_s": m["decay_time_s"],
+                              "noise_at_10hz": m["noise_at_10hz"],
+                              "mimo_stable": mim[law]["stable"]})
+            entry["meets_noise_limit"] = bool(entry["noise_at_10hz"] is not None
+                                              and entry["noise_at_10hz"] <= entry["noise_limit_at_10hz"])
+            laws[law] = entry
+        rep = {"dof": dof, "laws": laws}
+        rep.update(_paper_comparison(dof, laws, inputs))
+        reports.append(rep)
+    return reports
+
+
+def _paper_comparison(dof, laws, inputs):
+    paper = inputs["paper"]
+    ts = {k: v["settling_time_s"] for k, v in laws.items()}
+    fin = {k: v for k, v in ts.items() if v is not None and math.isfinite(v)}
+    notes = []
+    if len(fin) == 4:
+        others = np.mean([fin[k] for k in ("simple", "truncated", "resonant")])
+        gain_pct = 100.0 * (1.0 - fin["interrupted"] / others)
+        notes.append(f"interrupted {fin['interrupted']:.1f} s is {gain_pct:.0f} % quicker than the mean "
+                     f"of the others ({others:.1f} s)")
+    else:
+        gain_pct = None
+    meets = [k for k, v in laws.items() if v["meets_noise_limit"]]
+    notes.append(f"noise limit at 10 Hz met by: {', '.join(meets) if meets else 'none'}")
+    out = {}
+    if dof == "Y":
+        py = paper["yaw_settling_time_s"]
+        out["paper"] = {"settling_time_s": dict(py), "interrupted_decay_time_s": paper["yaw_interrupted_decay_time_s"],
+                        "interrupted_quicker_than_mean_pct": 15.0, "all_meet_noise_limit": True}
+        for k in MULTIMODE_LAWS:
+            if k in fin:
+                notes.append(f"{k}: {fin[k]:.1f} s vs paper {py[k]} s ({100 * (fin[k] / py[k] - 1):+.0f} %)")
+        notes.append("why: the public 2005 parameter set (quad-parameters.md) and our OSEM placement "
+                     "differ from the production-series model the paper used, and our low-passes "
+                     "are re-optimised for this plant (the paper's was tuned for its own)")
+    elif dof == "L":
+        out["paper"] = {"multimode_floor_s": paper["x_multimode_floor_s"]}
+        if "interrupted" in fin:
+            best = min(fin.values())
+            notes.append(f"best multi-mode L settling {best:.1f} s vs the paper's ~{paper['x_multimode_floor_s']} s floor")
+    else:
+        out["paper"] = {"note": "the paper reports 'broadly similar results' for pitch, z and y; no numbers"}
+    if gain_pct is not None:
+        out["interrupted_quicker_than_mean_pct"] = _r(gain_pct, 4)
+    out["difference"] = "; ".join(notes)
+    return out
+
+
+# -------------------------------------------------------------------------------- figures
+
+def plot_velocity_sweep(result, path):
+    """Fig. 7: settling time of each L mode vs damping coefficient (PNG)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    sw = result["sweep"]
+    c = [p["damping_kg_per_s"] for p in sw]
+    nm = max(len(p["mode_settling_times_s"]) for p in sw)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for j in range(min(nm, 4)):
+        y = [p["mode_settling_times_s"][j] if j < len(p["mode_settling_times_s"]) else np.nan for p in sw]
+        ax.loglog(c, y, label=f"mode {j + 1}")
+    ax.loglog(c, [p["settling_time_s"] for p in sw], "k--", label="L3 impulse response")
+    o = result["optimum"]
+    ax.plot([o["damping_kg_per_s"]], [o["settling_time_s"]], "ko")
+    ax.set_xlabel("velocity damping at M0 [kg/s]")
+    ax.set_ylabel("settling time to 2 % [s]")
+    ax.set_ylim(5, 2000)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    ax.set_title("Fig. 7: velocity damping of the four x modes")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _channel_cascades(designs, dof):
+    d = load_design(designs)
+    return {law: (Cascade([FilterModule.from_dict(m) for m in d["designs"][law][dof]["modules"]]),
+                  float(d["designs"][law][dof]["gain"])) for law in MULTIMODE_LAWS}
+
+
+def plot_open_loops(model, dof, path, designs=None):
+    """Fig. 8: open-loop Bode plot (law x low-pass x plant) of the four laws (PNG)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    model = _model(model)
+    plant = an.dof_plant(model, dof, reduce="family")
+    f = np.geomspace(0.05, 50, 1500)
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.0))
+    for law, (c, g) in _channel_cascades(designs, dof).items():
+        L = an.loop_response(plant, c, g, f)
+        a1.loglog(f, np.abs(L), label=law)
+        a2.semilogx(f, np.degrees(np.angle(L)))
+    a1.axhline(1.0, color="k", lw=0.6)
+    a1.set_ylabel("|open-loop gain|")
+    a1.legend()
+    a1.grid(True, which="both", alpha=0.3)
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    a2.grid(True, which="both", alpha=0.3)
+    a1.set_title(f"Fig. 8: open loop, {dof}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_noise(model, dof, path, designs=None, inputs=None):
+    """Fig. 9: sensor-noise transmissibility to the test mass with the Table I limit (PNG)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    model = _model(model)
+    d = load_design(designs)
+    inputs = inputs or d["design_inputs"]
+    plant = an.dof_plant(model, dof, reduce="family")
+    f = np.geomspace(1.0, 50, 800)
+    P = plant.freqresp(f)
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    noise10 = an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0]
+    lim = float(inputs["targets"]["noise_limits"][dof])
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for law, (c, g) in _channel_cascades(d, dof).items():
+        K = g * c.freqresp(f)
+        T = np.abs(P[1] * K / (1 + K * P[0]))
+        ax.loglog(f, T, label=law)
+    # limit on the transmissibility: Table I limit / sensor noise, falling as 1/f^2 above 10 Hz
+    fl = f[f >= fn]
+    ax.loglog(fl, lim / noise10 * (fn / fl) ** 2, "k--", label="upper limit")
+    ax.set_xlabel("frequency [Hz]")
+    unit = "m/m" if dof in "LTV" else "rad/rad"
+    ax.set_ylabel(f"sensor -> test mass [{unit}]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    ax.set_title(f"Fig. 9: noise transmissibility, {dof}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
