@@ -79,3 +79,10 @@
     metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
     param_timeout_s: 2.0          # s wall to wait for the damping node's answer
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
+
+/**/recorder:
+  ros__parameters:
+    storage: mcap                 # rosbag2 storage: mcap (Foxglove, ros2 bag info) | sqlite3
+    queue_size: 100000            # messages buffered for the writer thread (bounded memory:
+                                  #   ~20 s of all suite topics at 256 Hz; design choice)
+    flush_period_s: 1.0           # s; a killed recorder loses at most this much

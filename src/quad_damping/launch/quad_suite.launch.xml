@@ -47,6 +47,7 @@
     <node pkg="quad_msgs_tools" exec="quad-record" name="recorder" output="screen">
       <param from="$(var params)"/>
       <param name="bag_path" value="$(var bag_path)"/>
+      <param name="namespace" value="/$(var namespace)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
     </node>
   </group>

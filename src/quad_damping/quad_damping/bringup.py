@@ -198,7 +198,7 @@ def build_plan(a, out_dir):
     if bag:
         plan.append(NodeSpec("recorder", NODES["recorder"][0],
                              common + ["-r", "__node:=recorder"] + sim_time
-                             + p("bag_path", bag)))
+                             + p("bag_path", bag) + p("namespace", a.namespace)))
     info = {"rate_hz": rate, "mode": a.mode, "law": law, "bag": bag,
             "params_file": str(params_file), "namespace": a.namespace,
             "supervisor_summary": None if a.no_supervisor else summary_path,

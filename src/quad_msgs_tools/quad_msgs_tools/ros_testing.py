@@ -192,3 +192,57 @@ class ProcessGroup:
     def __exit__(self, *exc):
         self.stop()
         return False
+
+
+class TopicLog:
+    """Collect JointState arrays (by name) and JSON strings from topics, with time-outs.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        A helper node (e.g. ``RosHarness.node(...)``) in the namespace of interest.
+    """
+
+    def __init__(self, node):
+        self.node = node
+        self.arrays = {}
+        self.stamps = {}
+        self.json = {}
+        self.raw = {}
+
+    def joint_states(self, topic, names, field="position"):
+        """Record ``field`` of JointState messages on ``topic`` in ``names`` order."""
+        from sensor_msgs.msg import JointState
+        from quad_msgs_tools import messages as qm
+        from quad_msgs_tools.node_runtime import sample_qos
+        self.arrays[topic], self.stamps[topic] = [], []
+
+        def cb(msg):
+            self.arrays[topic].append(qm.jointstate_to_array(msg, names, field))
+            self.stamps[topic].append(qm.stamp_to_ns(msg.header.stamp))
+        self.node.create_subscription(JointState, topic, cb, sample_qos())
+        return self
+
+    def strings(self, topic, transient=True):
+        """Record JSON objects (or plain text) published on a std_msgs/String topic."""
+        from std_msgs.msg import String
+        from quad_msgs_tools.node_runtime import event_qos
+        self.json[topic] = []
+
+        def cb(msg):
+            try:
+                import json
+                self.json[topic].append(json.loads(msg.data))
+            except ValueError:
+                self.json[topic].append(msg.data)
+        self.node.create_subscription(String, topic, cb, event_qos() if transient else 10)
+        return self
+
+    def array(self, topic):
+        """(k, n) array of what arrived on ``topic`` so far, and the (k,) stamps [ns]."""
+        import numpy as np
+        return np.array(self.arrays[topic]), np.array(self.stamps[topic], dtype=np.int64)
+
+    def events(self, topic, kind):
+        """JSON objects of one ``type`` received on ``topic``."""
+        return [e for e in self.json[topic] if isinstance(e, dict) and e.get("type") == kind]
