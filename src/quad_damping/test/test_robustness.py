@@ -1,0 +1,98 @@
+"""Tests of quad_damping.robustness: seeded Monte Carlo, continuous multi-mode form, counts."""
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from quad_msgs_tools.conventions import DOFS
+from quad_damping import laws, modal, robustness
+from quad_damping import modal_study as ms
+from quad_damping.filters import Cascade, FilterModule
+
+warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
+
+
+@pytest.fixture(scope="module")
+def quad():
+    from quad_plant_sim.model import build_quad_model
+    return build_quad_model()
+
+
+@pytest.fixture(scope="module")
+def design(quad):
+    return modal.design_modal(quad)
+
+
+def velocity_law(fs=256.0, gains=(30.0, 30.0, 30.0, 2.0, 2.0, 2.0), pole_hz=30.0):
+    """Velocity damping on every channel as a laws.Controller (no design file needed)."""
+    cascades = [Cascade([FilterModule(zeros=[0.0], poles=[pole_hz], name="velocity")])
+                for _ in DOFS]
+    return laws.Controller("velocity", fs, cascades, np.array(gains), np.ones(6),
+                           sensing=np.eye(6), actuation=np.eye(6))
+
+
+def test_multimode_continuous_form_matches_the_channels(quad):
+    ctrl = velocity_law()
+    A, B, C, D = robustness.multimode_continuous_ss(ctrl)
+    assert A.shape[0] == 6 and B.shape == (6, 6) and C.shape == (6, 6)
+    # channel L at 1 Hz: -g s / (1 + s / w_p)
+    s = 2j * np.pi * 1.0
+    H = C @ np.linalg.solve(s * np.eye(6) - A, B) + D
+    expect = -30.0 * s / (1 + s / (2 * np.pi * 30.0))
+    assert H[0, 0] == pytest.approx(expect, rel=1e-10)
+    assert abs(H[0, 1]) < 1e-12
+    # damping, not anti-damping: the nominal loop is stable
+    assert robustness.closed_loop_poles(quad, (A, B, C, D)).real.max() < 0
+    with pytest.raises(TypeError, match="continuous"):
+        robustness.multimode_continuous_ss(object())
+
+
+def test_trial_generators_are_seeded_and_independent():
+    a = [g.uniform() for g in robustness.trial_rngs(5, 4, 0)]
+    b = [g.uniform() for g in robustness.trial_rngs(5, 4, 0)]
+    c = [g.uniform() for g in robustness.trial_rngs(5, 4, 1)]
+    d = [g.uniform() for g in robustness.trial_rngs(6, 4, 0)]
+    assert a == b and a != c and a != d and len(set(a)) == 4
+    with pytest.raises(ValueError, match="trials"):
+        robustness.trial_rngs(0, 0, 0)
+
+
+def test_counts_are_reproducible_for_a_seed(quad, design):
+    mm = robustness.multimode_continuous_ss(velocity_law())
+    r1 = robustness.run_study(trials=6, seed=11, model=quad, design=design, multimode=mm)
+    r2 = robustness.run_study(trials=6, seed=11, model=quad, design=design, multimode=mm)
+    r3 = robustness.run_study(trials=6, seed=12, model=quad, design=design, multimode=mm)
+    s1, s2 = robustness.summary(r1), robustness.summary(r2)
+    for test in ("parameter_variation", "sensing_errors"):
+        for name in ("modal", "multimode"):
+            assert s1[test][name] == s2[test][name]
+            np.testing.assert_array_equal(r1["max_real"][test][name], r2["max_real"][test][name])
+        assert not np.array_equal(r1["max_real"][test]["modal"], r3["max_real"][test]["modal"])
+        assert s1[test]["modal"]["trials"] == 6
+    assert r1["nominal_stable"] == {"modal": True, "multimode": True}
+
+
+def test_perturbed_plant_and_sensing_error_change_the_poles(quad, design):
+    c = design.closed_controller_ss()
+    p0 = np.sort_complex(robustness.closed_loop_poles(quad, c))
+    p1 = np.sort_complex(robustness.closed_loop_poles(quad.perturbed(3), c))
+    assert np.max(np.abs(p0 - p1)) > 1e-3
+    S = np.eye(6) + 0.1 * np.random.default_rng(0).uniform(-1, 1, (6, 6))
+    p2 = np.sort_complex(robustness.closed_loop_poles(quad, c, sens_map=S))
+    assert np.max(np.abs(p0 - p2)) > 1e-3
+
+
+@pytest.mark.slow
+def test_paper_scale_study(quad, design, tmp_path):
+    """100 trials per test (the paper's 16/100 modal, 0/100 multi-mode, both stable with
+    sensing errors); the counts depend on the model's perturbation ranges and on R."""
+    mm = robustness.multimode_continuous_ss(velocity_law())
+    res = robustness.run_study(trials=100, seed=0, model=quad, design=design, multimode=mm,
+                               plots=str(tmp_path))
+    s = robustness.summary(res)
+    assert 3 <= s["parameter_variation"]["modal"]["unstable"] <= 50
+    assert s["sensing_errors"]["modal"]["unstable"] == 0
+    assert len(list(tmp_path.glob("fig6_*.png"))) == 4
+    assert res["elapsed_s"] < 60
