@@ -100,23 +100,27 @@ def load_noise_config(name=DEFAULT_CONFIG):
 
     Parameters
     ----------
-    name : str or pathlib.Path
-        A path or a file name in the config directory.
+    name : str, pathlib.Path or dict
+        A path or a file name in the config directory, or an already parsed mapping
+        (validated and returned).
 
     Returns
     -------
     dict
         The parsed YAML (cached; do not modify it in place).
+
+    Raises
+    ------
+    ValueError
+        With the file name and the reason, for a malformed configuration.
     """
+    if isinstance(name, dict):
+        return _validate_config(name)
     return _load_config_cached(str(Path(config_path(name)).resolve()))
 
 
 def _cfg(config):
-    if config is None:
-        return load_noise_config()
-    if isinstance(config, dict):
-        return _validate_config(config)
-    return load_noise_config(config)
+    return load_noise_config() if config is None else load_noise_config(config)
 
 
 def _freqs(f):
@@ -469,7 +473,10 @@ class NoiseGenerator:
         a = np.zeros(f.size)
         a[1:-1] = inner
         if f_min is not None:
-            a[f < float(f_min)] = 0.0
+            f_min = float(f_min)
+            if not np.isfinite(f_min) or f_min < 0:
+                raise ValueError(f"f_min must be finite and >= 0 Hz, got {f_min}")
+            a[f < f_min] = 0.0
         # E|X_k|^2 = P_k fs N / 2 with X_k = amp_k (g1 + i g2), E|g1 + i g2|^2 = 2.
         self._amp = a * np.sqrt(fs * n / 4.0)
         self._win = vorbis_window(n)

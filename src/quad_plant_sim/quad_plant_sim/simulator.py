@@ -152,9 +152,8 @@ class PlantSimulator:
         self._ground_scale = _finite_scale(ground_scale, "ground_scale")
         self._noise_scale = _finite_scale(sensor_noise_scale, "sensor_noise_scale")
 
-        cfg = qnoise.load_noise_config() if noise_config is None else (
-            noise_config if isinstance(noise_config, dict) else
-            qnoise.load_noise_config(noise_config))
+        cfg = qnoise.load_noise_config(
+            qnoise.DEFAULT_CONFIG if noise_config is None else noise_config)
         seg = cfg["synthesis"]["segment_duration_s"]
         fmin = cfg["synthesis"].get("f_min_hz")
         ss = lambda i: np.random.SeedSequence(self.seed, spawn_key=(i,))  # noqa: E731

@@ -171,6 +171,10 @@ def test_generator_white_noise_variance_closed_form():
     x = g.next(200_000)
     # 2e5 samples of Gaussian noise: the sample variance is within 1 % (7 sigma).
     assert np.var(x) == pytest.approx(s ** 2 * fs / 2, rel=0.01)
+    # f_min = fs/4 removes the lower half of the band: half the variance.
+    h = nz.NoiseGenerator(lambda f: np.full_like(f, s), fs, seed=1, segment_duration=10.0,
+                          f_min=fs / 4)
+    assert h.variance == pytest.approx(s ** 2 * fs / 4, rel=0.01)
 
 
 def test_generator_bad_inputs():
@@ -182,6 +186,8 @@ def test_generator_bad_inputs():
         nz.NoiseGenerator(lambda f: -np.ones_like(f), 10.0, 1)
     with pytest.raises(ValueError, match="finite values"):
         nz.NoiseGenerator(lambda f: np.ones(3), 10.0, 1)
+    with pytest.raises(ValueError, match="f_min"):
+        nz.NoiseGenerator(nz.osem_noise_asd, 10.0, 1, f_min=np.nan)
     g = nz.NoiseGenerator(nz.osem_noise_asd, 10.0, 1, segment_duration=10.0)
     for bad in (-1, 1.5, True):
         with pytest.raises(ValueError, match="integer"):

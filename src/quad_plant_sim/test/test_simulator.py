@@ -14,7 +14,7 @@ import pytest
 import scipy.signal
 
 from quad_msgs_tools.conventions import DOFS, suspoint_channels
-from quad_plant_sim.noise import NoiseGenerator, osem_noise_asd
+from quad_plant_sim.noise import NoiseGenerator, osem_noise_asd, suspoint_asd
 from quad_plant_sim.osem import load_osem_geometry
 from quad_plant_sim.simulator import PlantSimulator
 
@@ -173,6 +173,18 @@ def test_sensor_noise_streams_are_the_seeded_generators(fixture_model, geo):
         g = NoiseGenerator(osem_noise_asd, FS, np.random.SeedSequence(4, spawn_key=(i,)),
                            offset=(i * sim._gen_osem[i].hop) // 12)
         np.testing.assert_array_equal(noise[:, i], 2.0 * g.next(3000))
+    # Ground streams likewise (SP.L .. SP.Y are streams 6 .. 11), times the scale.
+    sim = PlantSimulator(fixture_model, geo, FS, seed=4, ground_scale=0.5)
+    sp = []
+    for _ in range(700):
+        sp.append(sim.suspoint())
+        sim.step(np.zeros(6))
+    sp = np.array(sp)
+    for i, d in enumerate(DOFS):
+        g = NoiseGenerator(lambda f, d=d: suspoint_asd(f, d), FS,
+                           np.random.SeedSequence(4, spawn_key=(6 + i,)),
+                           offset=((6 + i) * sim._gen_sp[i].hop) // 12)
+        np.testing.assert_array_equal(sp[:, i], 0.5 * g.next(700))
     # Independent: first differences (dominated by the flat 7e-11 above 10 Hz, 3000
     # nearly independent samples, sd of a correlation ~0.02) are uncorrelated.
     c = np.corrcoef(np.diff(noise, axis=0).T)
@@ -364,6 +376,10 @@ def test_bad_construction(fixture_model, geo):
         PlantSimulator(fixture_model, geo, FS, osem_reference="table")
     with pytest.raises(ValueError, match="ground_scale"):
         PlantSimulator(fixture_model, geo, FS, ground_scale=-2)
+    with pytest.raises(ValueError, match="suspoint.model"):
+        PlantSimulator(fixture_model, geo, FS, noise_config={
+            "osem": {"knots": [[1, 1e-10], [2, 1e-10]]}, "synthesis": {"segment_duration_s": 8},
+            "suspoint": {"model": "guess"}})
 
 
 # ------------------------------------------------------------------- quad model
