@@ -254,3 +254,12 @@ def test_html_report_renders_in_headless_chromium(run, tmp_path):
     assert check["errors"] == []
     assert len(check["widths"]) == n_img and all(w > 0 for w in check["widths"])
     assert "Uncaught" not in out.stderr and ":CONSOLE(" not in out.stderr
+
+
+def test_progress_bar_only_when_asked_or_on_a_tty(run, capsys):
+    p = run[0]
+    assert cli_main([str(p)]) == 0                      # auto: stderr is not a TTY here
+    assert capsys.readouterr().err == ""
+    assert cli_main([str(p), "--progress", "on"]) == 0
+    err = capsys.readouterr().err
+    assert "review" in err and "msg" in err
