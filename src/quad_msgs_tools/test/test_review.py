@@ -263,3 +263,15 @@ def test_progress_bar_only_when_asked_or_on_a_tty(run, capsys):
     assert cli_main([str(p), "--progress", "on"]) == 0
     err = capsys.readouterr().err
     assert "review" in err and "msg" in err
+
+
+def test_state_changes_merge_sources_and_order():
+    from quad_msgs_tools.bag import TopicInfo
+    from quad_msgs_tools.review import Reviewer
+    rv = Reviewer({"/quad/osem": TopicInfo("sensor_msgs/msg/JointState", 0)})
+    rv._state_change(1.0004, "DAMPING", "supervisor/state")    # topic message first
+    rv._state_change(1.0, "DAMPING", "events")                 # then the exact event
+    rv._state_change(0.0, "SAFE", "events")                    # a late, earlier change
+    rv._state_change(0.0001, "SAFE", "supervisor/state")
+    assert rv.states == [(0.0, "SAFE", "events"), (1.0, "DAMPING", "events")]
+    np.testing.assert_array_equal(rv._state_index(np.array([-1.0, 0.5, 1.0, 9.0])), [-1, 0, 1, 1])

@@ -13,6 +13,7 @@ docs/architecture.md). Messages without a stamp (String topics) are placed with 
 log time minus the latest ``log - stamp`` offset seen on ``osem`` (or ``truth``).
 """
 
+import bisect
 import json
 import math
 from collections import defaultdict
@@ -367,21 +368,27 @@ class Reviewer:
             self.windows_open.append(w)
 
     def _state_change(self, t, state, source):
+        """Insert a state change in time order; the same change from the other source
+        (within 1 s) is merged, keeping the event's exact time."""
         if not state:
             return
-        if self.states and self.states[-1][1] == state:
-            return                               # same change seen on the other source
-        self.states.append((float(t), state, source))
-        self._state_t = np.append(self._state_t, float(t))
-        self._state_names.append(state)
+        t = float(t)
+        times = [x[0] for x in self.states]
+        pos = bisect.bisect_right(times, t)
+        if pos > 0 and self.states[pos - 1][1] == state:
+            return
+        if pos < len(self.states) and self.states[pos][1] == state and self.states[pos][0] - t < 1.0:
+            self.states[pos] = (t, state, source if source == "events" else self.states[pos][2])
+        else:
+            self.states.insert(pos, (t, state, source))
+        self._state_t = np.array([x[0] for x in self.states])
+        self._state_names = [x[1] for x in self.states]
 
     def _state_index(self, t):
         """Index into self._state_names for sample times t (-1: before any state)."""
         if not self._state_names:
             return np.full(t.shape, -1)
-        order_ok = np.all(np.diff(self._state_t) >= 0)
-        st = self._state_t if order_ok else np.sort(self._state_t)
-        return np.searchsorted(st, t, side="right") - 1
+        return np.searchsorted(self._state_t, t, side="right") - 1
 
     # ------------------------------------------------------------- samples
     def _signals(self, role, values):
