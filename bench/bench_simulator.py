@@ -64,12 +64,14 @@ def main(argv=None):
     others = np.delete(per, ks)
 
     sim2 = PlantSimulator(model, geo, args.fs, seed=1, ground=False, sensor_noise=False)
-    t = clock()
     m = min(n, int(60 * args.fs))
-    for _ in range(m):
+    per2 = np.empty(m)
+    for i in range(m):
+        t0 = clock()
         sim2.output()
         sim2.step(u)
-    quiet = (clock() - t) / m
+        per2[i] = clock() - t0
+    quiet = float(np.median(per2))
 
     us = per * 1e6
     res = {
@@ -87,7 +89,7 @@ def main(argv=None):
         "segment_renewal_median_us": float(np.median(renew) * 1e6) if renew.size else None,
         "segment_renewal_max_us": float(renew.max() * 1e6) if renew.size else None,
         "load_average_1min": os.getloadavg()[0],
-        "sample_mean_noise_off_us": quiet * 1e6,
+        "sample_median_noise_off_us": quiet * 1e6,
         "realtime_factor": (n / args.fs) / total,
         "budget_us_at_fs": 1e6 / args.fs,
     }
@@ -103,7 +105,7 @@ def main(argv=None):
               f"max {renew.max() * 1e3:.1f} ms; max of the other samples "
               f"{others.max() * 1e3:.2f} ms")
     print(f"  machine load average (1 min) {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"  noise off: mean {quiet * 1e6:.1f} us/sample; real-time factor with noise "
+    print(f"  noise off: median {quiet * 1e6:.1f} us/sample; real-time factor with noise "
           f"{res['realtime_factor']:.0f}x")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -205,6 +205,7 @@ class PlantSimulator:
         self._buf_osem = np.zeros((0, 6))
         self._buf_sp = np.zeros((0, 6))
         self._buf_pos = 0
+        self._noise_now()  # synthesise the first segments now, not in the first sample
         self._x = np.zeros(self.nx) if state is None else x
         self._pending_init = state is None
 
