@@ -262,6 +262,12 @@ class SimNode(Node):
     def _publish_sample(self):
         k = self.k
         ns = self.stamp_ns(k)
+        # Events of sample k come first, then its readings (quad_damping.closedloop's
+        # order): a kick at k is visible in the outputs of k.
+        for kick in self.schedule.due(k) + self._pending_kicks:
+            self.plant.kick(kick.dof, kick.size, kick.kind)
+            self._event(kick.to_event(t=k / self.fs))
+        self._pending_kicks = []
         y, truth = self.plant.output()
         ch, amp, f = self._fault
         if ch and amp > 0:
@@ -286,11 +292,7 @@ class SimNode(Node):
             self.pub_truth.publish(self._msg_truth)
 
     def _advance(self):
-        """Apply ``self.u`` over [k, k+1) and move to k + 1; kicks due at k go first."""
-        for kick in self.schedule.due(self.k) + self._pending_kicks:
-            self.plant.kick(kick.dof, kick.size, kick.kind)
-            self._event(kick.to_event(t=self.k / self.fs))
-        self._pending_kicks = []
+        """Apply ``self.u`` over [k, k+1) and move to k + 1."""
         self.plant.step(self.u)
         self.k += 1
         self.cycles += 1

@@ -97,10 +97,10 @@ def test_lockstep_reproduces_the_offline_loop_exactly():
         ref = FakePlant()
         ys = []
         for k in range(256):
+            if k == 128:                 # events of sample k before its readings
+                ref.kick("V", 1e-6)
             y, _ = ref.output()
             ys.append(y)
-            if k == 128:
-                ref.kick("V", 1e-6)
             ref.step(-0.5 * y)
         np.testing.assert_array_equal(np.array([y for _, y in seen]), np.array(ys))
         assert [ns for ns, _ in seen] == [round(k * 1e9 / FS) for k in range(256)]
