@@ -225,3 +225,14 @@ def test_verification_would_catch_a_wrong_level():
     f, a = nz.welch_asd(x, FS, NPERSEG)
     _, ratio = nz.band_average_ratio(f, a, nz.osem_noise_asd, 0.1, 30.0)
     assert np.max(np.abs(ratio - 1)) > 0.10
+
+
+def test_sine_crossfade_would_leak(monkeypatch):
+    """Why the Vorbis window: with the sine (sqrt-Hann) cross-fade, whose power
+    sidelobes fall only as f^-4, the sub-0.1 Hz ground motion leaks into 3-30 Hz and the
+    synthesised ground ASD there is a factor 1.1-6 too high (measured); the check above
+    catches it."""
+    monkeypatch.setattr(nz, "vorbis_window",
+                        lambda n: np.sin(np.pi * (np.arange(n) + 0.5) / n))
+    ratio = _check_asd(lambda f: nz.suspoint_asd(f, "L"), seed=12)
+    assert np.max(np.abs(ratio - 1)) > 0.5
