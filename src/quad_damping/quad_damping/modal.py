@@ -767,33 +767,47 @@ def _default_geometry(sensing, actuation):
     return S, A
 
 
-def _gain_vector(gain_state):
+def _gain_vector(gain_state, states=None):
     """Per-DOF multipliers (6,) of a named gain state, a mapping or a sequence."""
     if gain_state is None:
         return np.ones(6)
     if isinstance(gain_state, str):
         from quad_damping import laws
-        getter = getattr(laws, "gain_state_multipliers", None)
-        if getter is None:
-            raise RuntimeError("quad_damping.laws.gain_state_multipliers is not available")
-        return np.asarray(getter(gain_state), float)
+        return np.asarray(laws.gain_state_multipliers(gain_state, states), float)
     if isinstance(gain_state, dict):
         bad = set(gain_state) - set(DOFS)
         if bad:
             raise ValueError(f"gain state has unknown DOFs {sorted(bad)}")
-        return np.array([float(gain_state.get(d, 1.0)) for d in DOFS])
-    g = np.asarray(gain_state, float)
+        g = np.array([float(gain_state.get(d, 1.0)) for d in DOFS])
+    else:
+        g = np.asarray(gain_state, float)
     if g.shape != (6,) or not np.all(np.isfinite(g)):
         raise ValueError(f"gain multipliers must be 6 finite numbers, got {g}")
     return g
+
+
+class _RampView:
+    """What :class:`quad_damping.switching.LawSwitcher` reads as ``controller.bank``."""
+
+    def __init__(self, owner):
+        self._owner = owner
+
+    @property
+    def ramping(self):
+        return self._owner.ramping
 
 
 class ModalController:
     """Discrete-time modal damping law: OSEM readings in, coil forces out.
 
     ``e = S y`` (sensing matrix) -> estimators and damping filters of all families ->
-    Euler force ``u = g * u_raw`` (gain-state multipliers ``g``) -> coil forces ``A u``.
-    The applied ``u`` is fed back into the estimators.
+    Euler force ``u = g * u_raw`` (gain-state multipliers x overrides ``g``, ramped
+    linearly on changes) -> coil forces ``A u``, clipped at ``output_limit_n``. The
+    Euler force actually applied (after clipping) is fed back into the estimators.
+
+    A sample with a non-finite OSEM reading is not processed: the last drive is held,
+    the state is not advanced and :attr:`faults` flags the Euler channels that use that
+    OSEM (the filter bank's convention, so the damping node treats all laws alike).
 
     Parameters
     ----------
@@ -802,31 +816,72 @@ class ModalController:
         Sample rate [Hz].
     sensing, actuation : ndarray (6, 6)
         OSEM -> Euler and Euler -> coil matrices.
-    gains : array_like (6,), optional
-        Gain-state multipliers on the Euler output.
+    gains : array_like (6,) or str, optional
+        Gain-state multipliers on the Euler output (or a gain-state name).
     families : sequence of str, optional
         Families to run (default all).
+    output_limit_n : float
+        Coil force limit [N] (default: none).
+    ramp_time_s : float
+        Default ramp of gain changes [s].
     """
 
     name = "modal"
 
-    def __init__(self, design, fs, sensing, actuation, gains=None, families=None):
+    def __init__(self, design, fs, sensing, actuation, gains=None, families=None,
+                 output_limit_n=np.inf, ramp_time_s=0.0):
         self.design = design
         self.fs = float(fs)
         self.sensing = np.asarray(sensing, float)
         self.actuation = np.asarray(actuation, float)
+        if self.sensing.shape != (6, 6) or self.actuation.shape != (6, 6):
+            raise ValueError("sensing and actuation matrices must be (6, 6)")
+        self._act_inv = np.linalg.inv(self.actuation)
         self.families = list(design.families) if families is None else list(families)
+        unknown = set(self.families) - set(design.families)
+        if unknown:
+            raise ValueError(f"unknown families {sorted(unknown)}; design has {list(design.families)}")
         self._A, self._Be, self._Bu, self._C, self._layout = design.discrete_ss(
             self.fs, self.families, with_layout=True)
         # the sensing matrix is folded into the input matrix: one product per sample
         self._By = self._Be @ self.sensing
-        self.gains = _gain_vector(gains)
+        self.output_limit_n = float(output_limit_n)
+        if not self.output_limit_n > 0:
+            raise ValueError(f"output limit must be > 0 N, got {output_limit_n}")
+        self.ramp_time_s = float(ramp_time_s)
+        self.gain_state = gains if isinstance(gains, str) else None
+        self.multipliers = _gain_vector(gains)
+        self.overrides = np.ones(6)
+        self._g = self.multipliers.copy()        # applied (ramping) gains
+        self._dg = np.zeros(6)
+        self._left = 0
         self._x = np.zeros(self._A.shape[0])
         self.euler_output = np.zeros(6)
+        self.euler_input = np.zeros(6)
+        self.saturated = np.zeros(6, bool)
+        self.faults = np.zeros(6, bool)
+        self._last = np.zeros(6)
+        self._uses = np.abs(self.sensing) > 0     # (Euler, OSEM) dependencies
+        self.bank = _RampView(self)
 
+    # ---------------------------------------------------------------- inspection
     @property
     def n_states(self):
         return self._A.shape[0]
+
+    @property
+    def gains(self):
+        """Target per-DOF gains (multipliers x overrides), shape (6,)."""
+        return self.multipliers * self.overrides
+
+    @property
+    def applied_gains(self):
+        """Gains in use at this sample (differ from :attr:`gains` during a ramp)."""
+        return self._g.copy()
+
+    @property
+    def ramping(self):
+        return self._left > 0
 
     def estimates(self):
         """Current modal estimates per family: ``{family: (q_hat (m,), q_hat' (m,))}``.
@@ -839,44 +894,105 @@ class ModalController:
             out[name] = (self._x[start:start + m].copy(), self._x[start + m:start + 2 * m].copy())
         return out
 
-    def set_gains(self, gains):
-        """Change the per-DOF gain-state multipliers (6,); validated before use."""
-        self.gains = _gain_vector(gains)
+    # ---------------------------------------------------------------- gains
+    def _ramp_to(self, ramp_time_s):
+        t = self.ramp_time_s if ramp_time_s is None else float(ramp_time_s)
+        if not (np.isfinite(t) and t >= 0):
+            raise ValueError(f"ramp time must be finite and >= 0 s, got {ramp_time_s}")
+        n = int(round(t * self.fs))
+        target = self.gains
+        if n <= 0:
+            self._g, self._left = target.copy(), 0
+        else:
+            self._dg = (target - self._g) / n
+            self._left = n
 
+    def set_gains(self, gains, ramp_time_s=None):
+        """New gain-state multipliers (6,) or a gain-state name; validated before use."""
+        g = _gain_vector(gains)
+        self.multipliers = g
+        self.gain_state = gains if isinstance(gains, str) else None
+        self._ramp_to(ramp_time_s)
+
+    def set_gain_state(self, gain_state, ramp_time_s=None, states=None):
+        """Ramp to a named gain state (or six multipliers) over ``ramp_time_s``."""
+        g = _gain_vector(gain_state, states)
+        self.multipliers = g
+        self.gain_state = gain_state if isinstance(gain_state, str) else None
+        self._ramp_to(ramp_time_s)
+
+    def set_overrides(self, overrides, ramp_time_s=None):
+        """Ramp to new per-DOF override multipliers (mapping or six numbers)."""
+        self.overrides = _gain_vector(overrides)
+        self._ramp_to(ramp_time_s)
+
+    # ---------------------------------------------------------------- processing
     def reset(self):
-        """Zero the estimator and filter states and the last output."""
+        """Zero the estimator and filter states and the last output; gains jump to target."""
         self._x[:] = 0.0
+        self._g = self.gains.copy()
+        self._left = 0
         self.euler_output = np.zeros(6)
+        self.euler_input = np.zeros(6)
+        self.saturated = np.zeros(6, bool)
+        self.faults = np.zeros(6, bool)
+        self._last = np.zeros(6)
 
-    def _check(self, y):
+    def settle_to(self, u_euler=None):
+        """Set the state to its steady state for a constant Euler input ``e`` (6,).
+
+        Every damping filter has a zero at DC, so the steady output is zero and the
+        estimators hold the static deflection they infer from ``e``.
+        """
+        e = self.euler_input if u_euler is None else np.asarray(u_euler, float)
+        e = np.where(np.isfinite(e), e, 0.0)
+        Acl = self._A + self._Bu @ (self._g[:, None] * self._C)
+        self._x = np.linalg.solve(np.eye(self.n_states) - Acl, self._Be @ e)
+
+    def _check_shape(self, y):
         y = np.asarray(y, float)
         if y.shape != (6,):
             raise ValueError(f"expected 6 OSEM readings, got shape {y.shape}")
-        if not np.all(np.isfinite(y)):
-            raise ValueError(f"OSEM readings must be finite, got {y}")
         return y
 
     def _euler_raw(self):
         return self._C @ self._x
 
+    def _limit(self, u):
+        """Coil forces of Euler force ``u``, clipped; returns (coil, applied Euler force)."""
+        coil = self.actuation @ u
+        sat = np.abs(coil) > self.output_limit_n
+        self.saturated = sat
+        if sat.any():
+            coil = np.clip(coil, -self.output_limit_n, self.output_limit_n)
+            u = self._act_inv @ coil
+        return coil, u
+
     def _advance(self, y, u_applied):
         self._x = self._A @ self._x + self._By @ y + self._Bu @ u_applied
+        if self._left > 0:
+            self._left -= 1
+            self._g = self.gains.copy() if self._left == 0 else self._g + self._dg
 
     def step(self, y_osem):
         """One sample: (6,) OSEM readings [m] -> (6,) coil forces [N]."""
-        y = self._check(y_osem)
-        u = self.gains * (self._C @ self._x)
-        self._x = self._A @ self._x + self._By @ y + self._Bu @ u
+        y = self._check_shape(y_osem)
+        if not np.all(np.isfinite(y)):
+            self.faults = self._uses[:, ~np.isfinite(y)].any(axis=1)
+            return self._last.copy()
+        self.faults = np.zeros(6, bool)
+        self.euler_input = self.sensing @ y
+        coil, u = self._limit(self._g * (self._C @ self._x))
+        self._advance(y, u)
         self.euler_output = u
-        return self.actuation @ u
+        self._last = coil
+        return coil
 
     def block(self, Y):
         """``k`` samples at once, (k, 6) -> (k, 6); the same numbers as ``k`` step calls."""
         Y = np.asarray(Y, float)
         if Y.ndim != 2 or Y.shape[1] != 6:
             raise ValueError(f"expected (k, 6) OSEM readings, got shape {Y.shape}")
-        if not np.all(np.isfinite(Y)):
-            raise ValueError("OSEM readings must be finite")
         out = np.empty_like(Y)
         for i in range(Y.shape[0]):
             out[i] = self.step(Y[i])
@@ -886,14 +1002,15 @@ class ModalController:
 class HybridController:
     """Modal damping for the L family, a multi-mode law for the other Euler DOFs.
 
-    The multi-mode controller's L channel is dropped; the modal estimator is fed the
-    total applied Euler force, so it sees the other loops' forces too.
+    The multi-mode law's L output is dropped; the modal estimator is fed the total
+    applied Euler force, so it sees the other loops' forces too. Gain states and
+    overrides go to both parts.
 
     Parameters
     ----------
     modal : ModalController
         Running the modal families to use (default: just ``'L'``).
-    multimode : object with ``step``, ``reset`` and ``euler_output``
+    multimode : quad_damping.laws.Controller
         Any multi-mode law of :mod:`quad_damping.laws`.
     modal_dofs : sequence of str
         Euler DOFs taken from the modal law (default ``('L',)``).
@@ -902,28 +1019,82 @@ class HybridController:
     name = "hybrid"
 
     def __init__(self, modal, multimode, modal_dofs=("L",)):
+        bad = set(modal_dofs) - set(DOFS)
+        if bad:
+            raise ValueError(f"unknown DOFs {sorted(bad)}")
         self.modal = modal
         self.multimode = multimode
         self._mask = np.array([d in modal_dofs for d in DOFS])
         self.euler_output = np.zeros(6)
+        self.saturated = np.zeros(6, bool)
+        self._last = np.zeros(6)
+        self.bank = _RampView(self)
+
+    @property
+    def fs(self):
+        return self.modal.fs
+
+    @property
+    def ramping(self):
+        return self.modal.ramping or bool(self.multimode.bank.ramping)
+
+    @property
+    def euler_input(self):
+        return self.modal.euler_input
+
+    @property
+    def faults(self):
+        return self.modal.faults | np.asarray(self.multimode.faults, bool)
+
+    @property
+    def gain_state(self):
+        return self.modal.gain_state
+
+    def set_gain_state(self, gain_state, ramp_time_s=None, states=None):
+        g = _gain_vector(gain_state, states)      # validate once, before either changes
+        self.multimode.set_gain_state(gain_state, ramp_time_s=ramp_time_s, states=states)
+        self.modal.set_gain_state(g if not isinstance(gain_state, str) else gain_state,
+                                  ramp_time_s=ramp_time_s, states=states)
+
+    def set_overrides(self, overrides, ramp_time_s=None):
+        _gain_vector(overrides)
+        self.multimode.set_overrides(overrides, ramp_time_s=ramp_time_s)
+        self.modal.set_overrides(overrides, ramp_time_s=ramp_time_s)
+
+    def settle_to(self, u_euler=None):
+        self.modal.settle_to(u_euler)
+        self.multimode.settle_to(u_euler)
 
     def reset(self):
         self.modal.reset()
         self.multimode.reset()
         self.euler_output = np.zeros(6)
+        self.saturated = np.zeros(6, bool)
+        self._last = np.zeros(6)
 
     def step(self, y_osem):
-        y = self.modal._check(y_osem)
-        u_modal = self.modal.gains * self.modal._euler_raw()
+        """One sample: (6,) OSEM readings [m] -> (6,) coil forces [N]."""
+        m = self.modal
+        y = m._check_shape(y_osem)
+        if not np.all(np.isfinite(y)):
+            m.faults = m._uses[:, ~np.isfinite(y)].any(axis=1)
+            self.multimode.step(y)          # lets the bank flag and hold its channels
+            return self._last.copy()
+        m.faults = np.zeros(6, bool)
+        m.euler_input = m.sensing @ y
+        u_modal = m._g * m._euler_raw()
         self.multimode.step(y)
-        u_mm = np.asarray(self.multimode.euler_output, float)
-        u = np.where(self._mask, u_modal, u_mm)
-        self.modal._advance(y, u)
+        u = np.where(self._mask, u_modal, np.asarray(self.multimode.euler_output, float))
+        coil, u = m._limit(u)
+        self.saturated = m.saturated
+        m._advance(y, u)
         self.euler_output = u
-        self.modal.euler_output = u_modal
-        return self.modal.actuation @ u
+        m.euler_output = u
+        self._last = coil
+        return coil
 
     def block(self, Y):
+        """(k, 6) -> (k, 6), the same numbers as k calls of :meth:`step`."""
         Y = np.asarray(Y, float)
         if Y.ndim != 2 or Y.shape[1] != 6:
             raise ValueError(f"expected (k, 6) OSEM readings, got shape {Y.shape}")
@@ -939,21 +1110,44 @@ def _default_design():
 
 
 def _design_from(design, overrides):
-    if design is not None and overrides:
-        raise ValueError("give either a precomputed design or overrides, not both")
+    """The design to run: a given ModalDesign, or the configured one.
+
+    ``overrides`` of the registry are per-DOF gain multipliers (as for every law); a
+    mapping whose keys are keys of ``config/modal_design.yaml`` instead redesigns with
+    those entries replaced.
+    """
     if design is not None:
         if not isinstance(design, ModalDesign):
             raise TypeError(f"design must be a ModalDesign, got {type(design).__name__}")
         return design
-    if not overrides:
-        return _default_design()
-    if not isinstance(overrides, dict):
-        raise TypeError(f"overrides must be a mapping, got {type(overrides).__name__}")
+    if _design_overrides(overrides):
+        base = load_modal_config()
+        return design_modal(cfg=_merge(base, overrides))
+    return _default_design()
+
+
+def _design_overrides(overrides):
+    if not isinstance(overrides, dict) or not overrides:
+        return False
+    keys = set(overrides)
+    if keys <= set(DOFS):
+        return False
     base = load_modal_config()
-    bad = set(overrides) - set(base)
+    bad = keys - set(base)
     if bad:
-        raise KeyError(f"unknown modal design keys {sorted(bad)}; valid: {sorted(base)}")
-    return design_modal(cfg=_merge(base, overrides))
+        raise KeyError(f"unknown modal design keys {sorted(bad)}; valid: {sorted(base)} "
+                       f"(or per-DOF gain overrides {list(DOFS)})")
+    return True
+
+
+def _registry_defaults():
+    """Output limit and ramp time of ``config/gain_states.yaml`` (inf, 0 without it)."""
+    try:
+        from quad_damping import laws
+        g = laws.load_gain_states()
+        return float(g.get("output_limit_n", np.inf)), float(g.get("ramp_time_s", 0.0))
+    except Exception:  # no gain-state file: no limit, instant gain changes
+        return np.inf, 0.0
 
 
 def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
@@ -966,8 +1160,9 @@ def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
         Sample rate [Hz].
     gain_state : str, mapping or (6,) sequence
         Gain state name in ``config/gain_states.yaml``, or per-DOF multipliers.
-    overrides : dict, optional
-        Keys of ``config/modal_design.yaml``'s ``modal`` mapping to replace.
+    overrides : dict or (6,), optional
+        Per-DOF gain multipliers (as for every law), or a mapping of
+        ``config/modal_design.yaml`` ``modal`` keys to replace (a redesign).
     design : ModalDesign, optional
         A precomputed design (e.g. for a perturbed or identified suspension).
     sensing, actuation : ndarray (6, 6), optional
@@ -979,7 +1174,13 @@ def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
     """
     d = _design_from(design, overrides)
     S, A = _default_geometry(sensing, actuation)
-    return ModalController(d, fs, S, A, gains=_gain_vector(gain_state))
+    limit, ramp = _registry_defaults()
+    c = ModalController(d, fs, S, A, gains=_gain_vector(gain_state), output_limit_n=limit,
+                        ramp_time_s=ramp)
+    c.gain_state = gain_state if isinstance(gain_state, str) else None
+    if overrides is not None and not _design_overrides(overrides):
+        c.set_overrides(overrides, ramp_time_s=0.0)
+    return c
 
 
 def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None,
@@ -994,8 +1195,14 @@ def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None
     if "L" not in d.families:
         raise ValueError("the hybrid law needs an 'L' modal family")
     S, A = _default_geometry(sensing, actuation)
-    g = _gain_vector(gain_state)
-    modal = ModalController(d, fs, S, A, gains=g, families=["L"])
+    limit, ramp = _registry_defaults()
+    modal_part = ModalController(d, fs, S, A, gains=_gain_vector(gain_state), families=["L"],
+                                 output_limit_n=limit, ramp_time_s=ramp)
+    modal_part.gain_state = gain_state if isinstance(gain_state, str) else None
     from quad_damping import laws
-    mm = laws.make_controller(multimode, fs, gain_state=gain_state, sensing=S, actuation=A)
-    return HybridController(modal, mm)
+    gain_overrides = overrides if (overrides is not None and not _design_overrides(overrides)) else None
+    mm = laws.make_controller(multimode, fs, gain_state=gain_state, overrides=gain_overrides,
+                              sensing=S, actuation=A, output_limit_n=np.inf)
+    if gain_overrides is not None:
+        modal_part.set_overrides(gain_overrides, ramp_time_s=0.0)
+    return HybridController(modal_part, mm)

@@ -327,23 +327,77 @@ def test_step_and_block_give_the_same_numbers(design):
 
 
 def test_controller_rejects_bad_input_and_keeps_state(design):
-    c = modal.ModalController(design, 256.0, np.eye(6), np.eye(6))
+    S = np.eye(6)
+    S[0, 1] = 0.5                       # Euler L uses OSEMs 0 and 1
+    c = modal.ModalController(design, 256.0, S, np.eye(6))
     c.step(np.full(6, 1e-6))
+    u_last = c.step(np.full(6, 2e-6))
     before = c._x.copy()
-    for bad in (np.full(6, np.nan), np.zeros(5), np.zeros((2, 6))):
-        with pytest.raises(ValueError):
+    # a non-finite reading: drive held, state frozen, the channels using it flagged
+    y = np.full(6, 1e-6)
+    y[1] = np.nan
+    np.testing.assert_array_equal(c.step(y), u_last)
+    np.testing.assert_array_equal(c._x, before)
+    assert c.faults.tolist() == [True, True, False, False, False, False]
+    for bad in (np.zeros(5), np.zeros((2, 6))):
+        with pytest.raises(ValueError, match="6 OSEM"):
             c.step(bad)
     with pytest.raises(ValueError):
         c.block(np.zeros((3, 5)))
-    with pytest.raises(ValueError):
-        c.block(np.array([[0, 0, 0, 0, 0, np.inf]]))
     np.testing.assert_array_equal(c._x, before)
+    c.step(np.full(6, 1e-6))
+    assert not c.faults.any()
     with pytest.raises(ValueError, match="6 finite"):
         c.set_gains([1, 2, 3])
     with pytest.raises(ValueError, match="unknown DOFs"):
         c.set_gains({"X": 1.0})
+    with pytest.raises(ValueError, match="ramp time"):
+        c.set_gains([1] * 6, ramp_time_s=-1.0)
     with pytest.raises(ValueError, match="sample rate"):
         design.discrete_ss(0.0)
+    with pytest.raises(ValueError, match="output limit"):
+        modal.ModalController(design, 256.0, S, np.eye(6), output_limit_n=0.0)
+    with pytest.raises(ValueError, match="unknown families"):
+        modal.ModalController(design, 256.0, S, np.eye(6), families=["Q"])
+
+
+def test_gain_ramp_is_linear_and_reaches_the_target(design):
+    c = modal.ModalController(design, 100.0, np.eye(6), np.eye(6), ramp_time_s=0.5)
+    c.set_gains([2.0, 1, 1, 1, 1, 0.0])
+    assert c.ramping and c.bank.ramping
+    seen = []
+    for _ in range(60):
+        c.step(np.full(6, 1e-7))
+        seen.append(c.applied_gains[[0, 5]])
+    seen = np.array(seen)
+    np.testing.assert_allclose(np.diff(seen[:49, 0]), 1.0 / 50, rtol=1e-9)
+    np.testing.assert_allclose(seen[-1], [2.0, 0.0])
+    assert not c.ramping
+
+
+def test_output_limit_clips_and_feeds_back_the_applied_force(design):
+    A = np.diag([1.0, 2.0, 1.0, 1.0, 1.0, 1.0])
+    c = modal.ModalController(design, 256.0, np.eye(6), A, output_limit_n=1e-3)
+    free = modal.ModalController(design, 256.0, np.eye(6), A)
+    y = np.array([1e-3, 0, 0, 0, 0, 0])
+    for _ in range(40):
+        u = c.step(y)
+        uf = free.step(y)
+    assert np.max(np.abs(u)) <= 1e-3 + 1e-15
+    assert c.saturated.any() and np.max(np.abs(uf)) > 1e-3
+    np.testing.assert_allclose(A @ c.euler_output, u, rtol=1e-12)
+
+
+def test_settle_to_gives_zero_output_for_a_constant_offset(design):
+    c = modal.ModalController(design, 256.0, np.eye(6), np.eye(6))
+    e = np.array([1e-4, 0, 2e-5, 0, 1e-5, 0])
+    c.settle_to(e)
+    for _ in range(5):
+        u = c.step(e)
+    assert np.max(np.abs(u)) < 1e-9 * 1e4 * np.max(np.abs(e))   # << a kick's response
+    c.reset()
+    u0 = [c.step(e) for _ in range(30)][-1]
+    assert np.max(np.abs(u0)) > 1e3 * np.max(np.abs(u))
 
 
 def test_gain_state_scales_the_euler_output(design):
@@ -382,8 +436,9 @@ def test_factory_keywords_and_errors(design, cfg):
     with pytest.raises(TypeError):
         modal.make_modal_controller(256.0, gain_state=[1] * 6, design="x",
                                     sensing=np.eye(6), actuation=np.eye(6))
-    with pytest.raises(ValueError, match="not both"):
-        modal.make_modal_controller(256.0, design=design, overrides={"n_undamped": 2})
+    c2 = modal.make_modal_controller(256.0, gain_state=[1] * 6, design=design,
+                                     overrides={"L": 0.5}, sensing=np.eye(6), actuation=np.eye(6))
+    np.testing.assert_allclose(c2.gains, [0.5, 1, 1, 1, 1, 1])
     with pytest.raises(ValueError, match=r"\(6, 6\)"):
         modal.make_modal_controller(256.0, gain_state=[1] * 6, design=design,
                                     sensing=np.eye(5), actuation=np.eye(6))
@@ -393,3 +448,41 @@ def test_factory_keywords_and_errors(design, cfg):
     bad["max_damping_ratio"] = 0.5
     with pytest.raises(ValueError, match="max_damping_ratio"):
         modal.design_modal(chain_model(), bad)
+
+
+def _velocity_law(fs):
+    from quad_damping import laws
+    from quad_damping.filters import Cascade, FilterModule
+    cas = [Cascade([FilterModule(zeros=[0.0], poles=[30.0])]) for _ in DOFS]
+    return laws.Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
+                           sensing=np.eye(6), actuation=np.eye(6))
+
+
+def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
+    fs = 256.0
+    hy = modal.HybridController(
+        modal.ModalController(design, fs, np.eye(6), np.eye(6), families=["L"]), _velocity_law(fs))
+    ref_mm = _velocity_law(fs)
+    rng = np.random.default_rng(5)
+    Y = rng.normal(size=(200, 6)) * 1e-6
+    U = hy.block(Y)
+    Umm = ref_mm.block(Y)
+    np.testing.assert_allclose(U[:, 1:], Umm[:, 1:], rtol=1e-12, atol=1e-20)
+    assert not np.allclose(U[:, 0], Umm[:, 0])
+    hy.reset()
+    np.testing.assert_array_equal(hy.block(Y), U)        # reset restores the same run
+    # closed loop with the quad: modal L family + velocity damping elsewhere is stable
+    from quad_plant_sim.model import build_quad_model
+    from quad_damping import robustness
+    m = build_quad_model()
+    p = ms.plant_ss(m)
+    Ad, Bd = modal._zoh(p["A"], p["B_top"], 1.0 / fs)
+    x = np.zeros(p["A"].shape[0])
+    x[m.dof_names.index("L3.L")] = 1e-6
+    hy.reset()
+    amp = []
+    for k in range(int(60 * fs)):
+        hy.step(x[p["top"]])
+        x = Ad @ x + Bd @ hy.euler_output
+        amp.append(abs(x[m.dof_names.index("L3.L")]))
+    assert max(amp[-int(5 * fs):]) < 0.05 * 1e-6
