@@ -8,6 +8,8 @@
     sample_rate_hz: 256.0         # Hz; design choice: 10x above the 24 modes (<= 13 Hz) and the
                                   #   10 Hz noise band; the bring-up's default (--rate overrides)
     mode: lockstep                # lockstep (deterministic, /clock) | realtime (wall clock)
+    realtime_clock: thread        # realtime sample clock: thread (drift-free) | timer (rclpy
+                                  #   timer; skips ticks under load, measured in bench_ros)
     seed: 0                       # seed of the ground-motion and OSEM-noise streams
     suspension_config: quad_aligo.yaml   # config/ file of the plant (quad-parameters.md)
     osem_config: quad_osems.yaml         # config/ file of the OSEM geometry

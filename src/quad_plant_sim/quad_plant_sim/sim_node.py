@@ -26,7 +26,9 @@ Parameters: ``sample_rate_hz``, ``mode``, ``seed``, ``suspension_config``,
 (an injected sinusoidal OSEM fault, added to the published reading only).
 """
 
+import contextlib
 import math
+import threading
 import time
 from collections import deque
 
@@ -43,16 +45,19 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels
-from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import PeriodicThread, event_qos, run_nodes_main, sample_qos
 from quad_plant_sim.scenario import KickSchedule, parse_kick
 
 __all__ = ["SimNode", "main", "MODES"]
 
 MODES = ("lockstep", "realtime")
+REALTIME_CLOCKS = ("thread", "timer")
 
 _READ_ONLY = {
     "sample_rate_hz": (256.0, "sample rate of the simulation [Hz]"),
     "mode": ("lockstep", "lockstep (publishes /clock, waits for each drive) or realtime"),
+    "realtime_clock": ("thread", "realtime sample clock: thread (drift-free wall-clock "
+                                 "thread) or timer (rclpy timer)"),
     "seed": (0, "seed of the ground-motion and sensor-noise generators"),
     "suspension_config": ("quad_aligo.yaml", "suspension parameter file (name in config/ or path)"),
     "osem_config": ("quad_osems.yaml", "OSEM geometry file (name in config/ or path)"),
@@ -115,6 +120,11 @@ class SimNode(Node):
             raise ValueError(reason)
         self.fs = float(p["sample_rate_hz"])
         self.mode = p["mode"]
+        self.realtime_clock = p["realtime_clock"]
+        # Only the realtime thread clock touches the plant from a second thread.
+        self._lock = (threading.Lock() if self.mode == "realtime" and
+                      self.realtime_clock == "thread" else contextlib.nullcontext())
+        self._thread = None
         self.dt_ns = 1e9 / self.fs
         self.n_total = int(round(p["duration_s"] * self.fs)) if p["duration_s"] > 0 else None
         self.schedule = KickSchedule(p["kicks"] or [], self.fs)
@@ -188,6 +198,8 @@ class SimNode(Node):
     def _check_static(p):
         if p["mode"] not in MODES:
             return f"mode must be one of {MODES}, got {p['mode']!r}"
+        if p["realtime_clock"] not in REALTIME_CLOCKS:
+            return f"realtime_clock must be one of {REALTIME_CLOCKS}, got {p['realtime_clock']!r}"
         fs = p["sample_rate_hz"]
         if not isinstance(fs, float) or not math.isfinite(fs) or fs <= 0:
             return f"sample_rate_hz must be a finite number > 0 Hz, got {fs!r}"
@@ -233,6 +245,10 @@ class SimNode(Node):
         return SetParametersResult(successful=reason is None, reason=reason or "")
 
     def _apply(self, params):
+        with self._lock:
+            self._apply_locked(params)
+
+    def _apply_locked(self, params):
         p = {q.name: q.value for q in params}
         if p.get("kick"):
             self._pending_kicks.append(parse_kick(p["kick"], timed=False))
@@ -318,7 +334,10 @@ class SimNode(Node):
         self.pub_events.publish(qm.json_to_string(obj))
 
     def _on_drive(self, msg):
-        t_rx = time.perf_counter()
+        with self._lock:
+            self._on_drive_locked(msg, time.perf_counter())
+
+    def _on_drive_locked(self, msg, t_rx):
         try:
             ns = qm.stamp_to_ns(msg.header.stamp)
             u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
@@ -386,8 +405,30 @@ class SimNode(Node):
         if not self._peers_ready():
             return
         self._wait_timer.cancel()
-        self._start()
-        self._timer = self.create_timer(1.0 / self.fs, self._realtime_tick)
+        with self._lock:
+            self._start()
+        if self.realtime_clock == "thread":
+            self._thread = PeriodicThread(1.0 / self.fs, self._thread_tick, self._lock)
+            self._thread.start()
+        else:
+            self._timer = self.create_timer(1.0 / self.fs, self._realtime_tick)
+
+    def _thread_tick(self, late):
+        """One sample period of the wall-clock thread (lock held); False ends the thread."""
+        if self.done:
+            return False
+        if not self._got_reply:
+            self.missed += 1
+        self._advance()
+        for _ in range(late):          # periods the thread slept through: stepped, unpublished
+            if self.done:
+                break
+            self.missed += 1
+            self._advance()
+        if self.done:
+            return False
+        self._publish_sample()
+        return True
 
     def _realtime_tick(self):
         if self.done:
@@ -441,8 +482,16 @@ class SimNode(Node):
             self.get_logger().warning(text + " (reported once)")
 
     def on_shutdown(self):
-        """Last diagnostics before the node is destroyed."""
+        """Stop the realtime thread; last diagnostics before the node is destroyed."""
+        if self._thread is not None:
+            self._thread.stop()
         self.publish_diagnostics()
+
+    def destroy_node(self):
+        """Stop the realtime thread before the node's entities go."""
+        if self._thread is not None:
+            self._thread.stop()
+        return super().destroy_node()
 
 
 def main(args=None):

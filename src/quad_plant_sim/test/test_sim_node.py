@@ -156,6 +156,7 @@ def test_runtime_parameters_validated_and_applied():
 
 @pytest.mark.parametrize("bad, match", [
     (dict(mode="fast"), "mode"),
+    (dict(realtime_clock="sundial"), "realtime_clock"),
     (dict(sample_rate_hz=-5.0), "sample_rate_hz"),
     (dict(kicks=["1:L"]), "form"),
     (dict(duration_s=-1.0), "duration_s"),
@@ -166,12 +167,14 @@ def test_bad_static_parameters_refuse_to_start(bad, match):
             SimNode(plant=FakePlant(), context=h.context, parameter_overrides=params(**bad))
 
 
-def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults():
+@pytest.mark.parametrize("clock", ["thread", "timer"])
+def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults(clock):
     with RosHarness() as h:
         _, seen = responder(h, gain=0.0)
         sim = h.add(SimNode(plant=FakePlant(), context=h.context, namespace="/quad",
                             parameter_overrides=params(
-                                mode="realtime", duration_s=0.5, fault_channel="SD",
+                                mode="realtime", realtime_clock=clock, duration_s=0.5,
+                                fault_channel="SD",
                                 fault_amplitude_m=1e-3, fault_frequency_hz=10.0)))
         assert h.spin_until(lambda: sim.done, 10.0)
         assert sim.cycles == 128
