@@ -80,6 +80,17 @@ def test_pure_euler_motion_reads_back(geo, dof):
     np.testing.assert_allclose(geo.sensing_matrix() @ readings, x, rtol=0, atol=1e-18)
 
 
+def test_euler_noise_factors(geo):
+    """Equal independent OSEM noise n gives Euler noise sqrt(sum S_ij^2) n; closed forms
+    from the triangle/pair layout: L = F1/2 + (F2+F3)/4, V = (LF+RT)/2, T = SD,
+    R = (LF-RT)/(2 rR), P = (F1 - (F2+F3)/2)/(2 rP), Y = (F3-F2)/(2 rY)."""
+    S = geo.sensing_matrix(np.zeros((6, 6)))
+    rP, rY, rR = 0.0567, 0.1434, 0.1436
+    expect = [np.sqrt(3 / 8), 1.0, np.sqrt(0.5), np.sqrt(0.5) / rR,
+              np.sqrt(3 / 8) / rP, np.sqrt(0.5) / rY]
+    np.testing.assert_allclose(np.sqrt((S ** 2).sum(axis=1)), expect, rtol=1e-12)
+
+
 def test_actuation_produces_commanded_wrench(geo):
     """Coil forces along the axes at the positions sum to the commanded force/torque."""
     rng = np.random.default_rng(3)
