@@ -74,6 +74,8 @@ class _Pinger:
         self.replied = True
         self.missed = 0
         self.lat = []
+        import contextlib
+        self.lock = contextlib.nullcontext()
 
     def _send(self):
         self.msg.header.stamp.sec, self.msg.header.stamp.nanosec = divmod(self.k, 10**9)
@@ -82,6 +84,10 @@ class _Pinger:
         self.pub.publish(self.msg)
 
     def _on_pong(self, m):
+        with self.lock:
+            self._pong(m)
+
+    def _pong(self, m):
         if m.header.stamp.nanosec + m.header.stamp.sec * 10**9 != self.k or self.replied:
             return
         self.replied = True
@@ -98,26 +104,29 @@ class _Pinger:
         self._send()
 
     def start_realtime(self, rate, n):
+        """Ping at ``rate`` from the suite's wall-clock thread (the simulator's clock)."""
+        import threading
+        from quad_msgs_tools.node_runtime import PeriodicThread
         self.mode = "realtime"
         self.n = n
-        self.t0 = time.perf_counter()
-        self.node.create_timer(1.0 / rate, lambda: self._tick(rate))
-        self._send()
+        self.lock = threading.Lock()
+        self.thread = PeriodicThread(1.0 / rate, self._tick, self.lock)
+        with self.lock:
+            self._send()
+        self.thread.start()
 
-    def _tick(self, rate):
+    def _tick(self, late):
         if self.done:
-            return
+            return False
         if not self.replied:
             self.missed += 1
-        behind = int((time.perf_counter() - self.t0) * rate) - self.k - 1
-        if behind > 0:
-            self.missed += behind
-            self.k += behind
-        self.k += 1
+        self.missed += late
+        self.k += 1 + late
         if self.k >= self.n:
             self.done = True
-            return
+            return False
         self._send()
+        return True
 
 
 def _child(role, ns, domain, extra):
