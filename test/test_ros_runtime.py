@@ -46,3 +46,25 @@ def test_second_signal_forces_exit(tmp_path):
         time.sleep(4.0)
         p.send_signal(signal.SIGTERM)
         assert procs.wait("sim", 10) == 0, procs.output("sim")
+
+
+def test_periodic_thread_keeps_a_drift_free_grid():
+    import threading
+    from quad_msgs_tools.node_runtime import PeriodicThread
+    ticks = []
+
+    def cb(late):
+        ticks.append((time.perf_counter(), late))
+        if late == 0 and len(ticks) == 10:
+            time.sleep(0.035)              # oversleep by 7 periods of 5 ms
+        return len(ticks) < 80
+    th = PeriodicThread(0.005, cb, threading.Lock())
+    th.start()
+    th._thread.join(5.0)
+    assert not th._thread.is_alive() and len(ticks) == 80
+    covered = sum(1 + late for _, late in ticks)
+    span = (ticks[-1][0] - th.t0) / 0.005
+    assert abs(covered - span) <= 1.5               # every period accounted for
+    assert sum(late for _, late in ticks) >= 6      # the overslept ones reported late
+    with pytest.raises(ValueError):
+        PeriodicThread(0.0, cb)
