@@ -13,7 +13,7 @@ The coil forces act on the top mass through the true OSEM geometry, wrench
 the sample like the drive. The OSEMs are relative sensors: their bodies sit on the
 suspension cage, which moves rigidly with the suspension point, so a reading is
 ``T @ (x_M0 - Lambda @ x_sp) + n`` (``Lambda`` from
-:meth:`~quad_plant_sim.osem.OsemGeometry.cage_motion_matrix``; ``osem_reference=
+:meth:`~quad_plant_sim.osem.OsemGeometry.cage_motion_matrix`; ``osem_reference=
 'inertial'`` drops the cage term). ``n`` is independent noise per sensor.
 
 Noise is deterministic from the seed: stream ``i`` (OSEMs F1..SD are 0..5, the
