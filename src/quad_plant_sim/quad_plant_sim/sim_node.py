@@ -67,6 +67,8 @@ _READ_ONLY = {
     "lockstep_peers": (1, "drive publishers to wait for before lockstep starts"),
     "wait_for_subscribers": (0, "osem subscribers to wait for before the run starts"),
     "start_wait_s": (20.0, "longest wall time to wait for the peers [s]"),
+    "clock_period_s": (0.0, "lockstep: publish /clock every this much simulated time [s] "
+                            "(0 = every sample)"),
     "publish_truth": (True, "publish every stage's Euler displacement on truth"),
     "truth_decimation": (1, "publish truth every N-th sample"),
     "exit_when_done": (False, "end the process when duration_s is reached"),
@@ -134,6 +136,7 @@ class SimNode(Node):
         self.start_wait_s = float(p["start_wait_s"])
         self.publish_truth = bool(p["publish_truth"])
         self.truth_decimation = int(p["truth_decimation"])
+        self.clock_every = max(1, int(round(float(p["clock_period_s"]) * self.fs)))
         self.exit_when_done = bool(p["exit_when_done"])
 
         self.plant = plant if plant is not None else _build_plant(
@@ -209,6 +212,8 @@ class SimNode(Node):
         for name in ("lockstep_timeout_s", "start_wait_s"):
             if not math.isfinite(p[name]) or p[name] <= 0:
                 return f"{name} must be finite and > 0 s, got {p[name]!r}"
+        if not math.isfinite(p["clock_period_s"]) or p["clock_period_s"] < 0:
+            return f"clock_period_s must be finite and >= 0 s, got {p['clock_period_s']!r}"
         if p["truth_decimation"] < 1:
             return f"truth_decimation must be >= 1, got {p['truth_decimation']}"
         try:
@@ -289,7 +294,7 @@ class SimNode(Node):
         if ch and amp > 0:
             y = np.array(y, dtype=float)
             y[OSEM_NAMES.index(ch)] += amp * math.sin(2 * math.pi * f * k / self.fs)
-        if self.pub_clock is not None:
+        if self.pub_clock is not None and k % self.clock_every == 0:
             qm.ns_to_stamp(ns, self._msg_clock.clock)
             self.pub_clock.publish(self._msg_clock)
         qm.array_to_jointstate(y, OSEM_NAMES, "position", stamp_ns=ns, msg=self._msg_osem)
