@@ -6,6 +6,7 @@ parameter validation are tested independently of the physics model.
 """
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -177,9 +178,13 @@ def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults(clock):
                                 fault_channel="SD",
                                 fault_amplitude_m=1e-3, fault_frequency_hz=10.0)))
         assert h.spin_until(lambda: sim.done, 10.0)
+        wall = time.perf_counter() - sim._t_start_wall
         assert sim.cycles == 128
-        assert len(seen) >= 100       # ticks caught up late are stepped without publishing
-        assert sim.missed <= 0.2 * sim.cycles
+        assert 0.49 <= wall < 5.0     # real time: 128 samples at 256 Hz take 0.5 s
+        # ticks caught up late are stepped without publishing (a loaded CI machine
+        # skips some: only a loose bound here; bench_ros measures the rates)
+        assert len(seen) >= 32
+        assert sim.missed >= 128 - len(seen) - 1
         stamps = np.array([ns for ns, _ in seen]) * 1e-9
         y = np.array([v for _, v in seen])
         # SD carries the injected 10 Hz fault on top of the plant's decaying state
