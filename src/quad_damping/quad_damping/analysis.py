@@ -115,7 +115,7 @@ def coupled_dofs(model, dof, tol=1e-9):
     return tuple(d for d in DOFS if d in seen)
 
 
-def dof_plant(model, dof, reduce=True, tol=1e-9):
+def dof_plant(model, dof, reduce=True, tol=1e-9, closed=None):
     """SISO plant of one DOF from the model.
 
     Parameters
@@ -129,6 +129,9 @@ def dof_plant(model, dof, reduce=True, tol=1e-9):
         (``FAMILY_OF``), dropping weak couplings such as a pitch-roll product of
         inertia (an approximation, used for per-channel design as in the paper).
         False: the full model.
+    closed : dict, optional
+        ``{dof: (Cascade, gain)}`` of other channels to close first (sequential loop
+        closing within a family, e.g. the L loop while designing P).
 
     Returns
     -------
@@ -144,13 +147,38 @@ def dof_plant(model, dof, reduce=True, tol=1e-9):
         fam = DOFS
     coords = [c for c in model.dof_names if c.split(".")[1] in fam]
     A, Mi, n = _subsystem(model, coords)
-    i_in = coords.index(f"M0.{dof}")
-    stages = model.stages
-    i_out = [coords.index(f"M0.{dof}"), coords.index(f"{stages[-1]}.{dof}")]
-    B = np.concatenate([np.zeros(n), Mi[:, i_in]])[:, None]
-    C = np.zeros((2, 2 * n))
-    C[0, i_out[0]] = 1.0
-    C[1, i_out[1]] = 1.0
+    top, bottom = model.stages[0], model.stages[-1]
+
+    def col(d):
+        return np.concatenate([np.zeros(n), Mi[:, coords.index(f"{top}.{d}")]])
+
+    def row(name):
+        r = np.zeros(2 * n)
+        r[coords.index(name)] = 1.0
+        return r
+
+    B = col(dof)[:, None]
+    C = np.vstack([row(f"{top}.{dof}"), row(f"{bottom}.{dof}")])
+    # close the loops of other channels of the family (sequential loop closing):
+    # F_e = -g_e K_e(s) u_e appended as controller states
+    for e, (casc, g) in (closed or {}).items():
+        if e == dof or f"{top}.{e}" not in coords or casc is None or g == 0:
+            continue
+        Ak, Bk, Ck, Dk = _controller_ss(casc, g)
+        be, ce = col(e)[:, None], row(f"{top}.{e}")[None, :]
+        nk = Ak.shape[0]
+        A = np.block([[A - be @ Dk @ ce, -be @ Ck], [Bk @ ce, Ak]])
+        B = np.vstack([B, np.zeros((nk, 1))])
+        C = np.hstack([C, np.zeros((2, nk))])
+        n_extra = nk
+        coords = coords  # states beyond 2n are controller states
+        col_old, row_old = col, row
+
+        def col(d, _c=col_old, _k=n_extra):  # noqa: E306 - extend with zero rows
+            return np.concatenate([_c(d), np.zeros(_k)])
+
+        def row(name, _r=row_old, _k=n_extra):
+            return np.concatenate([_r(name), np.zeros(_k)])
     return DofPlant(A, B, C, dof, coords)
 
 
@@ -459,9 +487,9 @@ def envelope_metrics(cl, i_out, i_in, t, level=SETTLE_LEVEL):
     time comes from poles whose eigenvectors are well conditioned.
     """
     h, env, lam, r = modal_impulse(cl, i_out, i_in, t)
-    # the peak is that of the real response, sampled finely over the first 40 s (the
+    # the peak is that of the real response, sampled finely over the first 25 s (the
     # analytic envelope of fast, low-Q controller modes overstates it near t = 0)
-    tf = np.arange(0.0, min(float(t[-1]), 40.0), 0.01)
+    tf = np.arange(0.0, min(float(t[-1]), 25.0), 0.02)
     hf = modal_impulse(cl, i_out, i_in, tf)[0]
     peak = float(max(np.max(np.abs(hf)), np.max(np.abs(h))))
     terms = float(np.sum(np.abs(r)))

@@ -191,9 +191,9 @@ def velocity_sweep(model=None, inputs=None):
 class _Channel:
     """Precomputed plant responses of one DOF for fast evaluation of candidate filters."""
 
-    def __init__(self, model, dof, inputs, noise_asd_10):
+    def __init__(self, model, dof, inputs, noise_asd_10, closed=None):
         self.dof = dof
-        self.plant = an.dof_plant(model, dof, reduce="family")
+        self.plant = an.dof_plant(model, dof, reduce="family", closed=closed)
         self.P = self.plant.freqresp(FREQS)
         fn = float(inputs["targets"]["noise_frequency_hz"])
         self.fn = fn
@@ -359,10 +359,15 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     fn = float(inputs["targets"]["noise_frequency_hz"])
     noise = an.euler_sensor_noise_asd([fn])[:, 0]
     out = {}
-    for dof in dofs:
-        ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)])
+    # sequential loop closing inside the coupled families: P is designed with the L loop
+    # closed and R with the T loop closed (each with the same law)
+    order = [d for d in ("V", "Y", "L", "T", "P", "R") if d in dofs]
+    for dof in order:
         for law in laws:
+            closed = _inner_closed(out.get(law, {}), dof)
+            ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)], closed=closed)
             out.setdefault(law, {})[dof] = design_channel(model, law, dof, inputs, noise[DOFS.index(dof)], ch)
+    out = {law: {d: out[law][d] for d in DOFS if d in out[law]} for law in out}
     if velocity:
         vm = velocity_module(inputs)
         for dof in dofs:
@@ -423,14 +428,26 @@ def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, d
     return out
 
 
+INNER_LOOP = {"P": "L", "R": "T"}
+
+
+def _inner_closed(designs_law, dof):
+    e = INNER_LOOP.get(dof)
+    if e is None or e not in designs_law:
+        return None
+    de = designs_law[e]
+    return {e: (Cascade([FilterModule.from_dict(m) for m in de["modules"]]), float(de["gain"]))}
+
+
 def evaluate_channel(model, law, dof, design=None, inputs=None):
-    """SISO metrics of a saved design (family plant), as :func:`design_channel` reports them."""
+    """SISO metrics of a saved design (family plant, inner loop closed as designed)."""
     model = _model(model)
     d = load_design(design)
     inputs = inputs or d["design_inputs"]
     e = d["designs"][law][dof]
     fn = float(inputs["targets"]["noise_frequency_hz"])
-    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0])
+    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
+                  closed=_inner_closed(d["designs"][law], dof))
     return _clean(ch.evaluate(Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"])))
 
 
@@ -589,10 +606,11 @@ def plot_open_loops(model, dof, path, designs=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     model = _model(model)
-    plant = an.dof_plant(model, dof, reduce="family")
     f = np.geomspace(0.05, 50, 1500)
+    dd = load_design(designs)["designs"]
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.0))
     for law, (c, g) in _channel_cascades(designs, dof).items():
+        plant = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(dd[law], dof))
         L = an.loop_response(plant, c, g, f)
         a1.loglog(f, np.abs(L), label=law)
         a2.semilogx(f, np.degrees(np.angle(L)))
@@ -618,14 +636,13 @@ def plot_noise(model, dof, path, designs=None, inputs=None):
     model = _model(model)
     d = load_design(designs)
     inputs = inputs or d["design_inputs"]
-    plant = an.dof_plant(model, dof, reduce="family")
     f = np.geomspace(1.0, 50, 800)
-    P = plant.freqresp(f)
     fn = float(inputs["targets"]["noise_frequency_hz"])
     noise10 = an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0]
     lim = float(inputs["targets"]["noise_limits"][dof])
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for law, (c, g) in _channel_cascades(d, dof).items():
+        P = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(d["designs"][law], dof)).freqresp(f)
         K = g * c.freqresp(f)
         T = np.abs(P[1] * K / (1 + K * P[0]))
         ax.loglog(f, T, label=law)

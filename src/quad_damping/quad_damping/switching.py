@@ -1,0 +1,265 @@
+"""Bumpless switching between damping laws and gain states.
+
+:class:`LawSwitcher` is the single object the damping node calls per sample. It owns
+the active controller and, during a switch, the outgoing one: both run on every sample
+of the ramp and their coil forces are cross-faded linearly,
+``u = (1 - a) u_old + a u_new`` with ``a`` rising from ``1/n`` to 1 over
+``n = round(ramp_time_s * fs)`` samples, so the drive changes by at most the
+difference of the two laws' outputs divided by ``n`` per sample (no step). A gain-state
+change of the active law ramps its gains inside the law's filter bank (also linear).
+``ramp_time_s = 0`` switches at once.
+
+The incoming law's filters start from zero (``new_state='reset'``) or from their steady
+state for the current Euler input (``new_state='steady'``, which avoids a start-up
+transient when the OSEM readings carry a DC offset). Switching back to a law that was
+active before builds it afresh (no stale state).
+"""
+
+import math
+
+import numpy as np
+
+from .laws import ControllerError, LAW_NAMES, gain_state_multipliers, make_controller
+
+__all__ = ["LawSwitcher", "SwitchError"]
+
+
+class SwitchError(ValueError):
+    """A switch request that cannot be honoured (with the reason); nothing changed."""
+
+
+class _FrozenMix:
+    """Outgoing signal of an interrupted cross-fade: ``a u_new + (1 - a) u_old``, a fixed."""
+
+    def __init__(self, old, new, a):
+        self.old, self.new, self.a = old, new, float(a)
+        self.euler_output = np.zeros(6)
+
+    def step(self, y):
+        u = self.a * self.new.step(y) + (1.0 - self.a) * self.old.step(y)
+        self.euler_output = self.a * self.new.euler_output + (1.0 - self.a) * self.old.euler_output
+        return u
+
+    @property
+    def euler_input(self):
+        return self.new.euler_input
+
+    @property
+    def saturated(self):
+        return self.new.saturated | self.old.saturated
+
+    @property
+    def faults(self):
+        return self.new.faults | self.old.faults
+
+
+class LawSwitcher:
+    """Cross-fading holder of the active damping law.
+
+    Parameters
+    ----------
+    factory : callable or dict
+        ``factory(name, gain_state) -> Controller``, or a dict ``{name: Controller}``
+        of prebuilt laws (gain states are then applied with ``set_gain_state``).
+        Default: :func:`quad_damping.laws.make_controller` at ``fs``.
+    fs : float
+        Sample rate [Hz].
+    ramp_time_s : float
+        Default cross-fade / gain-ramp duration [s] (>= 0).
+    law : str
+        Initial law.
+    gain_state : str
+        Initial gain state.
+    new_state : {'reset', 'steady'}
+        Default start of an incoming law's filters.
+
+    Attributes
+    ----------
+    law, gain_state : str
+        The active (target) law and gain state.
+    """
+
+    def __init__(self, factory=None, fs=256.0, ramp_time_s=5.0, law="off", gain_state="safe",
+                 new_state="reset", **make_kwargs):
+        self.fs = float(fs)
+        if not (math.isfinite(self.fs) and self.fs > 0):
+            raise SwitchError(f"fs must be a positive sample rate [Hz], got {fs!r}")
+        self.ramp_time_s = self._check_ramp(ramp_time_s)
+        self._check_new_state(new_state)
+        self.new_state = new_state
+        if factory is None:
+            def factory(name, gs, _kw=make_kwargs):
+                return make_controller(name, self.fs, gain_state=gs, **_kw)
+        self._factory = factory
+        self.law = None
+        self.gain_state = gain_state
+        self._active = self._build(law, gain_state)
+        self.law = law
+        self._old = None
+        self._a = 1.0
+        self._da = 0.0
+        self._left = 0
+        self.drive = np.zeros(6)
+        self.switch_count = 0
+
+    # ---------------------------------------------------------------- helpers
+    @staticmethod
+    def _check_ramp(t):
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            raise SwitchError(f"ramp time must be a number of seconds, got {t!r}") from None
+        if not (math.isfinite(t) and t >= 0.0):
+            raise SwitchError(f"ramp time must be finite and >= 0 s, got {t!r}")
+        return t
+
+    @staticmethod
+    def _check_new_state(s):
+        if s not in ("reset", "steady"):
+            raise SwitchError(f"new_state must be 'reset' or 'steady', got {s!r}")
+
+    def _build(self, name, gain_state):
+        if isinstance(self._factory, dict):
+            if name not in self._factory:
+                raise SwitchError(f"unknown law {name!r}; available: {', '.join(self._factory)}")
+            c = self._factory[name]
+            try:
+                c.set_gain_state(gain_state, ramp_time_s=0.0)
+            except ControllerError as exc:
+                raise SwitchError(str(exc)) from None
+            c.reset()
+            return c
+        if name not in LAW_NAMES:
+            raise SwitchError(f"unknown law {name!r}; valid names: {', '.join(LAW_NAMES)}")
+        try:
+            return self._factory(name, gain_state)
+        except ControllerError as exc:
+            raise SwitchError(str(exc)) from None
+
+    # ---------------------------------------------------------------- state
+    @property
+    def active(self):
+        """The active (incoming, during a ramp) Controller."""
+        return self._active
+
+    @property
+    def ramping(self):
+        """True while a law cross-fade or a gain ramp is in progress."""
+        return self._left > 0 or self._active.bank.ramping
+
+    @property
+    def fade(self):
+        """Weight of the active law in the output (1 outside a cross-fade)."""
+        return self._a
+
+    @property
+    def euler_output(self):
+        """Cross-faded Euler force/torque (6,) [N, N m] of the last sample."""
+        if self._old is None:
+            return self._active.euler_output
+        return self._last_euler
+
+    @property
+    def saturated(self):
+        """(6,) bool: coils clipped by the active (or outgoing) law at the last sample."""
+        s = self._active.saturated
+        return s if self._old is None else (s | self._old.saturated)
+
+    @property
+    def faults(self):
+        """(6,) bool: channels holding their output (non-finite input) at the last sample."""
+        f = self._active.faults
+        return f if self._old is None else (f | self._old.faults)
+
+    # ---------------------------------------------------------------- switching
+    def switch(self, law=None, gain_state=None, ramp_time_s=None, new_state=None):
+        """Switch law and/or gain state, bumplessly over ``ramp_time_s``.
+
+        Parameters
+        ----------
+        law : str, optional
+            New law (None: keep).
+        gain_state : str, optional
+            New gain state (None: keep).
+        ramp_time_s : float, optional
+            Ramp duration [s] (default: the switcher's).
+        new_state : {'reset', 'steady'}, optional
+            Start of the incoming law's filters.
+
+        Raises
+        ------
+        SwitchError
+            Unknown law or gain state, bad ramp time; the running law is untouched.
+        """
+        ramp = self.ramp_time_s if ramp_time_s is None else self._check_ramp(ramp_time_s)
+        ns = self.new_state if new_state is None else new_state
+        self._check_new_state(ns)
+        gs = self.gain_state if gain_state is None else gain_state
+        if isinstance(gs, str):
+            try:
+                gain_state_multipliers(gs)
+            except ControllerError as exc:
+                raise SwitchError(str(exc)) from None
+        n = int(round(ramp * self.fs))
+        if law is None or law == self.law:
+            if gs != self.gain_state:
+                try:
+                    self._active.set_gain_state(gs, ramp_time_s=ramp)
+                except ControllerError as exc:
+                    raise SwitchError(str(exc)) from None
+                self.gain_state = gs
+                self.switch_count += 1
+            return
+        new = self._build(law, gs)     # raises before anything changes
+        if ns == "steady":
+            new.settle_to(self._active.euler_input)
+        if n <= 0:
+            self._old = None
+            self._a, self._left = 1.0, 0
+        else:
+            if self._old is not None:
+                # a cross-fade already running: its current mix (at a frozen weight)
+                # becomes the outgoing signal, so nothing is dropped abruptly
+                self._old = _FrozenMix(self._old, self._active, self._a)
+            else:
+                self._old = self._active
+            self._a = 0.0
+            self._da = 1.0 / n
+            self._left = n
+        self._active = new
+        self.law = law
+        self.gain_state = gs
+        self.switch_count += 1
+
+    def reset(self):
+        """Reset the active law (zero state), cancel any cross-fade."""
+        self._active.reset()
+        self._old = None
+        self._a, self._left = 1.0, 0
+        self.drive = np.zeros(6)
+
+    # ---------------------------------------------------------------- processing
+    def step(self, y_osem):
+        """(6,) OSEM readings [m] -> (6,) coil forces [N]."""
+        u = self._active.step(y_osem)
+        if self._old is not None:
+            uo = self._old.step(y_osem)
+            self._a = min(self._a + self._da, 1.0)
+            self._left -= 1
+            a = self._a
+            self._last_euler = a * self._active.euler_output + (1.0 - a) * self._old.euler_output
+            u = a * u + (1.0 - a) * uo
+            if self._left <= 0:
+                self._old = None
+                self._a = 1.0
+        self.drive = u
+        return u
+
+    def block(self, Y):
+        """(k, 6) -> (k, 6): k calls of :meth:`step`."""
+        Y = np.asarray(Y, dtype=float)
+        if Y.ndim != 2 or Y.shape[1] != 6:
+            raise SwitchError(f"block input must have shape (k, 6), got {Y.shape}")
+        if self._old is None:
+            return self._active.block(Y)
+        return np.array([self.step(y) for y in Y])
