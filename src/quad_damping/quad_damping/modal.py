@@ -733,7 +733,8 @@ def design_modal(model=None, cfg=None, R=None, decomp=None):
         channels = np.array([DOFS.index(d) for d in spec["dofs"]], dtype=int)
         Rv = np.broadcast_to(np.asarray(R.get(name, spec["R"]), float), channels.shape).copy()
         fr = decomp.frequencies_hz[modes]
-        zeta = _target_zetas(fr, cfg)
+        zeta = _target_zetas(fr, _merge(cfg, {k: spec[k] for k in ("target_decay_time_s",)
+                                              if k in spec}))
         eff = decomp.actuation_efficiency(modes)
         k = np.array([mode_gain_for_damping(fr[j], decomp.modal_mass[i], decomp.modal_stiffness[i],
                                             eff[j], zeta[j], decomp.modal_damping[i], **cfg["filter"])

@@ -354,8 +354,10 @@ def family_report(family, result, ctx):
 # --------------------------------------------------------------------------------------
 # Figures (matplotlib, Agg)
 # --------------------------------------------------------------------------------------
-def modal_loop_bode(f_mode, zeta, f_hz, shape=None, modal_mass=1.0):
+def modal_loop_bode(f_mode, zeta, f_hz, shape=None, modal_mass=1.0, plant_q=1e6):
     """Loop gain of a single modal oscillator with its damping filter (Fig. 3).
+
+    The oscillator has unit actuation efficiency and structural quality factor ``plant_q``.
 
     Returns
     -------
@@ -368,7 +370,7 @@ def modal_loop_bode(f_mode, zeta, f_hz, shape=None, modal_mass=1.0):
     k = modal.mode_gain_for_damping(f_mode, modal_mass, modal_mass * w0 ** 2, 1.0, zeta, **shape)
     filt = modal.damping_filter_module(f_mode, k, **shape)
     s = 1j * _TWO_PI * np.asarray(f_hz, float)
-    return filt.freqresp(f_hz) / (modal_mass * (s ** 2 + w0 ** 2)), k
+    return filt.freqresp(f_hz) / (modal_mass * (s ** 2 + w0 / plant_q * s + w0 ** 2)), k
 
 
 def _plt():
@@ -484,6 +486,19 @@ def add_subcommands(subparsers):
     return p, r
 
 
+def _jsonable(x):
+    """Plain JSON types; non-finite floats become the strings 'inf' / '-inf' (or None)."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        x = x.item()
+    if isinstance(x, float) and not np.isfinite(x):
+        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
+    return x
+
+
 def run_modal(args):
     """``quad-design modal``: returns the exit code."""
     import os
@@ -512,7 +527,7 @@ def run_modal(args):
                                            "design": design.summary(),
                                            "elapsed_s": time.perf_counter() - t0}
     if args.json:
-        print(json.dumps(out, indent=1))
+        print(json.dumps(_jsonable(out), indent=1))
     else:
         for rep in reports:
             print(f"family {rep['family']}: R_opt = {rep['R_opt']}, J = {rep['cost']:.3g}, "
@@ -533,7 +548,7 @@ def run_robustness(args):
     res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots)
     summary = robustness.summary(res)
     if args.json:
-        print(json.dumps(summary, indent=1))
+        print(json.dumps(_jsonable(summary), indent=1))
     else:
         for test, by in summary.items():
             if not isinstance(by, dict) or "modal" not in by:
