@@ -89,6 +89,8 @@ class NodeLawStack:
         if pre is not None and pre[0] == (name, gain_state):
             return pre[1]
         kw = {}
+        if self._custom_states and name not in ("modal", "hybrid"):
+            kw["gain_states"] = self._states     # the laws' output limit and ramp come from it
         design = self._design_for(name)
         if design is not None:
             kw["design"] = design
