@@ -659,3 +659,51 @@ def plot_noise(model, dof, path, designs=None, inputs=None):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+# --------------------------------------------------------------------- gain-state analysis
+
+DAMPED_GRID = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
+
+
+def damped_multipliers(model=None, designs=None, slowdown=1.25, grid=DAMPED_GRID):
+    """Per-DOF gain multipliers of the low-noise 'damped' state.
+
+    Rule: for each DOF the smallest multiplier of ``grid`` for which every law whose
+    nominal design settles at all keeps its (SISO, family-plant) settling time within
+    ``slowdown`` x its nominal value. The 10 Hz noise falls in proportion to the
+    multiplier (the loop gain there is far below 1).
+
+    Returns
+    -------
+    dict
+        ``{dof: {'multiplier', 'noise_reduction', 'worst_slowdown'}}``.
+    """
+    model = _model(model)
+    d = load_design(designs)
+    inputs, des = d["design_inputs"], d["designs"]
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    noise = an.euler_sensor_noise_asd([fn])[:, 0]
+    out = {}
+    for dof in DOFS:
+        allowed = []
+        for law in MULTIMODE_LAWS:
+            e = des[law][dof]
+            c = Cascade([FilterModule.from_dict(x) for x in e["modules"]])
+            ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)], closed=_inner_closed(des[law], dof))
+            base = ch.evaluate(c, e["gain"])["settling_time_s"]
+            if not math.isfinite(base):
+                continue
+            ok = 1.0
+            worst = 1.0
+            for m in grid:
+                ts = ch.evaluate(c, e["gain"] * m)["settling_time_s"]
+                if ts <= slowdown * base:
+                    ok, worst = m, ts / base
+                else:
+                    break
+            allowed.append((ok, worst))
+        m = max(a[0] for a in allowed) if allowed else 1.0
+        out[dof] = {"multiplier": m, "noise_reduction": m,
+                    "worst_slowdown": max((a[1] for a in allowed if a[0] == m), default=1.0)}
+    return out
