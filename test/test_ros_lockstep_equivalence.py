@@ -1,0 +1,81 @@
+"""A lockstep closed-loop run through ROS (simulator and damping node as separate
+processes) gives the same test-mass trace as the offline closed-loop simulator.
+
+This is the proof that the nodes add no error: same seed, same law, same kick; the two
+must agree to 1e-9 relative (in practice they agree to the last bit).
+"""
+
+import numpy as np
+import pytest
+
+from quad_msgs_tools.conventions import euler_channels
+from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, TopicLog, unique_domain_id
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+FS = 256.0
+SEED = 3
+DURATION = 12.0
+KICK = (2.0, "L", 1e-3, "impulse")
+NS = "/eq"
+
+
+def ros_run(tmp_path, law, extra=()):
+    domain = unique_domain_id(41)
+    with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
+        log = TopicLog(h.node("probe", namespace=NS))
+        log.joint_states("truth", euler_channels()).strings("events")
+        procs.start("damping", "quad_damping.damping_node", ros_args=[
+            "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={law}",
+            "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0", *extra])
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+            "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
+            "-p", f"seed:={SEED}", "-p", f"duration_s:={DURATION}",
+            "-p", f"kicks:=['{KICK[0]}:{KICK[1]}:{KICK[2]}:{KICK[3]}']",
+            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "exit_when_done:=true"])
+        ok = h.spin_until(lambda: log.events("events", "run_complete"), 240)
+        assert ok, procs.output("sim") + procs.output("damping")
+        h.spin_for(0.5)
+        done = log.events("events", "run_complete")[0]
+        assert done["missed_cycles"] == 0, "a lockstep miss breaks the equivalence"
+        X, stamps = log.array("truth")
+        codes = procs.stop()
+    assert codes == {"damping": 0, "sim": 0}
+    return X, stamps
+
+
+def offline_run(law, **kw):
+    from quad_damping import closedloop
+    t, dof, size, kind = KICK
+    return closedloop.simulate(law, DURATION, FS, seed=SEED,
+                               kick={"dof": dof, "size": size, "kind": kind, "t_s": t}, **kw)
+
+
+@pytest.mark.parametrize("law", ["interrupted", "hybrid"])
+def test_lockstep_equals_offline(tmp_path, law):
+    compare(tmp_path, law)
+
+
+def compare(tmp_path, law, extra=(), **offline):
+    X, stamps = ros_run(tmp_path, law, extra)
+    n = int(round(DURATION * FS))
+    assert X.shape == (n, 24)
+    assert np.array_equal(stamps, np.round(np.arange(n) * 1e9 / FS).astype(np.int64))
+    ref = offline_run(law, **offline)
+    Xr = np.asarray(ref.truth)
+    assert Xr.shape == X.shape
+    names = euler_channels()
+    for stage in ("L3", "M0"):
+        for i, name in enumerate(names):
+            if not name.startswith(stage):
+                continue
+            scale = np.max(np.abs(Xr[:, i]))
+            err = np.max(np.abs(X[:, i] - Xr[:, i]))
+            assert err <= 1e-9 * scale, f"{name}: max error {err:.3e} of peak {scale:.3e}"
+    # the kick visibly moved the suspension above the ground-driven motion (a trace of
+    # zeros or of ground motion alone would prove less)
+    k = int(KICK[0] * FS)
+    for name in ("M0.L", "L3.L"):
+        i = names.index(name)
+        assert np.max(np.abs(X[k:, i])) > 3 * np.max(np.abs(X[:k, i])), name
