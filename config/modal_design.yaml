@@ -37,7 +37,7 @@ modal:
     # V: target_decay_time_s [s] overrides the common one: with 2.5 s its optimum is
     # J = 1.50 (both terms just < 1); 6 s (lower gains, less 10 Hz noise) gives J < 1
     # (quad-design modal --family V; 1.5/2.5/4/6 s -> J 2.50/1.50/0.94/0.64).
-    V:   {dofs: [V],       R: 6.14e-3, target_decay_time_s: 6.0}  # J = 0.64: 1/e 6.10 s, 5.2e-18 m/rtHz
+    V:   {dofs: [V],       R: 6.18e-3, target_decay_time_s: 6.0}  # J = 0.64: 1/e 6.12 s, 5.1e-18 m/rtHz
     Y:   {dofs: [Y],       R: 1.27e-3}                      # J = 0.06: 1/e 2.46 s, 4.7e-19 rad/rtHz
     TRP: {dofs: [T, R, P], R: [6.53e-5, 2.21e-3, 1.38e-3]}  # J = 0.10: 1/e 2.81 s, P 1.4e-18 rad/rtHz
 

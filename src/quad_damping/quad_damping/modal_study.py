@@ -389,7 +389,7 @@ def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
     a1.axhline(1.0, color="k", lw=0.5)
     a1.set_ylabel("|loop gain|")
     a1.set_title(f"{f_mode:g} Hz modal loop, k = {k:.4g} (closed-loop zeta {zeta:g})")
-    a2.semilogx(f, np.degrees(np.angle(L)))
+    a2.semilogx(f, np.degrees(np.unwrap(np.angle(L))))
     a2.set_ylabel("phase [deg]")
     a2.set_xlabel("frequency [Hz]")
     fig.tight_layout()

@@ -486,3 +486,28 @@ def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
         x = Ad @ x + Bd @ hy.euler_output
         amp.append(abs(x[m.dof_names.index("L3.L")]))
     assert max(amp[-int(5 * fs):]) < 0.05 * 1e-6
+
+
+def test_registry_builds_modal_and_the_switcher_cross_fades_to_it(design):
+    from quad_damping import laws
+    from quad_damping.switching import LawSwitcher
+    fs = 256.0
+    c = laws.make_controller("modal", fs, gain_state=[1.0] * 6, design=design,
+                             sensing=np.eye(6), actuation=np.eye(6))
+    assert isinstance(c, modal.ModalController)
+    ones = (1.0,) * 6
+    sw = LawSwitcher(factory={"velocity": _velocity_law(fs), "modal": c}, fs=fs,
+                     ramp_time_s=1.0, law="velocity", gain_state=ones)
+    t = np.arange(int(4 * fs)) / fs
+    Y = 1e-6 * np.outer(np.sin(2 * np.pi * 0.45 * t), [1, 0.2, 0, 0, 0.1, 0])
+    U = []
+    for k, y in enumerate(Y):
+        if k == int(2 * fs):
+            sw.switch(law="modal", gain_state=ones)
+        U.append(sw.step(y))
+    U = np.array(U)
+    assert sw.law == "modal" and not sw.ramping
+    # no jump at the switch: per-sample change stays at the level of the smooth signal's
+    du = np.abs(np.diff(U[:, 0]))
+    k0 = int(2 * fs)
+    assert du[k0 - 2:k0 + 3].max() < 5 * np.median(du[k0 - 200:k0 - 2]) + 1e-12
