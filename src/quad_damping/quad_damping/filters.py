@@ -20,6 +20,7 @@ sample at a time (a direct-form-II-transposed loop, the same state convention as
 ``scipy.signal.sosfilt``) and filters blocks with ``sosfilt``, giving the same numbers.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -408,8 +409,9 @@ def discretize(cascade, fs, fit_band=None):
     fs : float
         Sample rate [Hz].
     fit_band : (f_lo, f_hi) or None
-        Band [Hz] over which the overall gain is fitted (least squares in log
-        magnitude) to the continuous response; default ``(fs/1e4, fs/10)``.
+        Band [Hz] over which the discrete response is matched to the continuous one
+        (overall gain, and the prewarp factors where the closed-form prewarp is not
+        within 0.2 %); default ``(fs/1e4, fs/10)``.
 
     Returns
     -------
@@ -432,23 +434,116 @@ def discretize(cascade, fs, fit_band=None):
         raise FilterError(f"{label}: {len(z)} zeros > {len(p)} poles (improper, not realisable)")
     if len(p) == 0:
         return SosFilter(np.array([[k, 0.0, 0.0, 1.0, 0.0, 0.0]]), fs, cascade=cascade)
-    zd, pd, kd = sig.bilinear_zpk(_prewarp(z, fs), _prewarp(p, fs), 1.0, fs)
     if fit_band is None:
         fit_band = (fs / 1e4, fs / 10.0)
-    f = np.geomspace(fit_band[0], fit_band[1], 200)
-    hc = cascade.freqresp(f)
-    _, hd = sig.freqz_zpk(zd, pd, 1.0, worN=f, fs=fs)
-    good = (np.abs(hc) > 0) & (np.abs(hd) > 0) & np.isfinite(hc) & np.isfinite(hd)
-    if not np.any(good):
-        raise FilterError(f"{label}: response is zero over the gain-fit band {fit_band}")
-    gain = math.exp(np.mean(np.log(np.abs(hc[good]) / np.abs(hd[good]))))
-    gain *= math.copysign(1.0, float(np.real(k))) if k != 0 else 0.0
-    # keep the sign consistent with the continuous phase at the lowest fit frequency
-    i0 = int(np.argmax(good))
-    if np.real(hc[i0] / (gain * hd[i0])) < 0:
-        gain = -gain
+    key = (tuple(np.round(z, 12)), tuple(np.round(p, 12)), float(np.real(k)), fs,
+           float(fit_band[0]), float(fit_band[1]))
+    try:
+        zd, pd, gain = _bilinear_refined(*key)
+    except _FitFailure as exc:
+        raise FilterError(f"{label}: {exc}") from None
     sos = sig.zpk2sos(zd, pd, gain, pairing="nearest")
     return SosFilter(sos, fs, cascade=cascade)
+
+
+class _FitFailure(Exception):
+    pass
+
+
+#: Relative response error (band of the fit) below which the closed-form prewarp is kept.
+PREWARP_TOL = 2e-3
+
+
+def _groups(r):
+    """Split roots into (zeros at s=0, real roots, upper complex roots)."""
+    r = np.asarray(r, complex)
+    zero = [x for x in r if abs(x) == 0.0]
+    tol = 1e-9
+    real = [x.real for x in r if abs(x) > 0 and abs(x.imag) <= tol * abs(x)]
+    upper = [x for x in r if x.imag > tol * abs(x)]
+    return zero, real, upper
+
+
+def _roots_from(zero, real, upper, par):
+    """Roots with real roots scaled by exp(par[i]) and pairs by (w, Q) factors."""
+    out = [complex(0.0)] * len(zero)
+    i = 0
+    for x in real:
+        out.append(complex(x * math.exp(par[i])))
+        i += 1
+    for x in upper:
+        w = abs(x)
+        q = w / (-2.0 * x.real) if x.real != 0 else 1e12
+        w2, q2 = w * math.exp(par[i]), q * math.exp(par[i + 1])
+        i += 2
+        re = -w2 / (2.0 * q2)
+        im = math.sqrt(max(w2 * w2 - re * re, 0.0))
+        out += [complex(re, im), complex(re, -im)]
+    return np.array(out, complex)
+
+
+@functools.lru_cache(maxsize=256)
+def _bilinear_refined(zk, pk, k, fs, f_lo, f_hi):
+    """Digital zeros, poles and gain; cached on the continuous zpk and fs.
+
+    The analog prototype's roots are first prewarped in closed form (:func:`_prewarp`);
+    if the discrete response then deviates from the continuous one by more than
+    ``PREWARP_TOL`` over ``[f_lo, f_hi]`` (filters whose zero and pole counts differ
+    above their roots, where the bilinear warp accumulates), the prewarp factors of
+    every root and the overall gain are refined by ``scipy.optimize.least_squares`` on
+    the complex log-ratio of the two responses.
+    """
+    import scipy.optimize as opt
+    z = np.array(zk, complex)
+    p = np.array(pk, complex)
+    zw, pw = _prewarp(z, fs), _prewarp(p, fs)
+    # log grid plus a linear one over the top decade, where the warp error concentrates
+    grids = [np.geomspace(f_lo, f_hi, 120), np.linspace(f_hi / 10, f_hi, 120)]
+    # resonant pairs above the band keep their own neighbourhood in the fit (so a
+    # resonance just above fs/10 is not traded for accuracy below it)
+    for x in np.concatenate([z, p]):
+        fr = abs(x) / (2 * math.pi)
+        if x.imag > 0 and f_hi < fr < 0.45 * fs:
+            grids.append(np.linspace(0.8 * fr, min(1.2 * fr, 0.45 * fs), 30))
+    f = np.unique(np.concatenate(grids))
+    hc = _zpk_resp(z, p, k, f)
+    good = np.isfinite(hc) & (np.abs(hc) > 0)
+    if not np.any(good):
+        raise _FitFailure(f"response is zero over the fit band [{f_lo:g}, {f_hi:g}] Hz")
+    f, hc = f[good], hc[good]
+    gz, gp = _groups(zw), _groups(pw)
+    nz = len(gz[1]) + 2 * len(gz[2])
+    npar = nz + len(gp[1]) + 2 * len(gp[2])
+    sign = 1.0 if k >= 0 else -1.0
+
+    def digital(par):
+        zz = _roots_from(*gz, par[:nz])
+        pp = _roots_from(*gp, par[nz:npar])
+        zd, pd, _ = sig.bilinear_zpk(zz, pp, 1.0, fs)
+        _, hd = sig.freqz_zpk(zd, pd, 1.0, worN=f, fs=fs)
+        return zd, pd, hd
+
+    def resid(par):
+        _, _, hd = digital(par)
+        lr = np.log(sign * math.exp(par[npar]) * hd / hc)
+        # wrap the phase residual to (-pi, pi]
+        return np.concatenate([lr.real, np.angle(np.exp(1j * lr.imag))])
+
+    par0 = np.zeros(npar + 1)
+    _, _, hd0 = digital(par0)
+    par0[npar] = float(np.mean(np.log(np.abs(hc) / np.abs(hd0))))
+    zd, pd, hd = digital(par0)
+    err0 = float(np.max(np.abs(sign * math.exp(par0[npar]) * hd / hc - 1)))
+    if err0 > PREWARP_TOL and npar > 0:
+        lim = np.full(npar + 1, math.log(2.0))
+        lim[npar] = 5.0
+        res = opt.least_squares(resid, par0, bounds=(par0 - lim, par0 + lim), xtol=1e-12,
+                                ftol=1e-12, max_nfev=80)
+        zd1, pd1, hd1 = digital(res.x)
+        err1 = float(np.max(np.abs(sign * math.exp(res.x[npar]) * hd1 / hc - 1)))
+        if err1 < err0:
+            zd, pd, par0 = zd1, pd1, res.x
+    return zd, pd, sign * math.exp(par0[npar])
 
 
 class SosFilter:
