@@ -486,7 +486,9 @@ class BagReader:
         Yields
         ------
         dict
-            topic -> (log times [ns] as int64 array, list of CDR bytes).
+            topic -> (log times [ns] as int64 array, messages): messages is a list of CDR
+            bytes, or, when every message of the topic in the block has the same length
+            L (the suite's JointState topics), a ``(k, L)`` uint8 array of them.
         """
         want = None if topics is None else set(topics)
         storages = self._mcap_storages()
@@ -571,7 +573,12 @@ class BagReader:
                 starts = offs + 31
                 order = np.argsort(logs, kind="stable")
                 logs, starts, lens = logs[order], starts[order], lens[order]
-                raws = [data[a:a + n] for a, n in zip(starts.tolist(), lens.tolist())]
+                if lens.size and (lens == lens[0]).all() and lens[0] > 0:
+                    # uniform messages: one (k, L) uint8 matrix, gathered by numpy
+                    rows = np.lib.stride_tricks.sliding_window_view(u8, int(lens[0]))
+                    raws = rows[starts]
+                else:
+                    raws = [data[a:a + n] for a, n in zip(starts.tolist(), lens.tolist())]
                 out[topic_of[cid]] = (logs, raws)
             if out:
                 yield out

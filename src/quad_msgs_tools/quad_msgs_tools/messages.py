@@ -494,11 +494,13 @@ class JointStateBatchDecoder:
                 "words": [(int(j), int(m32[j]), int(t32[j])) for j in words]}
 
     def decode(self, raws):
-        """Decode a list of serialized messages.
+        """Decode a batch of serialized messages.
 
         Parameters
         ----------
-        raws : list of bytes-like
+        raws : list of bytes-like, or numpy.ndarray of uint8, shape (k, L)
+            A 2-D array holds k messages of L bytes each (what
+            :meth:`quad_msgs_tools.bag.BagReader.batches` yields for uniform messages).
 
         Returns
         -------
@@ -515,19 +517,28 @@ class JointStateBatchDecoder:
         ok = np.zeros(k, dtype=bool)
         if k == 0:
             return stamps, values, ok
+        matrix = isinstance(raws, np.ndarray)
+        if matrix and (raws.ndim != 2 or raws.dtype != np.uint8):
+            raise MessageError(f"a message matrix must be 2-D uint8, got {raws.dtype} {raws.shape}")
         if self._layout is None:
             try:
-                self._layout = self._learn(raws[0])
+                self._layout = self._learn(bytes(raws[0]))
             except MessageError:
                 self._layout = None
         lay = self._layout
         fast = np.zeros(k, dtype=bool)
         if lay is not None:
             L = lay["len"]
-            same = np.fromiter((len(r) == L for r in raws), dtype=bool, count=k)
-            idx = np.flatnonzero(same)
+            if matrix:
+                idx = np.arange(k) if raws.shape[1] == L else np.zeros(0, dtype=np.intp)
+            else:
+                lens = np.fromiter(map(len, raws), dtype=np.int64, count=k)
+                idx = np.flatnonzero(lens == L)
             if idx.size:
-                buf = b"".join(raws) if idx.size == k else b"".join(raws[i] for i in idx)
+                if matrix:
+                    buf = np.ascontiguousarray(raws).data
+                else:
+                    buf = b"".join(raws) if idx.size == k else b"".join(raws[i] for i in idx)
                 n = idx.size
                 w = np.ndarray((n, L // 4), dtype="<u4", buffer=buf)
                 good = np.ones(n, dtype=bool)

@@ -259,11 +259,17 @@ class Reviewer:
         self._pending[role] = []
         if not items:
             return None
-        dec = self._decoder(role, items[0][1][0])
+        dec = self._decoder(role, bytes(items[0][1][0]))
         if dec is None:
             return None
         logs = np.concatenate([a for a, _ in items])
-        raws = items[0][1] if len(items) == 1 else [r for _, b in items for r in b]
+        blocks = [b for _, b in items]
+        if len(blocks) == 1:
+            raws = blocks[0]
+        elif all(isinstance(b, np.ndarray) for b in blocks) and len({b.shape[1] for b in blocks}) == 1:
+            raws = np.concatenate(blocks)
+        else:
+            raws = [bytes(r) if isinstance(r, np.ndarray) else r for b in blocks for r in b]
         stamps, vals, ok = dec.decode(raws)
         if not ok.all():
             self.n_nonfinite[role + "_undecodable"] += int((~ok).sum())
@@ -297,6 +303,8 @@ class Reviewer:
 
     # ----------------------------------------------------------- sparse topics
     def _sparse_one(self, log_ns, role, raw):
+        if isinstance(raw, np.ndarray):
+            raw = raw.tobytes()
         try:
             msg = decode_cdr(raw, ROLES[role][1])
         except BagError as exc:
@@ -444,13 +452,13 @@ class Reviewer:
             if b <= a:
                 continue
             state = self._state_names[si[a]] if si[a] >= 0 else "UNKNOWN"
-            for key in ((sig, state), (sig, "all")):
-                s = self.stats.get(key)
-                if s is None:
-                    s = self.stats[key] = RunningStats(x.shape[1])
-                s.add(x[a:b])
-                if self.fs:
-                    self._welch_feed(key, t[a:b], x[a:b], dt)
+            s = self.stats.get((sig, state))
+            if s is None:
+                s = self.stats[(sig, state)] = RunningStats(x.shape[1])
+            s.add(x[a:b])          # 'all' is merged from the states at the end
+            if self.fs:
+                self._welch_feed((sig, state), t[a:b], x[a:b], dt)
+                self._welch_feed((sig, "all"), t[a:b], x[a:b], dt)
 
     def _welch_feed(self, key, t, x, dt):
         w = self.welch.get(key)
@@ -529,7 +537,8 @@ class Reviewer:
         rec["window_s"] = t_end - w.t0
         mp = int(self.cfg["plots"]["max_points"])
         step = max(1, t.size // mp)
-        self.windows_done.append({"result": rec, "t": t[::step], "x": x[::step],
+        # copies: a strided view would keep the whole full-rate window alive
+        self.windows_done.append({"result": rec, "t": t[::step].copy(), "x": x[::step].copy(),
                                   "names": names})
 
     # ---------------------------------------------------------------- output
@@ -592,8 +601,14 @@ class Reviewer:
 
     def _rms(self):
         out = {}
+        merged = {}
         for (sig, state), s in sorted(self.stats.items()):
             out.setdefault(state, {})[sig] = s.summary(self._names_of(sig))
+            if sig not in merged:
+                merged[sig] = RunningStats(s.m)
+            merged[sig].merge(s)
+        for sig, s in merged.items():
+            out.setdefault("all", {})[sig] = s.summary(self._names_of(sig))
         return out
 
     def _asd(self):

@@ -61,7 +61,8 @@ class StreamingWelch:
 
     def reset(self):
         """Forget everything."""
-        self._buf = np.empty((0, self.m))
+        self._parts = []          # pending sample blocks, joined only when consumed
+        self._n_buf = 0
         self._sum = None
         self.n_segments = 0
         self.n_samples = 0
@@ -69,7 +70,8 @@ class StreamingWelch:
     def gap(self):
         """End a contiguous stretch: use its whole segments, drop the partial one."""
         self._consume()
-        self._buf = np.empty((0, self.m))
+        self._parts = []
+        self._n_buf = 0
 
     def feed(self, x):
         """Add samples.
@@ -81,18 +83,22 @@ class StreamingWelch:
         x = np.asarray(x, dtype=np.float64)
         if x.ndim != 2 or x.shape[1] != self.m:
             raise ValueError(f"expected shape (k, {self.m}), got {x.shape}")
+        if x.shape[0] == 0:
+            return
         self.n_samples += x.shape[0]
-        self._buf = np.concatenate([self._buf, x]) if self._buf.size else x.copy()
-        if self._buf.shape[0] >= self.nperseg + self.batch_segments * self.step:
+        self._parts.append(x)
+        self._n_buf += x.shape[0]
+        if self._n_buf >= self.nperseg + self.batch_segments * self.step:
             self._consume()
 
     def _consume(self):
-        n = self._buf.shape[0]
+        n = self._n_buf
         if n < self.nperseg:
             return
+        buf = self._parts[0] if len(self._parts) == 1 else np.concatenate(self._parts)
         s = (n - self.nperseg) // self.step + 1          # whole segments available
         used = self.nperseg + (s - 1) * self.step
-        block = self._buf[:used]
+        block = buf[:used]
         ok = np.isfinite(block).all(axis=1)
         if ok.all():
             _f, p = scipy.signal.welch(block, fs=self.fs, window=self.window,
@@ -111,7 +117,9 @@ class StreamingWelch:
                                            detrend=self.detrend, axis=0)
                 self._sum = p if self._sum is None else self._sum + p
                 self.n_segments += 1
-        self._buf = self._buf[s * self.step:].copy()
+        rest = buf[s * self.step:].copy()
+        self._parts = [rest] if rest.shape[0] else []
+        self._n_buf = rest.shape[0]
 
     def result(self):
         """Frequencies [Hz] and one-sided ASD [unit/sqrt(Hz)] (None if no full segment).
@@ -156,6 +164,17 @@ class RunningStats:
         self._sumsq += np.einsum("ij,ij->j", x, x)
         self._min = np.minimum(self._min, x.min(axis=0))
         self._max = np.maximum(self._max, x.max(axis=0))
+
+    def merge(self, other):
+        """Add the samples accumulated by another RunningStats of the same width."""
+        if other.m != self.m:
+            raise ValueError(f"cannot merge {other.m} channels into {self.m}")
+        self.n += other.n
+        self._sum += other._sum
+        self._sumsq += other._sumsq
+        self._min = np.minimum(self._min, other._min)
+        self._max = np.maximum(self._max, other._max)
+        self.n_nonfinite += other.n_nonfinite
 
     def summary(self, names):
         """Dict name -> {mean, rms, std, min, max} (units of the data), plus ``n``."""
