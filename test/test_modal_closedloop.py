@@ -1,0 +1,46 @@
+"""Modal law in the offline closed loop: PlantSimulator + LawSwitcher + ModalController.
+
+Cross-checks the node's discrete realisation against the continuous design analysis.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.signal
+
+from quad_damping import closedloop, modal
+from quad_damping import modal_study as ms
+
+warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
+
+
+@pytest.mark.parametrize("law", ["modal", "hybrid"])
+def test_kick_response_matches_the_continuous_analysis(law):
+    fs, T, size = 256.0, 40.0, 1e-3
+    res = closedloop.simulate(law, T, fs, kick={"dof": "L", "size": size}, ground=False,
+                              sensor_noise=False, gain_state="damping", ramp_time_s=0.0)
+    x = res.channel("L3.L")
+    assert np.all(np.isfinite(res.drive)) and np.max(np.abs(res.drive)) < 1.0   # no clipping
+    # continuous closed loop of the same design, impulse of the same size on M0.L
+    from quad_plant_sim.model import build_quad_model
+    model = build_quad_model()
+    plant = ms.plant_ss(model)
+    design = modal.design_modal(model)
+    if law == "modal":
+        ctrl = design.closed_controller_ss()
+        cl = ms.closed_loop(plant, ctrl)
+        Ad = scipy.linalg.expm(cl["A"] / fs)
+        z = cl["B_force"][:, 0] * size
+        ref = np.empty_like(x)
+        c = cl["C_pos"][model.dof_names.index("L3.L")]
+        for k in range(x.size):
+            ref[k] = c @ z
+            z = Ad @ z
+        err = np.max(np.abs(x - ref)) / np.max(np.abs(ref))
+        assert err < 0.03, err
+        print(f"max deviation of the simulated L3.L trace from the continuous analysis: {err:.4f}")
+    # damped: the last 5 s are below 3 % of the peak (2 % settling ~25 s in the design)
+    peak = np.max(np.abs(x))
+    assert np.max(np.abs(x[-int(5 * fs):])) < 0.03 * peak
