@@ -96,3 +96,20 @@ def test_paper_scale_study(quad, design, tmp_path):
     assert s["sensing_errors"]["modal"]["unstable"] == 0
     assert len(list(tmp_path.glob("fig6_*.png"))) == 4
     assert res["elapsed_s"] < 60
+
+
+def test_cli_robustness_json(capsys, tmp_path):
+    import argparse
+    import json
+    p = argparse.ArgumentParser()
+    ms.add_subcommands(p.add_subparsers(dest="cmd"))
+    args = p.parse_args(["robustness", "--trials", "3", "--seed", "2", "--json",
+                         "--plots", str(tmp_path)])
+    assert args.func(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    for test in ("parameter_variation", "sensing_errors"):
+        for name in ("modal", "multimode"):
+            assert out[test][name]["trials"] == 3
+            assert 0 <= out[test][name]["unstable"] <= 3
+    assert out["seed"] == 2 and out["nominal_stable"] == {"modal": True, "multimode": True}
+    assert len(list(tmp_path.glob("fig6_*.png"))) == 4
