@@ -37,6 +37,8 @@
     damping_enabled: true         # the supervisor turns it off in SAFE and TRIPPED
     ramp_time_s: 2.0              # s; design choice: > 1 period of the lowest mode (0.33 Hz)
                                   #   so a law switch is bumpless
+    disable_ramp_time_s: 0.1      # s; ramp to zero on damping_enabled=false (SAFE, TRIPPED):
+                                  #   short, a sensor fault must not drive the coils for long
     output_limit_n: 1.0           # N per coil; design choice (assumption: a BOSEM-class coil
                                   #   driver's range, well above the damping drive of a kick)
     stale_timeout_s: 0.5          # s without osem before the drives ramp to zero (design
@@ -62,7 +64,9 @@
     band_hz: [0.1, 10.0]          # Hz, band-limited rms band: LIGO's SUS watchdog BLRMS band
                                   #   covers the suspension modes (0.3-13 Hz here)
     band_order: 2                 # Butterworth order of each band edge
-    rms_time_s: 2.0               # s, averaging time of the mean square (design choice)
+    rms_time_s: 2.0               # s, averaging time of the mean square for settling (design choice)
+    watchdog_time_s: 0.25         # s, averaging time of the watchdog's mean square and
+                                  #   saturated fraction (design choice: trips a 1e-3 m fault in ~50 ms)
     settle_rms_m: 2.0e-7          # m; DAMPED once every OSEM BLRMS is below (design choice,
                                   #   a few times the damped ground-driven level, see docs/nodes.md)
     settle_hold_s: 5.0            # s the rms must stay below settle_rms_m
@@ -77,7 +81,7 @@
     engage_after_s: 2.0           # s after start SAFE -> DAMPING; -1 = only on request
     initial_state: SAFE
     auto_recover: true
-    evaluate_period_s: 0.25       # s of simulated time between evaluations
+    evaluate_period_s: 0.05       # s of simulated time between evaluations (watchdog latency)
     metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
     param_timeout_s: 2.0          # s wall to wait for the damping node's answer
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)

@@ -12,8 +12,9 @@ changed; applied in the post-set callback):
 ``control_law``              off, velocity, simple, truncated, interrupted, resonant,
                              modal, hybrid; a change cross-fades over ``ramp_time_s``
 ``gain_state``               a named set of gains from ``gain_states_file``
-``damping_enabled``          false ramps the drive to zero (the supervisor's SAFE and
-                             TRIPPED), true ramps the chosen law back in
+``damping_enabled``          false ramps the drive to zero over
+                             ``disable_ramp_time_s`` (the supervisor's SAFE and TRIPPED),
+                             true ramps the chosen law back in over ``ramp_time_s``
 ``ramp_time_s``              duration of every cross-fade [s], >= 0
 ``output_limit_n``           coil force limit [N], > 0
 ``gain.L`` ... ``gain.Y``    per-DOF gain multipliers (finite, >= 0)
@@ -63,6 +64,8 @@ _RUNTIME = {
     "gain_state": ("damping", "named set of gains (gain_states_file)"),
     "damping_enabled": (True, "false ramps the drive to zero"),
     "ramp_time_s": (1.0, "cross-fade time of law / gain / enable changes [s]"),
+    "disable_ramp_time_s": (0.1, "ramp to zero when damping_enabled turns false [s] "
+                                 "(short: a watchdog trip must cut the drive fast)"),
     "output_limit_n": (1.0, "coil force limit [N]"),
     "stale_timeout_s": (0.5, "osem silence after which drives ramp to zero [s]"),
 }
@@ -157,6 +160,9 @@ class DampingNode(Node):
                                            s["ramp_time_s"])
         if reason:
             return reason
+        if not _finite(s["disable_ramp_time_s"]) or s["disable_ramp_time_s"] < 0:
+            return (f"disable_ramp_time_s must be a finite number >= 0 s, got "
+                    f"{s['disable_ramp_time_s']!r}")
         return self.switcher.check(self._effective_law(s), s["gain_state"], self._gains(s))
 
     def _validate(self, params):
@@ -178,8 +184,10 @@ class DampingNode(Node):
         law_changed = self._effective_law(s) != self._effective_law(old)
         gains_changed = s["gain_state"] != old["gain_state"] or self._gains(s) != self._gains(old)
         if law_changed or gains_changed:
+            ramp = float(s["disable_ramp_time_s"] if old["damping_enabled"] and
+                         not s["damping_enabled"] else s["ramp_time_s"])
             self.switcher.switch(self._effective_law(s), s["gain_state"], self._gains(s),
-                                 ramp_time_s=float(s["ramp_time_s"]))
+                                 ramp_time_s=ramp)
             self.switches += 1
         t = None if self.last_stamp_ns is None else self.last_stamp_ns * 1e-9
         if s["control_law"] != old["control_law"]:

@@ -17,9 +17,11 @@ Modelled on the automation that runs LIGO's suspensions. States:
     ``clear_fraction * trip_saturation_fraction``) for ``trip_holdoff_s``.
 
 Band-limited rms: each OSEM channel is band-passed (Butterworth, ``band_hz``) and its
-square averaged by a one-pole low-pass of time constant ``rms_time_s``; the saturation
-fraction is the same average of the indicator ``any(|drive| >= saturation_level *
-output_limit_n)``. Both are computed on blocks with carried filter state, so the result
+square averaged by a one-pole low-pass of time constant ``rms_time_s`` (settling) and,
+for the watchdog, of the shorter ``watchdog_time_s`` (a sensor fault must cut the drive
+within a fraction of a second, before the fault itself has shaken the suspension); the
+saturation fraction is the ``watchdog_time_s`` average of the indicator
+``any(|drive| >= saturation_level * output_limit_n)``. Both are computed on blocks with carried filter state, so the result
 does not depend on how samples are grouped.
 
 No ROS here: ``supervisor_node`` feeds blocks of samples, forwards events and applies the
@@ -53,7 +55,9 @@ class SupervisorConfig:
     band_order : int
         Butterworth order of each band edge.
     rms_time_s : float
-        Averaging time constant of the mean square [s].
+        Averaging time constant of the mean square for settling [s].
+    watchdog_time_s : float
+        Averaging time constant of the watchdog's mean square and saturation fraction [s].
     settle_rms_m : float
         DAMPING -> DAMPED threshold on every channel's band-limited rms [m].
     settle_hold_s : float
@@ -84,6 +88,7 @@ class SupervisorConfig:
     band_hz: tuple = (0.1, 10.0)
     band_order: int = 2
     rms_time_s: float = 2.0
+    watchdog_time_s: float = 0.25
     settle_rms_m: float = 1e-6
     settle_hold_s: float = 5.0
     redamp_rms_m: float = math.inf
@@ -109,7 +114,8 @@ class SupervisorConfig:
                     or (math.isinf(v) and not allow_inf):
                 raise ValueError(f"{name} must be a positive{' ' if allow_inf else ' finite '}"
                                  f"number, got {v!r}")
-        for name in ("fs", "rms_time_s", "settle_rms_m", "trip_rms_m", "output_limit_n"):
+        for name in ("fs", "rms_time_s", "watchdog_time_s", "settle_rms_m", "trip_rms_m",
+                     "output_limit_n"):
             positive(name)
         for name in ("redamp_rms_m", "engage_after_s"):
             positive(name, allow_inf=True)
@@ -194,6 +200,7 @@ class Supervisor:
                                   output="sos")
         # One-pole mean-square average: y[k] = a y[k-1] + (1 - a) x[k].
         self._a = math.exp(-1.0 / (c.fs * c.rms_time_s))
+        self._aw = math.exp(-1.0 / (c.fs * c.watchdog_time_s))
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -203,6 +210,7 @@ class Supervisor:
         self.state = self.config.initial_state
         self._zi = np.zeros((self._sos.shape[0], 2, n))
         self._ms = np.zeros(n)              # band-limited mean square per channel [m^2]
+        self._msw = np.zeros(n)             # the same, watchdog average [m^2]
         self._sat = 0.0                     # averaged saturated fraction
         self._t = None                      # last sample time seen [s]
         self._t0 = None
@@ -228,6 +236,11 @@ class Supervisor:
     def blrms(self):
         """Current band-limited rms per channel, (n,) [m]."""
         return np.sqrt(self._ms)
+
+    @property
+    def watchdog_blrms(self):
+        """Band-limited rms per channel with the watchdog's averaging, (n,) [m]."""
+        return np.sqrt(self._msw)
 
     @property
     def saturation_fraction(self):
@@ -292,6 +305,9 @@ class Supervisor:
         ms, _ = signal.lfilter([1 - self._a], [1, -self._a], filt ** 2, axis=0,
                                zi=(self._a * self._ms)[None, :])
         self._ms = ms[-1].copy()
+        msw, _ = signal.lfilter([1 - self._aw], [1, -self._aw], filt ** 2, axis=0,
+                                zi=(self._aw * self._msw)[None, :])
+        self._msw = msw[-1].copy()
         rms_trace = np.sqrt(ms)
         self._peak_rms = np.maximum(self._peak_rms, rms_trace.max(axis=0))
         return self._evaluate(t, rms_trace)
@@ -306,7 +322,7 @@ class Supervisor:
         t, U = self._check_block(t, U, "drive", check_time=False)
         limit = self.config.saturation_level * self.config.output_limit_n
         sat = np.any(np.abs(U) >= limit, axis=1).astype(float)
-        avg, _ = signal.lfilter([1 - self._a], [1, -self._a], sat, zi=[self._a * self._sat])
+        avg, _ = signal.lfilter([1 - self._aw], [1, -self._aw], sat, zi=[self._aw * self._sat])
         self._sat = float(avg[-1])
         return []
 
@@ -365,7 +381,6 @@ class Supervisor:
         out = []
         t = float(t_block[-1])
         rms = rms_trace[-1]
-        worst = int(np.argmax(rms))
         self._t = t
         if self._pending_request is not None:
             req, self._pending_request = self._pending_request, None
@@ -384,8 +399,10 @@ class Supervisor:
                 d.settle_time_s = max(0.0, self._below_since - d.t)
 
         watchdog = None
-        if np.any(rms > c.trip_rms_m):
-            watchdog = ("osem_blrms", self.channels[worst], float(rms[worst]))
+        wrms = np.sqrt(self._msw)
+        worst = int(np.argmax(wrms))
+        if np.any(wrms > c.trip_rms_m):
+            watchdog = ("osem_blrms", self.channels[worst], float(wrms[worst]))
         elif self._sat > c.trip_saturation_fraction:
             watchdog = ("drive_saturation", None, float(self._sat))
 
@@ -404,7 +421,7 @@ class Supervisor:
             if np.any(rms > c.redamp_rms_m):
                 self._goto(t, "DAMPING", "disturbed", out)
         elif self.state == "TRIPPED":
-            clear = bool(np.all(rms < c.clear_fraction * c.trip_rms_m)) and \
+            clear = bool(np.all(wrms < c.clear_fraction * c.trip_rms_m)) and \
                 self._sat < c.clear_fraction * c.trip_saturation_fraction
             if not clear:
                 self._clear_since = None

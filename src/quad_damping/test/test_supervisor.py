@@ -85,11 +85,12 @@ def test_results_do_not_depend_on_block_size():
     for block in (1, 7, 256):
         sup = Supervisor(cfg())
         feed(sup, t[:2000], Y[:2000], U[:2000], block=block)
-        out.append((sup.blrms.copy(), sup.saturation_fraction, sup.state))
-    for blrms, sat, state in out[1:]:
+        out.append((sup.blrms.copy(), sup.saturation_fraction, sup.watchdog_blrms.copy()))
+    # (state changes are decided at block ends, so only the averages are compared)
+    for blrms, sat, wd in out[1:]:
         np.testing.assert_allclose(blrms, out[0][0], rtol=1e-10)
+        np.testing.assert_allclose(wd, out[0][2], rtol=1e-10)
         assert sat == pytest.approx(out[0][1], rel=1e-10)
-        assert state == out[0][2]
 
 
 def test_trip_on_blrms_then_recover_after_holdoff():
@@ -116,7 +117,7 @@ def test_trip_on_blrms_then_recover_after_holdoff():
 
 
 def test_trip_on_drive_saturation():
-    sup = Supervisor(cfg(trip_saturation_fraction=0.3))
+    sup = Supervisor(cfg(trip_saturation_fraction=0.3, watchdog_time_s=1.0))
     t = times(0, 20)
     Y = np.zeros((t.size, 6))
     U = np.zeros((t.size, 6))
@@ -124,8 +125,23 @@ def test_trip_on_drive_saturation():
     changes = feed(sup, t, Y, U)
     trips = [tr for tr in changes if tr.to_state == "TRIPPED"]
     assert trips and trips[0].reason == "drive_saturation"
-    # fraction average with tau = 1 s crosses 0.3 at -ln(0.7) = 0.36 s after onset
+    # fraction average with watchdog_time_s = 1 s crosses 0.3 at -ln(0.7) = 0.36 s after onset
     assert 8.3 <= trips[0].t <= 8.7
+
+
+def test_watchdog_average_is_faster_than_the_settling_average():
+    # a 1e-3 m fault at 3 Hz: BLRMS 7.1e-4 m; the watchdog's mean square (tau 0.25 s)
+    # crosses trip_rms_m = 1e-4 m after 0.25 ln(1 / (1 - 0.02)) = 5 ms, the settling one
+    # (tau 1 s) only after 20 ms; with the band-pass delay the trip comes within 50 ms
+    sup = Supervisor(cfg(watchdog_time_s=0.25))
+    t = times(0, 6)
+    Y = np.zeros((t.size, 6))
+    on = t >= 4.0
+    Y[on, 1] = 1e-3 * np.sin(2 * np.pi * 3.0 * (t[on] - 4.0) + np.pi / 2)
+    changes = feed(sup, t, Y, block=1)
+    trip = [tr for tr in changes if tr.to_state == "TRIPPED"][0]
+    assert 4.0 < trip.t < 4.05
+    assert sup.watchdog_blrms[1] > sup.blrms[1]
 
 
 def test_no_auto_recover_stays_tripped():

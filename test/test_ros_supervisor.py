@@ -1,0 +1,75 @@
+"""The supervisor in a running multi-process system: DAMPED after a kick, TRIPPED under an
+injected OSEM fault, recovery back to DAMPED; metrics on the topic and in the summary."""
+
+import json
+from pathlib import Path
+
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock
+
+from quad_msgs_tools.node_runtime import sample_qos
+from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, TopicLog, unique_domain_id
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+FS = 256.0
+NS = "/supv"
+FAULT_ON, FAULT_OFF = 40.0, 44.0
+DURATION = 90.0
+
+
+def test_kick_settles_fault_trips_and_recovers(tmp_path):
+    domain = unique_domain_id(61)
+    summary = tmp_path / "supervisor.json"
+    params = ["--params-file", str(Path(__file__).resolve().parents[1] / "config" /
+                                   "suite_params.yaml")]
+    with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
+        probe = h.node("probe", namespace=NS)
+        log = TopicLog(probe).strings("supervisor/state").strings("events")
+        log.strings("supervisor/metrics")
+        clock = {"t": 0.0}
+        probe.create_subscription(Clock, "/clock", lambda m: clock.update(
+            t=m.clock.sec + 1e-9 * m.clock.nanosec), sample_qos())
+        sim_params = AsyncParameterClient(probe, "sim")
+        ns = ["-r", f"__ns:={NS}"] + params
+        procs.start("damping", "quad_damping.damping_node", ros_args=ns + [
+            "-p", f"sample_rate_hz:={FS}", "-p", "use_sim_time:=true",
+            "-p", "damping_enabled:=false"])
+        procs.start("supervisor", "quad_damping.supervisor_node", ros_args=ns + [
+            "-p", f"fs:={FS}", "-p", "use_sim_time:=true", "-p", f"summary_path:={summary}",
+            "-p", "metrics_period_s:=2.0"])
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=ns + [
+            "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}", "-p", "seed:=2",
+            "-p", f"duration_s:={DURATION}", "-p", "kicks:=['5.0:L:1e-3']",
+            "-p", "wait_for_subscribers:=3", "-p", "exit_when_done:=true",
+            "-p", "fault_channel:=LF", "-p", "fault_frequency_hz:=3.0"])
+        assert sim_params.wait_for_services(timeout_sec=60), procs.output("sim")
+        assert h.spin_until(lambda: clock["t"] >= FAULT_ON, 240), procs.output("supervisor")
+        states_before = [s for s in log.json["supervisor/state"]]
+        res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=1e-3)]))
+        assert res.results[0].successful
+        assert h.spin_until(lambda: clock["t"] >= FAULT_OFF, 120)
+        res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=0.0)]))
+        assert res.results[0].successful
+        assert h.spin_until(lambda: log.events("events", "run_complete"), 240)
+        h.spin_for(1.0)
+        states = log.json["supervisor/state"]
+        codes = procs.stop()
+        logs = {n: procs.output(n) for n in procs.procs}
+    assert codes == {"damping": 0, "supervisor": 0, "sim": 0}, logs
+    seq = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
+    m = json.loads(summary.read_text())
+    brief = {k: m[k] for k in ("state", "t", "time_in_state_s", "trips", "osem_blrms_m",
+                               "transitions")}
+    assert seq[:3] == ["SAFE", "DAMPING", "DAMPED"], (seq, logs["supervisor"])
+    assert states_before[-1] == "DAMPED"
+    assert seq[3:] == ["TRIPPED", "DAMPING", "DAMPED"], (seq, brief)
+    assert m["state"] == "DAMPED" and m["n_trips"] == 1
+    assert m["trips"][0]["reason"] == "osem_blrms" and m["trips"][0]["channel"] == "LF"
+    assert FAULT_ON <= m["trips"][0]["t"] <= FAULT_ON + 2.0
+    (kick,) = m["disturbances"]
+    assert kick["t"] == 5.0 and 0 < kick["settle_time_s"] < FAULT_ON - 5.0
+    assert sum(m["time_in_state_s"].values()) == pytest.approx(DURATION, abs=1.0)
+    assert m["param_failures"] == 0
