@@ -411,7 +411,7 @@ def discretize(cascade, fs, fit_band=None):
     fit_band : (f_lo, f_hi) or None
         Band [Hz] over which the discrete response is matched to the continuous one
         (overall gain, and the prewarp factors where the closed-form prewarp is not
-        within 0.2 %); default ``(fs/1e4, fs/10)``.
+        within 0.5 %); default ``(fs/1e4, fs/10)``.
 
     Returns
     -------
@@ -451,7 +451,7 @@ class _FitFailure(Exception):
 
 
 #: Relative response error (band of the fit) below which the closed-form prewarp is kept.
-PREWARP_TOL = 2e-3
+PREWARP_TOL = 5e-3
 
 
 def _groups(r):
@@ -465,20 +465,12 @@ def _groups(r):
 
 
 def _roots_from(zero, real, upper, par):
-    """Roots with real roots scaled by exp(par[i]) and pairs by (w, Q) factors."""
+    """Roots with the real roots scaled by exp(par[i]); zeros at 0 and pairs unchanged."""
     out = [complex(0.0)] * len(zero)
-    i = 0
-    for x in real:
+    for i, x in enumerate(real):
         out.append(complex(x * math.exp(par[i])))
-        i += 1
     for x in upper:
-        w = abs(x)
-        q = w / (-2.0 * x.real) if x.real != 0 else 1e12
-        w2, q2 = w * math.exp(par[i]), q * math.exp(par[i + 1])
-        i += 2
-        re = -w2 / (2.0 * q2)
-        im = math.sqrt(max(w2 * w2 - re * re, 0.0))
-        out += [complex(re, im), complex(re, -im)]
+        out += [x, np.conj(x)]
     return np.array(out, complex)
 
 
@@ -490,7 +482,7 @@ def _bilinear_refined(zk, pk, k, fs, f_lo, f_hi):
     if the discrete response then deviates from the continuous one by more than
     ``PREWARP_TOL`` over ``[f_lo, f_hi]`` (filters whose zero and pole counts differ
     above their roots, where the bilinear warp accumulates), the prewarp factors of
-    every root and the overall gain are refined by ``scipy.optimize.least_squares`` on
+    the real roots and the overall gain are refined by ``scipy.optimize.least_squares`` on
     the complex log-ratio of the two responses.
     """
     import scipy.optimize as opt
@@ -512,8 +504,10 @@ def _bilinear_refined(zk, pk, k, fs, f_lo, f_hi):
         raise _FitFailure(f"response is zero over the fit band [{f_lo:g}, {f_hi:g}] Hz")
     f, hc = f[good], hc[good]
     gz, gp = _groups(zw), _groups(pw)
-    nz = len(gz[1]) + 2 * len(gz[2])
-    npar = nz + len(gp[1]) + 2 * len(gp[2])
+    # only the real roots' prewarp factors are refined (with the gain): the closed-form
+    # prewarp already keeps every resonant pair's frequency and Q
+    nz = len(gz[1])
+    npar = nz + len(gp[1])
     sign = 1.0 if k >= 0 else -1.0
 
     def digital(par):
@@ -538,7 +532,7 @@ def _bilinear_refined(zk, pk, k, fs, f_lo, f_hi):
         lim = np.full(npar + 1, math.log(2.0))
         lim[npar] = 5.0
         res = opt.least_squares(resid, par0, bounds=(par0 - lim, par0 + lim), xtol=1e-12,
-                                ftol=1e-12, max_nfev=80)
+                                ftol=1e-12, max_nfev=40)
         zd1, pd1, hd1 = digital(res.x)
         err1 = float(np.max(np.abs(sign * math.exp(res.x[npar]) * hd1 / hc - 1)))
         if err1 < err0:

@@ -10,8 +10,10 @@ change of the active law ramps its gains inside the law's filter bank (also line
 ``ramp_time_s = 0`` switches at once.
 
 The incoming law's filters start from zero (``new_state='reset'``) or from their steady
-state for the current Euler input (``new_state='steady'``, which avoids a start-up
-transient when the OSEM readings carry a DC offset). Switching back to a law that was
+state for the current Euler input (``new_state='steady'``, the default, which avoids a
+start-up transient when the OSEM readings carry a DC offset), and the incoming law runs
+in the shadow for a pre-roll (default: one ramp time) before the cross-fade starts, so
+what remains of its start-up transient has died out before it reaches the drive. Switching back to a law that was
 active before builds it afresh (no stale state).
 """
 
@@ -72,6 +74,9 @@ class LawSwitcher:
         Initial gain state.
     new_state : {'reset', 'steady'}
         Default start of an incoming law's filters.
+    preroll_s : float, optional
+        Time the incoming law runs in the shadow before the cross-fade starts [s]
+        (default: the ramp time of the switch; 0 for none).
 
     Attributes
     ----------
@@ -80,11 +85,12 @@ class LawSwitcher:
     """
 
     def __init__(self, factory=None, fs=256.0, ramp_time_s=5.0, law="off", gain_state="safe",
-                 new_state="reset", **make_kwargs):
+                 new_state="steady", preroll_s=None, **make_kwargs):
         self.fs = float(fs)
         if not (math.isfinite(self.fs) and self.fs > 0):
             raise SwitchError(f"fs must be a positive sample rate [Hz], got {fs!r}")
         self.ramp_time_s = self._check_ramp(ramp_time_s)
+        self.preroll_s = None if preroll_s is None else self._check_ramp(preroll_s)
         self._check_new_state(new_state)
         self.new_state = new_state
         if factory is None:
@@ -99,6 +105,7 @@ class LawSwitcher:
         self._a = 1.0
         self._da = 0.0
         self._left = 0
+        self._pre = 0
         self.drive = np.zeros(6)
         self.switch_count = 0
 
@@ -145,7 +152,7 @@ class LawSwitcher:
     @property
     def ramping(self):
         """True while a law cross-fade or a gain ramp is in progress."""
-        return self._left > 0 or self._active.bank.ramping
+        return self._left > 0 or self._pre > 0 or self._active.bank.ramping
 
     @property
     def fade(self):
@@ -215,7 +222,7 @@ class LawSwitcher:
             new.settle_to(self._active.euler_input)
         if n <= 0:
             self._old = None
-            self._a, self._left = 1.0, 0
+            self._a, self._left, self._pre = 1.0, 0, 0
         else:
             if self._old is not None:
                 # a cross-fade already running: its current mix (at a frozen weight)
@@ -226,6 +233,10 @@ class LawSwitcher:
             self._a = 0.0
             self._da = 1.0 / n
             self._left = n
+            # pre-roll: the incoming law runs in the shadow first, so its start-up
+            # transient has died out before it is faded in (default: one ramp time)
+            pre = ramp if self.preroll_s is None else self.preroll_s
+            self._pre = int(round(pre * self.fs))
         self._active = new
         self.law = law
         self.gain_state = gs
@@ -235,7 +246,7 @@ class LawSwitcher:
         """Reset the active law (zero state), cancel any cross-fade."""
         self._active.reset()
         self._old = None
-        self._a, self._left = 1.0, 0
+        self._a, self._left, self._pre = 1.0, 0, 0
         self.drive = np.zeros(6)
 
     # ---------------------------------------------------------------- processing
@@ -244,6 +255,11 @@ class LawSwitcher:
         u = self._active.step(y_osem)
         if self._old is not None:
             uo = self._old.step(y_osem)
+            if self._pre > 0:
+                self._pre -= 1
+                self._last_euler = self._old.euler_output
+                self.drive = uo
+                return uo
             self._a = min(self._a + self._da, 1.0)
             self._left -= 1
             a = self._a
