@@ -43,6 +43,7 @@ def test_events_states_and_switches_at_commanded_times(run):
     assert [(e["t"], e["from"], e["to"]) for e in res["law_switches"]] == [(30.0, "velocity", "modal")]
     assert res["gain_changes"][0]["t"] == 35.0 and res["gain_changes"][0]["to"] == "low_noise"
     # the same changes seen on /parameter_events, placed with the recorder clock offset removed
+    assert len(res["parameter_changes"]) == 2           # law and gain_state, no repeats
     pc = {p["name"]: p for p in res["parameter_changes"]}
     assert pc["law"]["value"] == "modal" and pc["law"]["t"] == pytest.approx(30.0, abs=1e-3)
     assert [w["reason"] for w in res["watchdog"]] == ["osem_timeout"]
@@ -64,7 +65,7 @@ def test_settling_agrees_with_offline_computation(run):
         ref = settling_times(t, y, tk, fractions=fr)
         assert ch["t_2pct"] == pytest.approx(ref["fractions"][fr[0]]["t"], rel=0.02)
         assert ch["t_1e"] == pytest.approx(ref["fractions"][fr[1]]["t"], rel=0.02)
-        assert ch["t_2pct_settled"] and ch["t_1e_settled"]
+        assert ch["t_2pct_settled"] and ch["t_1e_settled"] and not ch["noise_limited"]
         # and the closed form of the envelope: 2 % within half a period below tau ln(1/0.02/peak_env)
         bound = TAU * math.log(1 / (0.02 * ch["peak"] / a))
         assert bound - 1 / (2 * F_MODE) - 0.01 <= ch["t_2pct"] <= bound + 0.01
@@ -275,3 +276,27 @@ def test_state_changes_merge_sources_and_order():
     rv._state_change(0.0001, "SAFE", "supervisor/state")
     assert rv.states == [(0.0, "SAFE", "events"), (1.0, "DAMPING", "events")]
     np.testing.assert_array_equal(rv._state_index(np.array([-1.0, 0.5, 1.0, 9.0])), [-1, 0, 1, 1])
+
+
+def test_noise_limited_settling_is_flagged(tmp_path):
+    p = tmp_path / "noisy"
+    # kick peak ~1e-8 against 1e-9 rms motion: 2 % of the peak is far below the noise
+    synth_run(p, duration_s=40.0, kicks=((5.0, "L", 1e-8),), noise=1e-9, states=STATES[:2],
+              law_switches=(), gain_changes=())
+    res, _ = review_bag(p)
+    ch = res["settling"][0]["channels"]["L3.L"]
+    assert ch["noise_limited"] and ch["noise_rms"] == pytest.approx(1e-9, rel=0.3)
+    assert "NOISE-LIMITED" in summary_text(res)
+
+
+def test_parameter_sets_to_the_same_value_are_not_changes():
+    from quad_msgs_tools.bag import TopicInfo
+    from quad_msgs_tools.review import Reviewer
+    from quad_msgs_tools.synth import _param_event
+    rv = Reviewer({"/parameter_events": TopicInfo("rcl_interfaces/msg/ParameterEvent", 4)})
+    for i, v in enumerate(["velocity", "velocity", "modal", "modal"]):
+        rv.feed("/parameter_events", (i + 1) * 1_000_000_000,
+                _param_event(i, "/quad/damping", "control_law", v))
+    res = rv.finish()
+    assert [(p["t"], p["value"]) for p in res["parameter_changes"]] == [(1.0, "velocity"), (3.0, "modal")]
+    assert res["n_parameter_sets_unchanged"] == 2

@@ -188,6 +188,8 @@ class Reviewer:
         self._state_names = []
         self.param_changes = []
         self.n_param_new = 0
+        self.n_param_unchanged = 0
+        self._param_last = {}
         self.diag = {}
         self.last_metrics = None
 
@@ -326,10 +328,17 @@ class Reviewer:
         elif role == "parameter_events":
             node = str(msg.node)
             self.n_param_new += len(msg.new_parameters)
+            for p in msg.new_parameters:
+                self._param_last[(node, str(p.name))] = _param_value(p.value)
             for p in msg.changed_parameters:
+                key, val = (node, str(p.name)), _param_value(p.value)
+                if key in self._param_last and self._param_last[key] == val:
+                    self.n_param_unchanged += 1      # set to the value it had: not a change
+                    continue
+                self._param_last[key] = val
                 if len(self.param_changes) < _MAX_EVENTS:
-                    self.param_changes.append({"t": t_log, "node": node, "name": str(p.name),
-                                               "value": _param_value(p.value)})
+                    self.param_changes.append({"t": t_log, "node": node, "name": key[1],
+                                               "value": val})
         elif role == "diagnostics":
             for st in msg.status:
                 vals, level = diagnostic_values(st)
@@ -515,11 +524,15 @@ class Reviewer:
             return
         pre = t < w.t0
         base = x[pre].mean(axis=0) if pre.sum() >= 2 else x[0]
+        noise = x[pre].std(axis=0) if pre.sum() >= 8 else np.full(x.shape[1], np.nan)
         t_end = min(w.t_end, float(t[-1]))
         for i, n in enumerate(names):
             r = settling_times(t, x[:, i], w.t0, fractions=st["fractions"], baseline=base[i],
                                t_end=t_end, min_quiet_s=st["min_quiet_s"])
-            ch = {"peak": r["peak"], "t_peak": r["t_peak"]}
+            ch = {"peak": r["peak"], "t_peak": r["t_peak"], "noise_rms": float(noise[i])}
+            # a threshold below ~3x the pre-event motion cannot be resolved in this run
+            ch["noise_limited"] = bool(np.isfinite(noise[i]) and
+                                       min(st["fractions"]) * r["peak"] < 3.0 * noise[i])
             for f, v in r["fractions"].items():
                 key = "t_2pct" if abs(f - 0.02) < 1e-12 else (
                     "t_1e" if abs(f - math.exp(-1)) < 1e-9 else f"t_{f:g}")
@@ -569,6 +582,7 @@ class Reviewer:
             dict(p, type="parameter") for p in self.param_changes if "gain" in p["name"]]
         res["parameter_changes"] = self.param_changes
         res["n_parameters_declared"] = self.n_param_new
+        res["n_parameter_sets_unchanged"] = self.n_param_unchanged
         res["states"] = self._state_intervals()
         res["settling"] = [d["result"] for d in self.windows_done]
         res["rms"] = self._rms()
@@ -636,7 +650,7 @@ class Reviewer:
         out = {}
         for name, d in self.diag.items():
             v = d["values"]
-            if "missed_cycles" in v or "cycles" in v:
+            if "missed_cycles" in v:
                 rec = {}
                 for k in ("cycles", "missed_cycles"):
                     try:

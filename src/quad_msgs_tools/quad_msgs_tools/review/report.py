@@ -115,7 +115,9 @@ def summary_text(res):
             t2 = _fmt(ch.get("t_2pct"), " s") + ("" if ch.get("t_2pct_settled") else " (not settled)")
             t1 = _fmt(ch.get("t_1e"), " s") + ("" if ch.get("t_1e_settled") else " (not settled)")
             L.append(f"  {_fmt(s['t'], ' s'):>12}  {s['event']} {s.get('dof') or ''}: {p} "
-                     f"peak {_fmt(ch['peak'])}, 2 % in {t2}, 1/e in {t1}")
+                     f"peak {_fmt(ch['peak'])}, 2 % in {t2}, 1/e in {t1}"
+                     + (f"; NOISE-LIMITED: pre-event rms {_fmt(ch['noise_rms'])} > 2 % of the "
+                        "peak / 3" if ch.get("noise_limited") else ""))
     if res["rms"]:
         L.append("rms per state (test mass [m, rad], OSEM [m], drive [N]):")
         for state, sigs in res["rms"].items():
@@ -138,6 +140,10 @@ def summary_text(res):
                  f"p99 {_fmt(lat['p99'] * 1e3, ' ms')}, max {_fmt(lat['max'] * 1e3, ' ms')} "
                  f"over {lat['n']} replies; unanswered osem samples: {_fmt(lat['n_osem_unanswered'])}, "
                  f"drives without a matching osem: {_fmt(lat['n_drive_unmatched'])}")
+    elif lat.get("n_nonpositive"):
+        L.append(f"latency osem->drive: {lat['n_nonpositive']} replies received at the same (or an "
+                 "earlier) recorder clock reading as their osem sample -- zero on sim time in "
+                 f"lockstep; unanswered osem samples: {_fmt(lat['n_osem_unanswered'])}")
     for name, m in (res.get("missed_cycles") or {}).items():
         L.append(f"missed cycles ({name}): {_fmt(m.get('missed_cycles'))} of {_fmt(m.get('cycles'))}")
     for name, d in (res.get("diagnostics") or {}).items():
@@ -413,9 +419,10 @@ def write_report(res, rv, out_dir):
         for n, ch in s["channels"].items():
             rows.append([_fmt(s["t"]), s["event"], s.get("dof") or "", n + (" *" if n == s.get("primary") else ""),
                          _fmt(ch["peak"]), _fmt(ch.get("t_2pct")), _fmt(ch.get("t_2pct_settled")),
-                         _fmt(ch.get("t_1e")), _fmt(ch.get("t_1e_settled"))])
+                         _fmt(ch.get("t_1e")), _fmt(ch.get("t_1e_settled")),
+                         _fmt(ch.get("noise_rms")), _fmt(ch.get("noise_limited"))])
     b.append(_table(["t [s]", "event", "dof", "channel (* kicked)", "peak", "2 % [s]", "settled",
-                     "1/e [s]", "settled"], rows))
+                     "1/e [s]", "settled", "pre-event rms", "noise-limited"], rows))
     for path, alt in event_figs:
         b.append(_img(path, alt))
     b.append("<h2>RMS per state</h2>")
