@@ -32,8 +32,7 @@ def _multimode(fs):
     """The registry's interrupted law if its design exists, else velocity damping."""
     from quad_damping import laws
     try:
-        return "interrupted", robustness.multimode_continuous_ss(
-            laws.make_controller("interrupted", fs, gain_state="damping"))
+        return "interrupted", robustness.registry_multimode_ss("interrupted", "damping")
     except Exception as exc:  # design or gain-state file not there yet
         from quad_msgs_tools.conventions import DOFS
         from quad_damping.filters import Cascade, FilterModule

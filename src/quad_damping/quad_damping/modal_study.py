@@ -509,11 +509,13 @@ def run_modal(args):
     if fam != "all" and fam not in names:
         print(f"error: unknown family {fam!r}; choose from {names} or 'all'", file=sys.stderr)
         return 2
+    from quad_damping.robustness import single_threaded_blas
     t0 = time.perf_counter()
     ctx = StudyContext(cfg=cfg)
     design = modal.design_modal(ctx.model, cfg)
     todo = list(design.families) if fam == "all" else [fam]
-    design, results = design_families(ctx, todo, design)
+    with single_threaded_blas():
+        design, results = design_families(ctx, todo, design)
     reports = [family_report(f, results[f], ctx) for f in todo]
     if args.plots:
         os.makedirs(args.plots, exist_ok=True)

@@ -23,7 +23,7 @@ import numpy as np
 from quad_damping import modal
 from quad_damping import modal_study as ms
 
-__all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "run_study",
+__all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "registry_multimode_ss", "single_threaded_blas", "run_study",
            "summary", "plot_pole_map"]
 
 #: A pole with Re(s) above this [1/s] counts as unstable. The undamped modes of a
@@ -100,9 +100,42 @@ def multimode_continuous_ss(ctrl):
     return (scipy.linalg.block_diag(*As), np.vstack(Bs), np.hstack(Cs), sum(Ds))
 
 
+class _Channels:
+    """``continuous(dof)`` of a registry law without building its discrete bank."""
+
+    def __init__(self, law, gain_state):
+        from quad_damping import laws
+        from quad_msgs_tools.conventions import DOFS
+        design = laws.load_design()            # read the YAML once, not once per DOF
+        mult = laws.gain_state_multipliers(gain_state)
+        self._ch = {}
+        for i, d in enumerate(DOFS):
+            cascade, g = laws.law_cascade(law, d, design)
+            self._ch[d] = (cascade, g * float(mult[i]))
+
+    def continuous(self, dof):
+        return self._ch[dof]
+
+
+def registry_multimode_ss(law="interrupted", gain_state="damping"):
+    """Continuous form of a registry multi-mode law at a gain state (see
+    :func:`multimode_continuous_ss`); the same channels ``laws.make_controller`` builds."""
+    return multimode_continuous_ss(_Channels(law, gain_state))
+
+
 def _default_multimode(fs):
-    from quad_damping import laws
-    return multimode_continuous_ss(laws.make_controller("interrupted", fs, gain_state="damping"))
+    return registry_multimode_ss("interrupted", "damping")
+
+
+def single_threaded_blas():
+    """Context manager: BLAS/LAPACK on one thread (threadpoolctl).
+
+    The Monte Carlo computes hundreds of eigen-decompositions of ~200 x 200 matrices;
+    multithreaded OpenBLAS gains nothing at that size and, on a loaded 2-core machine,
+    was measured 10x slower (43 s vs 4 s for the 100-trial study).
+    """
+    from threadpoolctl import threadpool_limits
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=0.1,
@@ -132,6 +165,11 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
     dict
         ``poles`` (nominal and per-trial arrays), ``unstable`` counts, ``elapsed_s``.
     """
+    with single_threaded_blas():
+        return _run_study(trials, seed, model, design, multimode, peak, plots, fs)
+
+
+def _run_study(trials, seed, model, design, multimode, peak, plots, fs):
     from quad_plant_sim.osem import load_osem_geometry, uniform_matrix_error
     t0 = time.perf_counter()
     if model is None:

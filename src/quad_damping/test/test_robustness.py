@@ -113,3 +113,12 @@ def test_cli_robustness_json(capsys, tmp_path):
             assert 0 <= out[test][name]["unstable"] <= 3
     assert out["seed"] == 2 and out["nominal_stable"] == {"modal": True, "multimode": True}
     assert len(list(tmp_path.glob("fig6_*.png"))) == 4
+
+
+def test_registry_form_equals_the_built_controller():
+    from quad_damping import laws
+    a = robustness.registry_multimode_ss("interrupted", "damped")
+    b = robustness.multimode_continuous_ss(laws.make_controller("interrupted", 256.0,
+                                                                gain_state="damped"))
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
