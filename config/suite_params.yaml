@@ -60,7 +60,7 @@
     fs: 256.0                     # Hz, sample rate of the streams (bring-up sets it)
     damping_node: damping         # node whose parameters it sets (same namespace)
     damping_gain_state: damping   # gain state in DAMPING (config/gain_states.yaml)
-    damped_gain_state: low_noise  # gain state in DAMPED (config/gain_states.yaml)
+    damped_gain_state: damped     # gain state in DAMPED (config/gain_states.yaml)
     band_hz: [0.1, 10.0]          # Hz, band-limited rms band: LIGO's SUS watchdog BLRMS band
                                   #   covers the suspension modes (0.3-13 Hz here)
     band_order: 2                 # Butterworth order of each band edge

@@ -53,7 +53,7 @@ _DEFAULTS = SupervisorConfig()
 _NODE_PARAMS = {
     "damping_node": ("damping", "name of the damping node (relative to the namespace)"),
     "damping_gain_state": ("damping", "gain state used in DAMPING"),
-    "damped_gain_state": ("low_noise", "gain state used in DAMPED"),
+    "damped_gain_state": ("damped", "gain state used in DAMPED"),
     "evaluate_period_s": (0.1, "simulated time between state-machine evaluations [s]"),
     "metrics_period_s": (5.0, "period of supervisor/metrics on the node clock [s]"),
     "param_timeout_s": (2.0, "wall time to wait for the damping node's answer [s]"),

@@ -88,13 +88,13 @@ def test_states_follow_settling_and_faults_and_drive_the_damping_node(tmp_path):
         # what the damping node was told, in order (the latest wish wins, so fast
         # successive states may merge into one request)
         assert h.spin_until(lambda: sets[-2:] == [("damping_enabled", True),
-                                                  ("gain_state", "low_noise")], 5), sets
+                                                  ("gain_state", "damped")], 5), sets
         assert sets[0] == ("damping_enabled", False)
         enabled = [v for n, v in sets if n == "damping_enabled"]
         assert enabled[:2] == [False, True]
         assert False in enabled[2:] and enabled[-1] is True      # tripped, then back
         assert damp.get_parameter("damping_enabled").value is True
-        assert damp.get_parameter("gain_state").value == "low_noise"
+        assert damp.get_parameter("gain_state").value == "damped"
         m = sup.metrics()
         assert m["n_trips"] == 1 and m["trips"][0]["channel"] == "LF"
         assert m["n_law_switches"] == 1
