@@ -331,6 +331,17 @@ def _study_robustness(ctx):
                              f"{test.replace('_', ' ')}: nominal (black) and {ctx['trials']} "
                              f"random trials (red)."))
     summ = dict(summ)
+    # how close to the axis each nominal loop is: context for the unstable counts
+    # (below 6 Hz: the band of the damped modes; the two undamped modes sit at Re ~ -1e-5 1/s)
+    band = 2 * np.pi * 6.0
+    least = {}
+    for k, p in res["poles"]["nominal"].items():
+        b = p[np.abs(p.imag) <= band]
+        q = b[int(np.argmax(b.real))]
+        least[k] = {"real_per_s": float(q.real), "frequency_hz": float(abs(q.imag) / (2 * np.pi))}
+    summ["nominal_least_damped_below_6hz"] = least
+    summ["multimode_controller"] = ("the registry's interrupted law (laws.make_controller('interrupted'), "
+                                    "designs saved in config/multimode_design.yaml)")
     summ["modal_design_from"] = ("the modal study of this report" if ctx.get("modal_design") is not None
                                  else "config/modal_design.yaml (the modal study did not run)")
     summ["figures"] = figs
@@ -716,8 +727,11 @@ def _modal_rows(ref, st, goal_s):
                      f"{n / lim:.2f} x the limit" if _finite(n) else "n/a",
                      ("met, as in the paper" if x["meets_noise_limit"] else "NOT met") +
                      "; OSEM noise through the sensing matrix and the whole closed loop "
-                     f"(x ASD total incl. ground at {r['x_spectrum_at_10hz']['f_hz']:.3g} Hz: "
-                     f"{r['x_spectrum_at_10hz']['total']:.3g} m/sqrt(Hz)).",
+                     f"(Eq. 12 counts this term only). With ground motion added the total x ASD at "
+                     f"{r['x_spectrum_at_10hz']['f_hz']:.3g} Hz is {r['x_spectrum_at_10hz']['total']:.3g} "
+                     f"m/sqrt(Hz), {r['x_spectrum_at_10hz']['total'] / lim:.2g} x the limit: the ground "
+                     "part passes the suspension's passive filtering whatever the damping does, and the "
+                     "paper's Fig. 5 does not state the total against the limit.",
                      lim, n, "modal.noise_x"))
     for f in r["families"]:
         if f["family"] == "L":
@@ -769,6 +783,17 @@ def _robustness_rows(ref, st):
         else:
             reason = (f"{expect}; differs from the paper. Not known why: the paper reports the count only. "
                       f"Largest real part of a closed-loop pole over the trials: {_fmt(mx, '1/s')}.")
+        least = (s.get("nominal_least_damped_below_6hz") or {}).get(ctrl) or {}
+        nom = least.get("real_per_s")
+        if n and _finite(nom):
+            fq = least.get("frequency_hz", float("nan"))
+            reason += (f" The nominal loop's least-damped pole below 6 Hz ({fq:.3g} Hz) is at Re(s) = "
+                       f"{nom:.3g} 1/s (1/e time {-1.0 / nom:.3g} s)"
+                       + (": that mode is barely damped even nominally, so a small perturbation can tip "
+                          "it over." if -1.0 / nom > 100.0 else ".") if nom < 0 else
+                       f" The nominal loop itself has a pole at Re(s) = {nom:.3g} 1/s ({fq:.3g} Hz).")
+        if ctrl == "multimode" and n:
+            reason += " Multi-mode controller tested: " + str(s.get("multimode_controller", "not recorded")) + "."
         if N != N0:
             reason += f" ({N} trials here, the paper {N0}; run without --quick for {N0}.)"
         rows.append(_row(sec, q, "Secs. V, VI.A", f"{Rb[test][ctrl]}/{N0}", f"{n}/{N}",
@@ -853,7 +878,9 @@ color:#222;line-height:1.4;padding:0 1em}
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
 table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
 th,td{border:1px solid #ccc;padding:.3em .5em;vertical-align:top;text-align:left}
-th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}
+table.cmp{table-layout:fixed;width:100%}table.cmp td{overflow-wrap:anywhere}
+h3{margin-bottom:.2em}
 .fail{color:#a00;font-weight:bold}.ok{color:#070}
 figure{display:inline-block;margin:.5em;vertical-align:top;max-width:620px}
 figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:.85em;color:#444}
@@ -954,9 +981,17 @@ def render_html(results, rows, outdir, meta):
     parts.append("<h2>Studies</h2>" + _table(["study", "status", "time", "error"], body, (2,)))
     parts.append("<h2>Paper vs this suite</h2><p>Difference = suite - paper. Paper numbers from "
                  "<code>config/paper_reference.yaml</code>.</p>")
-    parts.append(_table(["section", "quantity", "source", "paper", "this suite", "difference", "reason"],
-                        [(r["section"], r["quantity"], r["source"], r["paper"], r["suite"], r["difference"],
-                          r["reason"]) for r in rows], (3, 4, 5)))
+    widths = (16, 9, 13, 13, 10, 39)        # % of the page, reason widest
+    cols = "".join(f"<col style=\"width:{w}%\">" for w in widths)
+    head = "".join(f"<th>{h}</th>" for h in ("quantity", "source", "paper", "this suite", "difference",
+                                             "reason"))
+    sections = list(dict.fromkeys(r["section"] for r in rows))
+    for sec in sections:
+        body = "".join("<tr>" + "".join(f"<td>{_esc(r[k])}</td>" for k in ("quantity", "source", "paper",
+                                                                          "suite", "difference", "reason"))
+                       + "</tr>" for r in rows if r["section"] == sec)
+        parts.append(f"<h3>{_esc(sec)}</h3><table class=\"cmp\"><colgroup>{cols}</colgroup>"
+                     f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
     for name, st in results.items():
         parts.append(f"<h2>{_esc(_TITLES[name][0].upper() + _TITLES[name][1:])}</h2>")
         if not st["ok"]:
@@ -1147,7 +1182,8 @@ def add_subcommands(subparsers):
                    help="robustness trials per test (default 100, or 10 with --quick)")
     p.add_argument("--seed", type=int, default=0, help="seed of the robustness draws (default 0)")
     p.add_argument("--quick", action="store_true",
-                   help="configured modal R (no re-optimisation), coarse x sweep, 10 trials")
+                   help="modal study at the configured R (no re-optimisation, coarse x sweep), "
+                        "saved multi-mode designs if complete, 10 trials")
     p.add_argument("--update-docs", action="store_true",
                    help="copy the key figures to docs/figures/ and the table to docs/paper_comparison.md")
     p.add_argument("--docs-dir", default=None, help="docs directory for --update-docs (default the repo's docs/)")
@@ -1163,7 +1199,9 @@ def run_report(args):
         print(f"error: --trials must be >= 1, got {trials}", file=sys.stderr)
         return 2
     say = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
-    cmd = "quad-design report " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "quad-design report"
+    cmd = " ".join(["quad-design report", str(args.dir)] + (["--quick"] if args.quick else [])
+                   + [f"--trials {trials}", f"--seed {args.seed}"]
+                   + (["--update-docs"] if args.update_docs else []))
     try:
         doc = write_report(args.dir, trials=trials, seed=args.seed, quick=args.quick, progress=say,
                            command=cmd)

@@ -86,6 +86,8 @@ def _results():
                                       "multimode": {"unstable": 0, "trials": 10, "max_real_pole": -0.01}},
               "sensing_errors": {"modal": {"unstable": 0, "trials": 10, "max_real_pole": -0.02},
                                  "multimode": {"unstable": 4, "trials": 10, "max_real_pole": 0.2}},
+              "nominal_least_damped_below_6hz": {"modal": {"real_per_s": -0.16, "frequency_hz": 3.4},
+                                                  "multimode": {"real_per_s": -3e-4, "frequency_hz": 0.467}},
               "seed": 0, "nominal_stable": {"modal": True, "multimode": True}, "elapsed_s": 1.0,
               "modal_design_from": "test", "figures": []}
 
@@ -192,6 +194,8 @@ def test_differences_are_computed_from_the_results():
     sm = rows["robustness.sensing_errors.multimode"]
     assert sm["suite"] == "4/10" and "differs from the paper" in sm["reason"]
     assert "10 trials here" in sm["reason"]
+    assert "(0.467 Hz) is at Re(s) = -0.0003 1/s (1/e time 3.33e+03 s): that mode is barely damped" in sm["reason"]
+    assert "(3.4 Hz) is at Re(s) = -0.16 1/s (1/e time 6.25 s)." in pm["reason"]
 
 
 def test_failed_study_rows_say_so_and_keep_the_paper_numbers():
