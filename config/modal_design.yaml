@@ -2,6 +2,9 @@
 # estimator families and their LQR measurement weights R, and the R-sweep study.
 # Read by quad_damping.modal (load_modal_config) and quad_damping.modal_study.
 modal:
+  # The suspension this design is for (a config/ file of quad_plant_sim).
+  suspension: quad_aligo.yaml
+
   # The two highest modes of the whole suspension are not damped (paper Sec. V: "the two
   # highest-frequency modes need not be damped and are henceforth ignored"). Count, no unit.
   n_undamped: 2

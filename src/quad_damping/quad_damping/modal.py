@@ -40,7 +40,7 @@ __all__ = [
     "ModalDecomposition", "modal_decomposition", "dof_coupling_groups", "find_families",
     "damping_filter_module", "damping_filter_zpk", "damping_filter_tf", "mode_gain_for_damping",
     "design_estimator_gain", "FamilyDesign", "ModalDesign", "design_modal",
-    "load_modal_config", "ModalController", "HybridController",
+    "load_modal_config", "model_of", "ModalController", "HybridController",
     "make_modal_controller", "make_hybrid_controller",
 ]
 
@@ -477,6 +477,27 @@ def load_modal_config(path=None):
     return data["modal"]
 
 
+def model_of(cfg):
+    """The suspension model a modal design config is for (its ``suspension`` entry).
+
+    Parameters
+    ----------
+    cfg : dict
+        ``modal`` mapping; ``suspension`` names a config file (default
+        ``quad_aligo.yaml``, the cached nominal quad).
+
+    Returns
+    -------
+    quad_plant_sim.model.SuspensionModel
+    """
+    name = cfg.get("suspension", "quad_aligo.yaml")
+    from quad_plant_sim.model import build_model, build_quad_model
+    if name == "quad_aligo.yaml":
+        return build_quad_model()
+    from quad_plant_sim.config import load_suspension
+    return build_model(load_suspension(name))
+
+
 def _merge(base, over):
     out = copy.deepcopy(base)
     for key, val in (over or {}).items():
@@ -702,7 +723,7 @@ def design_modal(model=None, cfg=None, R=None, decomp=None):
     Parameters
     ----------
     model : object with ``M``, ``K``, ``dof_names`` (and optionally ``C``), optional
-        Default: ``quad_plant_sim.model.build_quad_model()``.
+        Default: the config's ``suspension`` (:func:`model_of`; the nominal quad).
     cfg : dict, optional
         The ``modal`` mapping of ``config/modal_design.yaml`` (default: that file).
     R : dict of str -> float or sequence, optional
@@ -716,8 +737,7 @@ def design_modal(model=None, cfg=None, R=None, decomp=None):
     """
     cfg = load_modal_config() if cfg is None else cfg
     if model is None and decomp is None:
-        from quad_plant_sim.model import build_quad_model
-        model = build_quad_model()
+        model = model_of(cfg)
     if decomp is None:
         decomp = modal_decomposition(model.M, model.K, model.dof_names, getattr(model, "C", None))
     fcfg = cfg["families"]

@@ -142,7 +142,8 @@ class StudyContext:
 
     Parameters
     ----------
-    model : suspension model (``M, K, C, G, dof_names``); default the nominal quad.
+    model : suspension model (``M, K, C, G, dof_names``); default the config's
+        ``suspension`` (the nominal quad).
     cfg : dict
         ``modal`` mapping of ``config/modal_design.yaml``; default that file.
     sensing : ndarray (6, 6), optional
@@ -156,8 +157,7 @@ class StudyContext:
     def __init__(self, model=None, cfg=None, sensing=None, osem_asd_at_f=None):
         self.cfg = modal.load_modal_config() if cfg is None else cfg
         if model is None:
-            from quad_plant_sim.model import build_quad_model
-            model = build_quad_model()
+            model = modal.model_of(self.cfg)
         self.model = model
         self.plant = plant_ss(model)
         self.stages = tuple(dict.fromkeys(n.split(".")[0] for n in model.dof_names))

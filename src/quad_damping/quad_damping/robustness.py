@@ -174,8 +174,11 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs):
     t0 = time.perf_counter()
     if model is None:
         from quad_plant_sim.model import build_quad_model
-        model = build_quad_model()
-    design = modal.design_modal(model) if design is None else design
+        model = build_quad_model() if design is None else None
+    if design is None:
+        design = modal.design_modal(model)
+    if model is None:
+        model = modal.model_of(design.cfg)
     ctrls = {"modal": design.closed_controller_ss(),
              "multimode": _default_multimode(fs) if multimode is None else multimode}
     geo = load_osem_geometry("quad_osems.yaml")
