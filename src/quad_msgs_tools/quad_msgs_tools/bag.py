@@ -491,6 +491,12 @@ class BagReader:
             L (the suite's JointState topics), a ``(k, L)`` uint8 array of them.
         """
         want = None if topics is None else set(topics)
+        if self.storage == "sqlite3" and self._reader is not None:
+            dbs = ([self._file] if getattr(self, "_file", None) is not None
+                   else sorted(self.path.glob("*.db3")))
+            if len(dbs) == 1:
+                yield from self._sqlite_batches(dbs[0], want)
+                return
         storages = self._mcap_storages()
         if storages is not None:
             try:
@@ -511,6 +517,46 @@ class BagReader:
                 block, n = {}, 0
         if block:
             yield {t: (np.asarray(a, dtype=np.int64), b) for t, (a, b) in block.items()}
+
+    def _sqlite_batches(self, db, want, block_ns=5_000_000_000):
+        """Blocks of ``block_ns`` log time: one indexed query each, grouped with numpy."""
+        from operator import itemgetter
+        con = sqlite3.connect(f"file:{db}?immutable=1", uri=True)
+        try:
+            names = dict(con.execute("SELECT id, name FROM topics").fetchall())
+            ids = sorted(i for i, n in names.items() if want is None or n in want)
+            if not ids:
+                return
+            lo, hi = con.execute("SELECT MIN(timestamp), MAX(timestamp) FROM messages").fetchone()
+            if lo is None:
+                return
+            sel = ",".join(str(int(i)) for i in ids)
+            all_ids = len(ids) == len(names)
+            q = ("SELECT topic_id, timestamp, data FROM messages WHERE timestamp >= ? AND "
+                 "timestamp < ?" + ("" if all_ids else f" AND topic_id IN ({sel})")
+                 + " ORDER BY timestamp")
+            get0, get1, get2 = itemgetter(0), itemgetter(1), itemgetter(2)
+            t = lo
+            while t <= hi:
+                rows = con.execute(q, (t, t + block_ns)).fetchall()
+                t += block_ns
+                if not rows:
+                    continue
+                k = len(rows)
+                tid = np.fromiter(map(get0, rows), dtype=np.int64, count=k)
+                ts = np.fromiter(map(get1, rows), dtype=np.int64, count=k)
+                data = list(map(get2, rows))
+                out = {}
+                for i in np.unique(tid):
+                    idx = np.flatnonzero(tid == i)
+                    raws = [data[idx[0]]] if idx.size == 1 else list(itemgetter(*idx.tolist())(data))
+                    out[names[int(i)]] = (ts[idx], raws)
+                yield out
+        except sqlite3.DatabaseError as exc:
+            self.truncated = True
+            self.problems.append(f"reading the database stopped early: {exc}")
+        finally:
+            con.close()
 
     def _mcap_storages(self):
         """rosbags MCAP storage readers usable by the chunk path, or None."""

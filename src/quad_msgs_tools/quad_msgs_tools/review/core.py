@@ -14,6 +14,7 @@ log time minus the latest ``log - stamp`` offset seen on ``osem`` (or ``truth``)
 """
 
 import bisect
+import itertools
 import json
 import math
 from collections import defaultdict
@@ -270,6 +271,8 @@ class Reviewer:
             raws = blocks[0]
         elif all(isinstance(b, np.ndarray) for b in blocks) and len({b.shape[1] for b in blocks}) == 1:
             raws = np.concatenate(blocks)
+        elif not any(isinstance(b, np.ndarray) for b in blocks):
+            raws = list(itertools.chain.from_iterable(blocks))
         else:
             raws = [bytes(r) if isinstance(r, np.ndarray) else r for b in blocks for r in b]
         stamps, vals, ok = dec.decode(raws)
