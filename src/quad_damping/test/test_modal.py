@@ -511,3 +511,15 @@ def test_registry_builds_modal_and_the_switcher_cross_fades_to_it(design):
     du = np.abs(np.diff(U[:, 0]))
     k0 = int(2 * fs)
     assert du[k0 - 2:k0 + 3].max() < 5 * np.median(du[k0 - 200:k0 - 2]) + 1e-12
+
+
+def test_triple_example_config_designs_a_stable_loop():
+    from quad_damping import robustness
+    cfg = modal.load_modal_config("modal_design_triple.yaml")
+    d = modal.design_modal(cfg=cfg)
+    assert d.decomp.n == 18 and d.damped_modes.size == 18
+    model = modal.model_of(cfg)
+    assert robustness.closed_loop_poles(model, d.closed_controller_ss()).real.max() < 0
+    # the paper's choice (two highest undamped) is unstable for this triple: spillover
+    d2 = modal.design_modal(model, dict(cfg, n_undamped=2))
+    assert robustness.closed_loop_poles(model, d2.closed_controller_ss()).real.max() > 0
