@@ -120,7 +120,8 @@ def test_bad_parameters_refused_at_start(tmp_path, ros_ctx):
 
 
 @pytest.mark.slow
-def test_console_script_stops_cleanly_on_sigint(tmp_path, ros_ctx, ros_domain):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_console_script_stops_cleanly_on_signal(tmp_path, ros_ctx, ros_domain, sig):
     bag = tmp_path / "cli"
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain))
     exe = os.path.join(os.path.dirname(sys.executable), "quad-record")
@@ -139,7 +140,7 @@ def test_console_script_stops_cleanly_on_sigint(tmp_path, ros_ctx, ros_domain):
             talker.osem.publish(m)
             time.sleep(0.002)
         spin_until(ex, lambda: False, 0.5)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         out, _ = proc.communicate(timeout=20)
     finally:
         if proc.poll() is None:
