@@ -101,6 +101,7 @@ _WRITER = textwrap.dedent("""
         m = array_to_jointstate(np.full(6, float(i)), OSEM_NAMES, stamp_ns=i * 1000, msg=m)
         w.write_message('/quad/osem', i * 1000, m)
         if i == 2000:
+            w.flush()                     # everything up to here must survive the kill
             print('ready', flush=True)
         i += 1
         if i % 100 == 0:
@@ -128,7 +129,7 @@ def test_killed_writer_stays_readable(tmp_path, storage):
         assert any("metadata.yaml is missing" in s for s in r.problems)
         vals = [jointstate_to_array(m, OSEM_NAMES)[0] for _t, _ts, m in r.messages()]
     n = len(vals)
-    assert n >= 2000
+    assert n >= 2001
     # every message up to the last complete one, in order, none invented
     assert vals == [float(i) for i in range(n)]
     notes = repair_bag(p)
