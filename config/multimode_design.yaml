@@ -71,6 +71,7 @@ design_inputs:
     sweep_min: 0.1                # N s/m (N m s/rad), lowest damping coefficient of the sweep
     sweep_max: 100000.0           # N s/m, highest
     sweep_points: 49              # count, log spaced
+    refine_points: 41             # count, dense grid between the best point's neighbours
     t_end_s: 300.0                # s, impulse-response horizon
     dt_s: 0.05                    # s
 

@@ -125,8 +125,8 @@ def velocity_design(model, dof, inputs=None, chain=False):
     Returns
     -------
     dict
-        ``optimum`` (the point of shortest settling, refined by a bounded scalar
-        minimisation in log c) and ``sweep`` (list of points).
+        ``optimum`` (the point of shortest settling, refined on a dense grid between
+        the neighbours of the best sweep point) and ``sweep`` (list of points).
     """
     inputs = inputs or load_inputs()
     v = inputs["velocity"]
@@ -139,14 +139,11 @@ def velocity_design(model, dof, inputs=None, chain=False):
     k = int(np.argmin(ts))
     lo, hi = cs[max(k - 1, 0)], cs[min(k + 1, len(cs) - 1)]
 
-    def f(logc):
-        return _velocity_point(plant, vel, math.exp(logc), float(v["t_end_s"]), float(v["dt_s"]), level)["settling_time_s"]
-
-    res = opt.minimize_scalar(f, bounds=(math.log(lo), math.log(hi)), method="bounded",
-                              options={"xatol": 1e-3})
-    best = _velocity_point(plant, vel, math.exp(res.x), float(v["t_end_s"]), float(v["dt_s"]), level)
-    if best["settling_time_s"] > sweep[k]["settling_time_s"]:
-        best = sweep[k]
+    # the settling time jumps where a peak of the response crosses the 2 % line, so the
+    # optimum is refined on a dense local grid (not by a derivative-based search)
+    fine = [_velocity_point(plant, vel, c, float(v["t_end_s"]), float(v["dt_s"]), level)
+            for c in np.geomspace(lo, hi, int(v.get("refine_points", 41)))]
+    best = min(fine + [sweep[k]], key=lambda p: p["settling_time_s"])
     return {"optimum": best, "sweep": sweep}
 
 
