@@ -40,7 +40,7 @@ __all__ = [
     "ModalDecomposition", "modal_decomposition", "dof_coupling_groups", "find_families",
     "damping_filter_module", "damping_filter_zpk", "damping_filter_tf", "mode_gain_for_damping",
     "design_estimator_gain", "FamilyDesign", "ModalDesign", "design_modal",
-    "load_modal_config", "model_of", "ModalController", "HybridController",
+    "load_modal_config", "validate_modal_config", "model_of", "ModalController", "HybridController",
     "make_modal_controller", "make_hybrid_controller",
 ]
 
@@ -477,6 +477,48 @@ def load_modal_config(path=None):
     return data["modal"]
 
 
+_REQUIRED = ("n_undamped", "filter", "target_decay_time_s", "max_damping_ratio", "families")
+
+
+def validate_modal_config(cfg):
+    """Check a ``modal`` design mapping; raise ``ValueError`` naming what is wrong.
+
+    Returns
+    -------
+    dict
+        ``cfg`` itself.
+    """
+    if not isinstance(cfg, dict):
+        raise ValueError(f"modal design config must be a mapping, got {type(cfg).__name__}")
+    missing = [k for k in _REQUIRED if k not in cfg]
+    if missing:
+        raise ValueError(f"modal design config lacks {missing}")
+    fams = cfg["families"]
+    if not isinstance(fams, dict) or not fams:
+        raise ValueError("modal design 'families' must be a non-empty mapping")
+    for name, spec in fams.items():
+        if not isinstance(spec, dict) or "dofs" not in spec or "R" not in spec:
+            raise ValueError(f"family {name!r} needs 'dofs' and 'R'")
+        dofs = list(spec["dofs"])
+        R = np.atleast_1d(np.asarray(spec["R"], dtype=float))
+        if R.size not in (1, len(dofs)):
+            raise ValueError(f"family {name!r}: R has {R.size} values for {len(dofs)} channels")
+        if not np.all(np.isfinite(R)) or np.any(R <= 0):
+            raise ValueError(f"family {name!r}: R must be finite and > 0, got {R.tolist()}")
+        tau = spec.get("target_decay_time_s")
+        if tau is not None and not (np.isfinite(float(tau)) and float(tau) > 0):
+            raise ValueError(f"family {name!r}: target_decay_time_s must be > 0, got {tau}")
+    if not isinstance(cfg["filter"], dict):
+        raise ValueError("modal design 'filter' must be a mapping of damping_filter_module keywords")
+    bad = set(cfg["filter"]) - {"lp_ratio", "lp_angle_deg", "notch_hz", "notch_depth", "notch_q"}
+    if bad:
+        raise ValueError(f"unknown filter keys {sorted(bad)}")
+    n = cfg["n_undamped"]
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        raise ValueError(f"n_undamped must be an integer >= 0, got {n!r}")
+    return cfg
+
+
 def model_of(cfg):
     """The suspension model a modal design config is for (its ``suspension`` entry).
 
@@ -735,7 +777,7 @@ def design_modal(model=None, cfg=None, R=None, decomp=None):
     -------
     ModalDesign
     """
-    cfg = load_modal_config() if cfg is None else cfg
+    cfg = validate_modal_config(load_modal_config() if cfg is None else cfg)
     if model is None and decomp is None:
         model = model_of(cfg)
     if decomp is None:

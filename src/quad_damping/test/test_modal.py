@@ -523,3 +523,19 @@ def test_triple_example_config_designs_a_stable_loop():
     # the paper's choice (two highest undamped) is unstable for this triple: spillover
     d2 = modal.design_modal(model, dict(cfg, n_undamped=2))
     assert robustness.closed_loop_poles(model, d2.closed_controller_ss()).real.max() > 0
+
+
+@pytest.mark.parametrize("edit,match", [
+    (lambda c: c.pop("families"), "lacks"),
+    (lambda c: c["families"]["L"].pop("R"), "needs 'dofs' and 'R'"),
+    (lambda c: c["families"]["TRP"].__setitem__("R", [1.0, 2.0]), "2 values for 3"),
+    (lambda c: c["families"]["V"].__setitem__("R", -1.0), "finite and > 0"),
+    (lambda c: c["families"]["V"].__setitem__("target_decay_time_s", 0.0), "target_decay"),
+    (lambda c: c["filter"].__setitem__("lp_angel_deg", 20), "unknown filter keys"),
+    (lambda c: c.__setitem__("n_undamped", -1), "n_undamped"),
+])
+def test_bad_design_config_is_rejected_with_a_reason(edit, match):
+    cfg = copy.deepcopy(modal.load_modal_config())
+    edit(cfg)
+    with pytest.raises(ValueError, match=match):
+        modal.design_modal(chain_model(), cfg)
