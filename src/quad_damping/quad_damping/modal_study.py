@@ -482,6 +482,8 @@ def add_subcommands(subparsers):
     r.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     r.add_argument("--json", action="store_true", help="print the result as JSON")
     r.add_argument("--plots", metavar="DIR", help="write Fig. 6 style pole maps to DIR")
+    r.add_argument("--multimode", default="interrupted",
+                   help="multi-mode law of the registry to compare (default interrupted)")
     r.set_defaults(func=run_robustness)
     return p, r
 
@@ -547,14 +549,21 @@ def run_robustness(args):
     if args.trials < 1:
         print(f"error: --trials must be >= 1, got {args.trials}", file=sys.stderr)
         return 2
-    res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots)
+    from quad_damping.laws import MULTIMODE_LAWS
+    if args.multimode not in MULTIMODE_LAWS + ("velocity",):
+        print(f"error: --multimode must be one of {MULTIMODE_LAWS + ('velocity',)}, "
+              f"got {args.multimode!r}", file=sys.stderr)
+        return 2
+    res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots,
+                               multimode_law=args.multimode)
     summary = robustness.summary(res)
     if args.json:
         print(json.dumps(_jsonable(summary), indent=1))
     else:
-        for test, by in summary.items():
-            if not isinstance(by, dict) or "modal" not in by:
-                continue
+        for test in ("parameter_variation", "sensing_errors"):
+            by = summary[test]
             print(f"{test}: modal {by['modal']['unstable']}/{by['modal']['trials']} unstable, "
-                  f"multi-mode {by['multimode']['unstable']}/{by['multimode']['trials']} unstable")
+                  f"multi-mode ({summary['multimode_law']}) {by['multimode']['unstable']}/"
+                  f"{by['multimode']['trials']} unstable")
+        print(f"nominal loops stable: {summary['nominal_stable']}; {summary['elapsed_s']:.1f} s")
     return 0

@@ -123,10 +123,6 @@ def registry_multimode_ss(law="interrupted", gain_state="damping"):
     return multimode_continuous_ss(_Channels(law, gain_state))
 
 
-def _default_multimode(fs):
-    return registry_multimode_ss("interrupted", "damping")
-
-
 def single_threaded_blas():
     """Context manager: BLAS/LAPACK on one thread (threadpoolctl).
 
@@ -139,7 +135,7 @@ def single_threaded_blas():
 
 
 def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=0.1,
-              plots=None, fs=256.0):
+              plots=None, fs=256.0, multimode_law="interrupted"):
     """Both robustness tests for both controllers.
 
     Parameters
@@ -152,9 +148,11 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
     design : ModalDesign, optional
         Nominal modal design (default :func:`quad_damping.modal.design_modal` of ``model``).
     multimode : tuple ``(A, B, C, D)``, optional
-        Continuous multi-mode controller (default the registry's interrupted law).
+        Continuous multi-mode controller (default the registry's ``multimode_law``).
     peak : float
         Sensing error peak (the paper: 0.1).
+    multimode_law : str
+        Registry law used when ``multimode`` is None (gain state 'damping').
     plots : str, optional
         Directory for the Fig. 6 style pole maps.
     fs : float
@@ -166,10 +164,10 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
         ``poles`` (nominal and per-trial arrays), ``unstable`` counts, ``elapsed_s``.
     """
     with single_threaded_blas():
-        return _run_study(trials, seed, model, design, multimode, peak, plots, fs)
+        return _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law)
 
 
-def _run_study(trials, seed, model, design, multimode, peak, plots, fs):
+def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law):
     from quad_plant_sim.osem import load_osem_geometry, uniform_matrix_error
     t0 = time.perf_counter()
     if model is None:
@@ -180,7 +178,8 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs):
     if model is None:
         model = modal.model_of(design.cfg)
     ctrls = {"modal": design.closed_controller_ss(),
-             "multimode": _default_multimode(fs) if multimode is None else multimode}
+             "multimode": (registry_multimode_ss(multimode_law, "damping") if multimode is None
+                           else multimode)}
     geo = load_osem_geometry("quad_osems.yaml")
     T = geo.euler_to_osem()
     res = {"trials": int(trials), "seed": int(seed), "poles": {}, "unstable": {},
@@ -203,6 +202,7 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs):
             res["max_real"][test][name] = mx
             res["unstable"][test][name] = int(np.sum(mx > STABILITY_TOL))
     res["nominal_stable"] = {k: bool(p.real.max() < STABILITY_TOL) for k, p in nominal.items()}
+    res["multimode_law"] = multimode_law if multimode is None else "given"
     res["elapsed_s"] = time.perf_counter() - t0
     if plots:
         import os
@@ -224,6 +224,7 @@ def summary(res):
                             "max_real_pole": float(np.max(res["max_real"][test][name]))}
                      for name, n in res["unstable"][test].items()}
     out["seed"] = res["seed"]
+    out["multimode_law"] = res.get("multimode_law")
     out["nominal_stable"] = res["nominal_stable"]
     out["elapsed_s"] = res["elapsed_s"]
     return out

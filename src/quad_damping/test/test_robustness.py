@@ -122,3 +122,16 @@ def test_registry_form_equals_the_built_controller():
                                                                 gain_state="damped"))
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x, y)
+
+
+def test_cli_robustness_text_and_bad_law(capsys):
+    import argparse
+    p = argparse.ArgumentParser()
+    ms.add_subcommands(p.add_subparsers(dest="cmd"))
+    args = p.parse_args(["robustness", "--trials", "2", "--multimode", "velocity"])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    assert "parameter_variation: modal" in out and "multi-mode (velocity)" in out
+    args = p.parse_args(["robustness", "--trials", "2", "--multimode", "modal"])
+    assert args.func(args) == 2
+    assert "--multimode must be one of" in capsys.readouterr().err
