@@ -44,3 +44,26 @@ def test_kick_response_matches_the_continuous_analysis(law):
     # damped: the last 5 s are below 3 % of the peak (2 % settling ~25 s in the design)
     peak = np.max(np.abs(x))
     assert np.max(np.abs(x[-int(5 * fs):])) < 0.03 * peak
+
+
+def test_switching_multimode_modal_hybrid_is_bumpless_with_ground_motion():
+    fs = 256.0
+    kw = dict(ground=True, sensor_noise=True, gain_state="damping", ramp_time_s=2.0, seed=3,
+              switch_at=[{"t_s": 12.0, "law": "modal"}, {"t_s": 24.0, "law": "hybrid"}])
+    res = closedloop.simulate("interrupted", 36.0, fs, kick={"dof": "L", "size": 1e-3}, **kw)
+    quiet = closedloop.simulate("interrupted", 36.0, fs, **kw)
+    assert [e["law"] for e in res.events if e["type"] == "switch"] == ["modal", "hybrid"]
+    d = res.drive
+    assert np.all(np.isfinite(d)) and np.max(np.abs(d)) < 1.0
+    step = np.max(np.abs(np.diff(d, axis=0)), axis=1)
+    typical = np.median(step)
+    for t_switch in (12.0, 24.0):
+        k = int(t_switch * fs)
+        # at and after the switch the drive changes no faster than it does anyway
+        assert step[k - 1:k + int(2 * fs)].max() < 20 * typical + 1e-9
+    # everything is linear and the noise streams are seeded: the difference of the two
+    # runs is the kick's response alone, which the three laws in turn damp out
+    x = res.channel("L3.L") - quiet.channel("L3.L")
+    peak = np.max(np.abs(x))
+    assert peak > 1e-6
+    assert np.max(np.abs(x[-int(2 * fs):])) < 0.05 * peak
