@@ -23,7 +23,8 @@ Parameters (read-only after start): ``bag_path`` (str, required), ``namespace``
 (target, default ``/quad``), ``source_topic`` (default: the bag's ``*/osem``), ``mode``
 (``timed`` | ``lockstep``), ``rate`` (> 0), ``loop`` (bool), ``lockstep_timeout_s``
 (> 0, s), ``publish_clock`` (bool), ``wait_for_subscriber`` (bool: start once ``osem``
-has a subscriber).
+has ``min_subscribers`` subscribers and, in lockstep, ``drive`` a publisher),
+``min_subscribers`` (int >= 1).
 """
 
 import argparse
@@ -81,9 +82,10 @@ class ReplayNode(Node):
         self.declare_parameter("lockstep_timeout_s", 1.0)
         self.declare_parameter("publish_clock", False)
         self.declare_parameter("wait_for_subscriber", True)
+        self.declare_parameter("min_subscribers", 1)
         p = {n: self.get_parameter(n).value for n in (
             "bag_path", "namespace", "source_topic", "mode", "rate", "loop",
-            "lockstep_timeout_s", "publish_clock", "wait_for_subscriber")}
+            "lockstep_timeout_s", "publish_clock", "wait_for_subscriber", "min_subscribers")}
         err = self._check(p)
         if err:
             raise ValueError(err)
@@ -112,6 +114,7 @@ class ReplayNode(Node):
         self.loop = bool(p["loop"])
         self.timeout_s = float(p["lockstep_timeout_s"])
         self.wait_for_subscriber = bool(p["wait_for_subscriber"])
+        self.min_subscribers = int(p["min_subscribers"])
         from sensor_msgs.msg import JointState
         ns = p["namespace"].rstrip("/")
         self._pub = self.create_publisher(JointState, f"{ns}/osem", _qos())
@@ -119,9 +122,10 @@ class ReplayNode(Node):
         if p["publish_clock"]:
             from rosgraph_msgs.msg import Clock
             self._clock_pub = self.create_publisher(Clock, "/clock", 10)
+        self._drive_topic = f"{ns}/drive"
         if self.mode == "lockstep":
-            self._drive_sub = self.create_subscription(JointState, f"{ns}/drive", self._on_drive,
-                                                       _qos(), raw=True)
+            self._drive_sub = self.create_subscription(JointState, self._drive_topic,
+                                                       self._on_drive, _qos(), raw=True)
         self.n_published = 0
         self.n_timeouts = 0
         self.n_loops = 0
@@ -152,6 +156,8 @@ class ReplayNode(Node):
             return f"rate must be > 0, got {p['rate']}"
         if not float(p["lockstep_timeout_s"]) > 0:
             return f"lockstep_timeout_s must be > 0, got {p['lockstep_timeout_s']}"
+        if int(p["min_subscribers"]) < 1:
+            return f"min_subscribers must be >= 1, got {p['min_subscribers']}"
         if not str(p["namespace"]).startswith("/"):
             return f"namespace must start with '/', got {p['namespace']!r}"
         return None
@@ -213,8 +219,12 @@ class ReplayNode(Node):
         if self.finished or self._next is None:
             return
         if not self._started:
-            if self.wait_for_subscriber and self._pub.get_subscription_count() == 0:
-                return
+            if self.wait_for_subscriber:
+                if self._pub.get_subscription_count() < self.min_subscribers:
+                    return
+                # lockstep needs someone to answer: wait for a drive publisher too
+                if self.mode == "lockstep" and self.count_publishers(self._drive_topic) < 1:
+                    return
             self._started = True
             self._t0_wall = time.monotonic()
             if self.mode == "lockstep":
@@ -269,6 +279,8 @@ def main(args=None):
     ap.add_argument("--lockstep-timeout", type=float, default=1.0, metavar="S")
     ap.add_argument("--publish-clock", action="store_true")
     ap.add_argument("--no-wait", action="store_true", help="start without waiting for a subscriber")
+    ap.add_argument("--subscribers", type=int, default=1,
+                    help="osem subscribers to wait for before starting (default 1)")
     ap.add_argument("--executor", choices=("events", "single"), default="events")
     ns = ap.parse_args(remove_ros_args(argv)[1:])
     overrides = [Parameter("bag_path", value=ns.bag), Parameter("namespace", value=ns.namespace),
@@ -276,7 +288,8 @@ def main(args=None):
                  Parameter("rate", value=float(ns.rate)), Parameter("loop", value=bool(ns.loop)),
                  Parameter("lockstep_timeout_s", value=float(ns.lockstep_timeout)),
                  Parameter("publish_clock", value=bool(ns.publish_clock)),
-                 Parameter("wait_for_subscriber", value=not ns.no_wait)]
+                 Parameter("wait_for_subscriber", value=not ns.no_wait),
+                 Parameter("min_subscribers", value=int(ns.subscribers))]
 
     def factory(context):
         return ReplayNode(context=context, parameter_overrides=overrides)
