@@ -83,6 +83,7 @@ class ModalDecomposition:
 
     @property
     def n(self):
+        """Number of generalised coordinates (and of modes)."""
         return len(self.dof_names)
 
     @property
@@ -581,6 +582,7 @@ class ModalDesign:
     # ---- bookkeeping
     @property
     def damped_modes(self):
+        """Indices of all damped modes (every family), ascending."""
         return np.sort(np.concatenate([f.modes for f in self.families.values()]))
 
     def summary(self):
@@ -857,6 +859,7 @@ class _RampView:
 
     @property
     def ramping(self):
+        """True while the owner's gains ramp."""
         return self._owner.ramping
 
 
@@ -930,6 +933,7 @@ class ModalController:
     # ---------------------------------------------------------------- inspection
     @property
     def n_states(self):
+        """Size of the controller state (estimators and filters of all its families)."""
         return self._A.shape[0]
 
     @property
@@ -944,6 +948,7 @@ class ModalController:
 
     @property
     def ramping(self):
+        """True while a gain change is being ramped in."""
         return self._left > 0
 
     def estimates(self):
@@ -1095,40 +1100,49 @@ class HybridController:
 
     @property
     def fs(self):
+        """Sample rate [Hz]."""
         return self.modal.fs
 
     @property
     def ramping(self):
+        """True while either part ramps its gains."""
         return self.modal.ramping or bool(self.multimode.bank.ramping)
 
     @property
     def euler_input(self):
+        """Last Euler-basis top-mass signals (6,) [m, rad]."""
         return self.modal.euler_input
 
     @property
     def faults(self):
+        """(6,) bool: channels held at the last sample (non-finite input)."""
         return self.modal.faults | np.asarray(self.multimode.faults, bool)
 
     @property
     def gain_state(self):
+        """Name of the gain state (None for explicit multipliers)."""
         return self.modal.gain_state
 
     def set_gain_state(self, gain_state, ramp_time_s=None, states=None):
+        """Ramp both parts to a gain state (name or six multipliers)."""
         g = _gain_vector(gain_state, states)      # validate once, before either changes
         self.multimode.set_gain_state(gain_state, ramp_time_s=ramp_time_s, states=states)
         self.modal.set_gain_state(g if not isinstance(gain_state, str) else gain_state,
                                   ramp_time_s=ramp_time_s, states=states)
 
     def set_overrides(self, overrides, ramp_time_s=None):
+        """Ramp both parts to new per-DOF override multipliers."""
         _gain_vector(overrides)
         self.multimode.set_overrides(overrides, ramp_time_s=ramp_time_s)
         self.modal.set_overrides(overrides, ramp_time_s=ramp_time_s)
 
     def settle_to(self, u_euler=None):
+        """Steady state of both parts for a constant Euler input."""
         self.modal.settle_to(u_euler)
         self.multimode.settle_to(u_euler)
 
     def reset(self):
+        """Zero both parts' states and the last output."""
         self.modal.reset()
         self.multimode.reset()
         self.euler_output = np.zeros(6)

@@ -178,6 +178,7 @@ class StudyContext:
         self.goal_s = float(st["decay_time_goal_s"])
 
     def family_dofs(self, family):
+        """Euler DOF indices (0..5) of a configured family."""
         return [DOFS.index(d) for d in self.cfg["families"][family]["dofs"]]
 
 
@@ -381,6 +382,7 @@ def _plt():
 
 
 def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
+    """Fig. 3: Bode plot of :func:`modal_loop_bode` for one mode, written to ``path``."""
     plt = _plt()
     f = np.geomspace(0.05, 100, 2000)
     L, k = modal_loop_bode(f_mode, zeta, f, shape)
@@ -398,6 +400,7 @@ def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
 
 
 def plot_sweep(path, report):
+    """Fig. 4: the cost terms of a family report against R, written to ``path``."""
     plt = _plt()
     sw = report["sweep"]
     R = [s["R"] if np.ndim(s["R"]) == 0 else s["R"][0] for s in sw]
@@ -449,6 +452,7 @@ def spectrum_at_test_mass(design, ctx, dof="L", f_hz=None):
 
 
 def plot_spectrum(path, spec, dof="L"):
+    """Fig. 5: the test-mass spectrum of :func:`spectrum_at_test_mass`, written to ``path``."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.5))
     f = spec["f"]

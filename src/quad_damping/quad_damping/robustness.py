@@ -114,6 +114,7 @@ class _Channels:
             self._ch[d] = (cascade, g * float(mult[i]))
 
     def continuous(self, dof):
+        """(Cascade, total gain) of one channel, as ``laws.Controller.continuous``."""
         return self._ch[dof]
 
 
