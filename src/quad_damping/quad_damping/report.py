@@ -253,6 +253,7 @@ def _study_multimode(ctx):
         how = "re-designed for every DOF and law"
     t_design = time.perf_counter() - t0
     doc = {"design_inputs": inputs, "designs": designs}
+    ctx["multimode_doc"] = doc          # the robustness study tests these same designs
     reports = mm.multimode_report(list(DOFS), doc, model=model, inputs=inputs, mimo=True)
     out = ctx["outdir"]
     figs = []
@@ -319,9 +320,19 @@ def _study_modal(ctx):
 
 def _study_robustness(ctx):
     from quad_damping import robustness
+    from quad_damping import laws
     out = ctx["outdir"]
+    law = "interrupted"             # the multi-mode law the suite's robustness study tests
+    doc = ctx.get("multimode_doc")
+    if doc is not None:
+        mm_ss = robustness.multimode_continuous_ss(laws.make_controller(law, 256.0, design=doc))
+        mm_from = (f"the {law} law of this report's multi-mode study "
+                   f"({'saved' if ctx['quick'] else 're-designed'} designs)")
+    else:
+        mm_ss = None
+        mm_from = f"the registry's {law} law (config/multimode_design.yaml; the multi-mode study did not run)"
     res = robustness.run_study(trials=ctx["trials"], seed=ctx["seed"], model=ctx["model"],
-                               design=ctx.get("modal_design"), plots=str(out))
+                               design=ctx.get("modal_design"), multimode=mm_ss, plots=str(out))
     summ = robustness.summary(res)
     figs = []
     for test in ("parameter_variation", "sensing_errors"):
@@ -331,17 +342,31 @@ def _study_robustness(ctx):
                              f"{test.replace('_', ' ')}: nominal (black) and {ctx['trials']} "
                              f"random trials (red)."))
     summ = dict(summ)
-    # how close to the axis each nominal loop is: context for the unstable counts
-    # (below 6 Hz: the band of the damped modes; the two undamped modes sit at Re ~ -1e-5 1/s)
-    band = 2 * np.pi * 6.0
-    least = {}
-    for k, p in res["poles"]["nominal"].items():
-        b = p[np.abs(p.imag) <= band]
-        q = b[int(np.argmax(b.real))]
-        least[k] = {"real_per_s": float(q.real), "frequency_hz": float(abs(q.imag) / (2 * np.pi))}
-    summ["nominal_least_damped_below_6hz"] = least
-    summ["multimode_controller"] = ("the registry's interrupted law (laws.make_controller('interrupted'), "
-                                    "designs saved in config/multimode_design.yaml)")
+    # Which mode goes unstable: the rightmost pole of every unstable trial, and the nominal
+    # pole nearest to it (how much margin that mode had to begin with).
+    tol = getattr(robustness, "STABILITY_TOL", 0.0)
+    culprits = {}
+    for test in ("parameter_variation", "sensing_errors"):
+        culprits[test] = {}
+        for name, poles in res["poles"][test].items():
+            nom = np.asarray(res["poles"]["nominal"][name])
+            fr, worst = [], None
+            for p in poles:
+                p = np.asarray(p)
+                q = p[int(np.argmax(p.real))]
+                if q.real > tol:
+                    fr.append(abs(q.imag) / (2 * np.pi))
+                    if worst is None or q.real > worst.real:
+                        worst = q
+            if worst is None:
+                culprits[test][name] = None
+                continue
+            j = int(np.argmin(np.abs(nom - worst)))
+            culprits[test][name] = {"frequency_hz_min": float(min(fr)), "frequency_hz_max": float(max(fr)),
+                                    "nominal_frequency_hz": float(abs(nom[j].imag) / (2 * np.pi)),
+                                    "nominal_real_per_s": float(nom[j].real)}
+    summ["unstable_poles"] = culprits
+    summ["multimode_controller"] = mm_from
     summ["modal_design_from"] = ("the modal study of this report" if ctx.get("modal_design") is not None
                                  else "config/modal_design.yaml (the modal study did not run)")
     summ["figures"] = figs
@@ -783,15 +808,14 @@ def _robustness_rows(ref, st):
         else:
             reason = (f"{expect}; differs from the paper. Not known why: the paper reports the count only. "
                       f"Largest real part of a closed-loop pole over the trials: {_fmt(mx, '1/s')}.")
-        least = (s.get("nominal_least_damped_below_6hz") or {}).get(ctrl) or {}
-        nom = least.get("real_per_s")
-        if n and _finite(nom):
-            fq = least.get("frequency_hz", float("nan"))
-            reason += (f" The nominal loop's least-damped pole below 6 Hz ({fq:.3g} Hz) is at Re(s) = "
-                       f"{nom:.3g} 1/s (1/e time {-1.0 / nom:.3g} s)"
-                       + (": that mode is barely damped even nominally, so a small perturbation can tip "
-                          "it over." if -1.0 / nom > 100.0 else ".") if nom < 0 else
-                       f" The nominal loop itself has a pole at Re(s) = {nom:.3g} 1/s ({fq:.3g} Hz).")
+        cul = ((s.get("unstable_poles") or {}).get(test) or {}).get(ctrl)
+        if n and cul:
+            lo, hi = cul["frequency_hz_min"], cul["frequency_hz_max"]
+            span = f"{lo:.3g} Hz" if abs(hi - lo) < 0.01 * hi else f"{lo:.3g}-{hi:.3g} Hz"
+            reason += (f" Unstable poles of the trials at {span}; the worst trial's is nearest the nominal "
+                       f"pole at {cul['nominal_frequency_hz']:.3g} Hz, Re(s) = {cul['nominal_real_per_s']:.3g} 1/s"
+                       + (f" (1/e time {-1.0 / cul['nominal_real_per_s']:.3g} s)" if cul["nominal_real_per_s"] < 0
+                          else "") + ".")
         if ctrl == "multimode" and n:
             reason += " Multi-mode controller tested: " + str(s.get("multimode_controller", "not recorded")) + "."
         if N != N0:
@@ -961,7 +985,8 @@ def _study_tables(name, res):
                              _fmt(v.get("max_real_pole"), "1/s")))
         return (_table(["test", "controller", "unstable", "largest Re(pole) over trials"], body, (2, 3))
                 + f"<p>Seed {_esc(res.get('seed'))}; nominal loops stable: {_esc(res.get('nominal_stable'))}; "
-                  f"modal controller from {_esc(res.get('modal_design_from'))}.</p>")
+                  f"modal controller from {_esc(res.get('modal_design_from'))}; multi-mode controller: "
+                  f"{_esc(res.get('multimode_controller'))}.</p>")
     return ""
 
 

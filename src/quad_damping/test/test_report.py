@@ -11,11 +11,8 @@ import json
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
-import numpy as np
 import pytest
-import yaml
 
 from quad_damping import report
 
@@ -86,8 +83,14 @@ def _results():
                                       "multimode": {"unstable": 0, "trials": 10, "max_real_pole": -0.01}},
               "sensing_errors": {"modal": {"unstable": 0, "trials": 10, "max_real_pole": -0.02},
                                  "multimode": {"unstable": 4, "trials": 10, "max_real_pole": 0.2}},
-              "nominal_least_damped_below_6hz": {"modal": {"real_per_s": -0.16, "frequency_hz": 3.4},
-                                                  "multimode": {"real_per_s": -3e-4, "frequency_hz": 0.467}},
+              "unstable_poles": {"parameter_variation": {"modal": {"frequency_hz_min": 3.3, "frequency_hz_max": 3.5,
+                                                                   "nominal_frequency_hz": 3.4,
+                                                                   "nominal_real_per_s": -0.16},
+                                                         "multimode": None},
+                                 "sensing_errors": {"modal": None,
+                                                    "multimode": {"frequency_hz_min": 5.6, "frequency_hz_max": 5.6,
+                                                                  "nominal_frequency_hz": 5.55,
+                                                                  "nominal_real_per_s": -0.01}}},
               "seed": 0, "nominal_stable": {"modal": True, "multimode": True}, "elapsed_s": 1.0,
               "modal_design_from": "test", "figures": []}
 
@@ -194,8 +197,9 @@ def test_differences_are_computed_from_the_results():
     sm = rows["robustness.sensing_errors.multimode"]
     assert sm["suite"] == "4/10" and "differs from the paper" in sm["reason"]
     assert "10 trials here" in sm["reason"]
-    assert "(0.467 Hz) is at Re(s) = -0.0003 1/s (1/e time 3.33e+03 s): that mode is barely damped" in sm["reason"]
-    assert "(3.4 Hz) is at Re(s) = -0.16 1/s (1/e time 6.25 s)." in pm["reason"]
+    assert ("Unstable poles of the trials at 5.6 Hz; the worst trial's is nearest the nominal pole at "
+            "5.55 Hz, Re(s) = -0.01 1/s (1/e time 100 s).") in sm["reason"]
+    assert "at 3.3-3.5 Hz; the worst trial's is nearest the nominal pole at 3.4 Hz, Re(s) = -0.16 1/s" in pm["reason"]
 
 
 def test_failed_study_rows_say_so_and_keep_the_paper_numbers():
