@@ -469,8 +469,8 @@ class Reviewer:
                 s = self.stats[(sig, state)] = RunningStats(x.shape[1])
             s.add(x[a:b])          # 'all' is merged from the states at the end
             if self.fs:
+                # 'all' is the average over every state's segments (merged at the end)
                 self._welch_feed((sig, state), t[a:b], x[a:b], dt)
-                self._welch_feed((sig, "all"), t[a:b], x[a:b], dt)
 
     def _welch_feed(self, key, t, x, dt):
         w = self.welch.get(key)
@@ -632,14 +632,21 @@ class Reviewer:
         f0 = self.cfg["welch"]["asd_at_hz"]
         req = self.cfg["requirements"]
         at, spectra = {}, {}
+        sums = {}
         for (sig, state), w in sorted(self.welch.items()):
             f, a = w.result()
             if f is None:
                 continue
             spectra[(sig, state)] = (f, a, w.n_segments)
+            acc = sums.setdefault(sig, [f, np.zeros_like(a), 0])
+            acc[1] += a ** 2 * w.n_segments
+            acc[2] += w.n_segments
+        for sig, (f, psd_sum, n) in sums.items():
+            spectra[(sig, "all")] = (f, np.sqrt(psd_sum / n), n)
+        for (sig, state), (f, a, nseg) in sorted(spectra.items()):
             i = int(np.argmin(np.abs(f - f0)))
             names = self._names_of(sig)
-            d = {"f_hz": float(f[i]), "n_segments": int(w.n_segments)}
+            d = {"f_hz": float(f[i]), "n_segments": int(nseg)}
             for j, n in enumerate(names):
                 d[n] = float(a[i, j])
                 lim = req["limits_at_10hz"].get(n)
