@@ -280,7 +280,7 @@ def main(argv=None):
     res = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                        "loadavg_start": os.getloadavg()},
            "settings": {"lockstep_steps": n_lock, "realtime_seconds": rt_s, "law": a.law,
-                        "executor": "events (spin_once loop)", "qos": "reliable, keep_last 50"}}
+                        "executor": "events (spin_once loop)", "qos": "reliable, keep_last 1000"}}
     for setup in ("processes", "single"):
         print(f"[bench_ros] bare ping-pong, {setup} ...", flush=True)
         res.setdefault("bare", {})[setup] = bare(setup, domain, n_lock, rt_s, RATES)

@@ -8,7 +8,7 @@ must agree to 1e-9 relative (in practice they agree to the last bit).
 import numpy as np
 import pytest
 
-from quad_msgs_tools.conventions import euler_channels
+from quad_msgs_tools.conventions import OSEM_NAMES, euler_channels
 from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, TopicLog, unique_domain_id
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -24,7 +24,9 @@ def ros_run(tmp_path, law, extra=()):
     domain = unique_domain_id(41)
     with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
         log = TopicLog(h.node("probe", namespace=NS))
+        # the probe's osem subscription is one of the two the simulator waits for
         log.joint_states("truth", euler_channels()).strings("events")
+        log.joint_states("osem", OSEM_NAMES).joint_states("drive", OSEM_NAMES, "effort")
         procs.start("damping", "quad_damping.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={law}",
             "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0", *extra])
@@ -40,9 +42,14 @@ def ros_run(tmp_path, law, extra=()):
         done = log.events("events", "run_complete")[0]
         assert done["missed_cycles"] == 0, "a lockstep miss breaks the equivalence"
         X, stamps = log.array("truth")
+        Y, _ = log.array("osem")
+        U, _ = log.array("drive")
+        sim_exit = procs.wait("sim", 60)          # exit_when_done: it ends by itself
         codes = procs.stop()
+        out = procs.output("sim")
+    assert sim_exit == 0, out
     assert codes == {"damping": 0, "sim": 0}
-    return X, stamps
+    return X, stamps, Y, U
 
 
 def offline_run(law, **kw):
@@ -58,13 +65,21 @@ def test_lockstep_equals_offline(tmp_path, law):
 
 
 def compare(tmp_path, law, extra=(), **offline):
-    X, stamps = ros_run(tmp_path, law, extra)
+    X, stamps, Y, U = ros_run(tmp_path, law, extra)
     n = int(round(DURATION * FS))
     assert X.shape == (n, 24)
     assert np.array_equal(stamps, np.round(np.arange(n) * 1e9 / FS).astype(np.int64))
     ref = offline_run(law, **offline)
     Xr = np.asarray(ref.truth)
     assert Xr.shape == X.shape
+    # where do the two first differ (reported if they do)
+    diff = np.flatnonzero(np.any(U != ref.drive, axis=1)) if U.shape == ref.drive.shape else [0]
+    first = int(diff[0]) if len(diff) else None
+    assert Y.shape == ref.osem.shape and U.shape == ref.drive.shape
+    np.testing.assert_allclose(Y, ref.osem, rtol=1e-9, atol=1e-9 * np.abs(ref.osem).max(),
+                               err_msg=f"osem differs; first drive difference at sample {first}")
+    np.testing.assert_allclose(U, ref.drive, rtol=1e-9, atol=1e-9 * np.abs(ref.drive).max(),
+                               err_msg=f"drive differs from sample {first}")
     names = euler_channels()
     for stage in ("L3", "M0"):
         for i, name in enumerate(names):

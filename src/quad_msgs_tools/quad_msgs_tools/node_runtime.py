@@ -59,11 +59,13 @@ def make_executor(kind="events", context=None):
     raise ValueError(f"unknown executor kind {kind!r}; expected one of {EXECUTOR_KINDS}")
 
 
-def sample_qos(depth=50):
+def sample_qos(depth=1000):
     """QoS of the per-sample topics (``osem``, ``drive``, ``truth``, wrench, ``/clock``).
 
-    Reliable, volatile, keep-last ``depth``: lockstep loses nothing, and a slow reader
-    (the recorder) holds at most ``depth`` samples instead of growing without bound.
+    Reliable, volatile, keep-last ``depth``: a reader that falls behind a fast lockstep
+    run (the recorder, a test probe) can lag by up to ``depth`` samples without losing
+    any -- with 50 a probe lost 14 % of the drives of a lockstep run -- and memory stays
+    bounded (about ``depth`` x 300 bytes per topic and reader).
     """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
