@@ -25,7 +25,6 @@ import json
 import time
 
 import numpy as np
-import scipy.linalg
 import scipy.optimize
 
 from quad_msgs_tools.conventions import DOFS

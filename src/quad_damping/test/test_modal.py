@@ -6,7 +6,6 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-import scipy.linalg
 import scipy.signal
 
 from quad_msgs_tools.conventions import DOFS, euler_channels
@@ -91,9 +90,10 @@ def test_filter_gain_is_the_papers_k_and_shape_shifts():
     assert np.all(np.isclose(np.abs(notch_z), 2 * np.pi * 10.0))   # notch stays at 10 Hz
     assert np.degrees(np.arcsin(-notch_z[0].real / abs(notch_z[0]))) == pytest.approx(2.866, abs=5e-3)
     # the 20 degrees of the text is available as an option
-    z20, p20, _ = modal.damping_filter_zpk(1.0, lp_angle_deg=20.0)
-    b20, a20 = np.real(np.poly(p20[:2]))[1], None
-    assert b20 == pytest.approx(2 * 2 * np.pi * 2.5 * np.sin(np.radians(20)))
+    _, p20, _ = modal.damping_filter_zpk(1.0, lp_angle_deg=20.0)
+    lp20 = np.real(np.poly(p20[:2]))            # the low-pass pair comes first
+    assert lp20[1] == pytest.approx(2 * 2 * np.pi * 2.5 * np.sin(np.radians(20)))
+    assert lp20[2] == pytest.approx((2 * np.pi * 2.5) ** 2)
 
 
 @pytest.mark.parametrize("kw", [dict(f_mode=0.0), dict(f_mode=-1.0), dict(f_mode=np.nan),
