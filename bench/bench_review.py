@@ -23,20 +23,23 @@ import time
 from pathlib import Path
 
 _CHILD = r"""
-import json, resource, sys, time
+import json, resource, statistics, sys, time
 t0 = time.perf_counter()
 from quad_msgs_tools.review import review_bag, write_report
 t_import = time.perf_counter() - t0
-t1 = time.perf_counter()
-res, rv = review_bag(sys.argv[1])
-t_review = time.perf_counter() - t1
+times = []
+for _ in range(int(sys.argv[3])):
+    t1 = time.perf_counter()
+    res, rv = review_bag(sys.argv[1])
+    times.append(time.perf_counter() - t1)
 rss_review = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 t2 = time.perf_counter()
 if sys.argv[2] != "-":
     write_report(res, rv, sys.argv[2])
 t_report = time.perf_counter() - t2
-print(json.dumps({"t_import_s": t_import, "t_review_s": t_review, "t_report_s": t_report,
-                  "rss_review_kib": rss_review,
+print(json.dumps({"t_import_s": t_import, "t_review_s": statistics.median(times),
+                  "t_review_best_s": min(times), "t_review_all_s": times,
+                  "t_report_s": t_report, "rss_review_kib": rss_review,
                   "rss_total_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
                   "duration_s": res["duration_s"], "n_messages": res["bag"]["message_count"],
                   "settling": res["settling"][:1], "problems": res["problems"]}))
@@ -49,6 +52,9 @@ def main(argv=None):
     ap.add_argument("--fs", type=float, default=512.0)
     ap.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     ap.add_argument("--keep", help="keep the bag and report in this directory")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="review the bag this many times; the median is reported (the 2 cores "
+                         "are shared, single timings vary by 2x)")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "review.json"))
     a = ap.parse_args(argv)
     from quad_msgs_tools.synth import synth_run
@@ -68,7 +74,7 @@ def main(argv=None):
     t_write = time.perf_counter() - t0
     size = sum(f.stat().st_size for f in bag.iterdir())
     report = work / "report"
-    out = subprocess.run([sys.executable, "-c", _CHILD, str(bag), str(report)],
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(bag), str(report), str(max(1, a.repeat))],
                          capture_output=True, text=True, timeout=1800)
     if out.returncode != 0:
         print(out.stderr, file=sys.stderr)
@@ -79,7 +85,10 @@ def main(argv=None):
         "bench": "review",
         "recorded_s": r["duration_s"], "fs_hz": a.fs, "storage": a.storage,
         "messages": r["n_messages"], "bag_bytes": size, "write_s": t_write,
-        "review_wall_s": r["t_review_s"], "report_wall_s": r["t_report_s"],
+        "review_wall_s": r["t_review_s"], "review_wall_best_s": r["t_review_best_s"],
+        "review_wall_all_s": r["t_review_all_s"], "report_wall_s": r["t_report_s"],
+        "throughput_best": r["duration_s"] / r["t_review_best_s"],
+        "load_average_1min": os.getloadavg()[0],
         "import_s": r["t_import_s"],
         "throughput_recorded_s_per_wall_s": thr,
         "throughput_incl_report": r["duration_s"] / (r["t_review_s"] + r["t_report_s"]),
@@ -97,8 +106,9 @@ def main(argv=None):
     Path(a.out).write_text(json.dumps(result, indent=2))
     print(f"bag: {r['duration_s']:.0f} s recorded at {a.fs:.0f} Hz, {r['n_messages']} messages, "
           f"{size / 1e6:.0f} MB ({a.storage}); written in {t_write:.1f} s")
-    print(f"review: {r['t_review_s']:.2f} s wall -> {thr:.0f}x real time "
-          f"({result['messages_per_s'] / 1e3:.0f} k msg/s); peak RSS {result['peak_rss_mb_review']:.0f} MB")
+    print(f"review (median of {len(r['t_review_all_s'])}): {r['t_review_s']:.2f} s wall -> {thr:.0f}x real time "
+          f"({result['messages_per_s'] / 1e3:.0f} k msg/s; best {result['throughput_best']:.0f}x); "
+          f"peak RSS {result['peak_rss_mb_review']:.0f} MB; load average {result['load_average_1min']:.1f}")
     print(f"report: {r['t_report_s']:.1f} s more; peak RSS with report "
           f"{result['peak_rss_mb_with_report']:.0f} MB")
     print(f"targets (>= 200x, < 500 MB): {'met' if result['meets_targets'] else 'NOT met'}")
