@@ -574,10 +574,12 @@ class ModalDesign:
     raw (gain-state 1) Euler force demand (6,).
     """
 
-    def __init__(self, decomp, families, cfg):
+    def __init__(self, decomp, families, cfg, coupling_groups=None):
         self.decomp = decomp
         self.families = families          # dict name -> FamilyDesign
         self.cfg = cfg
+        #: Euler DOF kinds the model's M and K couple (:func:`dof_coupling_groups`).
+        self.coupling_groups = coupling_groups
 
     # ---- bookkeeping
     @property
@@ -586,17 +588,18 @@ class ModalDesign:
         return np.sort(np.concatenate([f.modes for f in self.families.values()]))
 
     def summary(self):
-        """JSON-friendly description of the design."""
-        out = {}
+        """JSON-friendly description: ``{"coupling_groups": [...], "families": {...}}``."""
+        fams = {}
         for name, f in self.families.items():
-            out[name] = {
+            fams[name] = {
                 "modes_hz": [round(float(x), 5) for x in self.decomp.frequencies_hz[f.modes]],
                 "channels": [DOFS[c] for c in f.channels],
                 "R": [float(r) for r in f.R],
                 "zeta": [float(z) for z in f.zeta],
                 "k": [float(k) for k in f.k],
             }
-        return out
+        groups = None if self.coupling_groups is None else ["/".join(g) for g in self.coupling_groups]
+        return {"coupling_groups": groups, "families": fams}
 
     def with_R(self, R_by_family):
         """A copy with new measurement weights for some families (observer redesigned)."""
@@ -610,7 +613,7 @@ class ModalDesign:
                                        _q_weight(self.decomp, old.modes, self.cfg.get("Q_states", "both")), Rv)
             fams[name] = FamilyDesign(old.name, old.modes, old.channels, Rv, old.zeta, old.k,
                                       old.Am, old.Bm, old.Cm, Lm)
-        return ModalDesign(self.decomp, fams, self.cfg)
+        return ModalDesign(self.decomp, fams, self.cfg, self.coupling_groups)
 
     # ---- state space
     def filter_module(self, family, j):
@@ -813,7 +816,9 @@ def design_modal(model=None, cfg=None, R=None, decomp=None):
                         np.zeros((channels.size, m))])
         Lm = design_estimator_gain(Am, Cm, _q_weight(decomp, modes, cfg.get("Q_states", "both")), Rv)
         fams[name] = FamilyDesign(name, modes, channels, Rv, zeta, k, Am, Bm, Cm, Lm)
-    return ModalDesign(decomp, fams, cfg)
+    groups = (dof_coupling_groups(model.M, model.K, model.dof_names)
+              if model is not None else None)
+    return ModalDesign(decomp, fams, cfg, groups)
 
 
 # --------------------------------------------------------------------------------------

@@ -539,3 +539,14 @@ def test_bad_design_config_is_rejected_with_a_reason(edit, match):
     edit(cfg)
     with pytest.raises(ValueError, match=match):
         modal.design_modal(chain_model(), cfg)
+
+
+def test_design_summary(design):
+    s = design.summary()
+    assert s["coupling_groups"] == ["L/T/R/P", "V", "Y"]
+    assert sorted(s["families"]) == ["L", "TRP", "V", "Y"]
+    L = s["families"]["L"]
+    assert L["channels"] == ["L"] and len(L["k"]) == len(L["zeta"]) == len(L["modes_hz"]) == 4
+    assert all(0 < z <= 0.2 for f in s["families"].values() for z in f["zeta"])
+    # lower modes get higher damping ratios
+    assert all(np.all(np.diff(f["zeta"]) <= 0) for f in s["families"].values())
