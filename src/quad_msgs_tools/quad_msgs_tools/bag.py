@@ -288,9 +288,8 @@ def _storage_file(path):
     files = sorted(p.glob("*.mcap")) + sorted(p.glob("*.db3"))
     if not files:
         raise BagError(f"{p} is not a rosbag2: no metadata.yaml and no .mcap or .db3 file")
-    if len(files) > 1:
-        # split bags need metadata.yaml; without it take the first file, say so
-        return ("mcap" if files[0].suffix == ".mcap" else "sqlite3"), files[0]
+    # split bags need metadata.yaml; without it only the first file is read (the
+    # reader says so)
     return ("mcap" if files[0].suffix == ".mcap" else "sqlite3"), files[0]
 
 
@@ -344,6 +343,11 @@ class BagReader:
             self.problems.append("metadata.yaml is missing (writer did not close: crash "
                                  "or kill?); reading the storage file directly")
         self.storage, self._file = _storage_file(self.path)
+        if self.path.is_dir():
+            n_files = len(list(self.path.glob("*.mcap")) + list(self.path.glob("*.db3")))
+            if n_files > 1:
+                self.problems.append(f"{n_files} storage files but no usable metadata.yaml: "
+                                     f"reading only {self._file.name}")
         if self.storage == "sqlite3":
             try:
                 self._reader = Reader(self._file)

@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from quad_msgs_tools.bag import BagReader
+from quad_msgs_tools.bag import BagError, BagReader
 from quad_msgs_tools.conventions import OSEM_NAMES
 from quad_msgs_tools.messages import array_to_jointstate, json_to_string, jointstate_to_array, string_to_json
 from quad_msgs_tools.node_runtime import make_executor, spin_until
@@ -117,6 +117,11 @@ def test_bad_parameters_refused_at_start(tmp_path, ros_ctx):
             RecorderNode(context=ctx, parameter_overrides=[
                 Parameter("bag_path", value=str(tmp_path / "y")), Parameter("topics", value=["nope"])])
         assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+        (tmp_path / "z").mkdir()
+        (tmp_path / "z" / "keep.txt").write_text("mine")
+        with pytest.raises(BagError, match="exists already"):
+            RecorderNode(context=ctx, parameter_overrides=[Parameter("bag_path", value=str(tmp_path / "z"))])
+        assert (tmp_path / "z" / "keep.txt").read_text() == "mine"     # nothing overwritten
 
 
 @pytest.mark.slow
