@@ -159,3 +159,35 @@ def test_truncated_mcap_file(tmp_path):
         got = [jointstate_to_array(m, OSEM_NAMES)[0] for _t, _ts, m in r.messages()]
         assert r.truncated and any("ends inside a record" in s for s in r.problems)
     assert got == [float(i) for i in range(2000)]
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_batches_equal_messages(tmp_path, storage):
+    """The fast block reader (MCAP chunk index / SQLite time blocks) yields exactly what the
+    message-by-message reader does: same topics, log times and bytes, in time order."""
+    from quad_msgs_tools.synth import synth_run
+    p = tmp_path / "b"
+    synth_run(p, duration_s=12.0, fs=256.0, storage=storage, kicks=((2.0, "L", 1e-6),),
+              flush_period_s=0.05)
+    with BagReader(p) as r:
+        ref = {}
+        for topic, t_ns, data in r.messages(raw=True):
+            ref.setdefault(topic, []).append((t_ns, bytes(data)))
+        got = {}
+        last_block_start = -1
+        for block in r.batches():
+            starts = []
+            for topic, (logs, raws) in block.items():
+                assert len(logs) == len(raws)
+                rows = [bytes(x) for x in raws]    # (k, L) matrix rows or bytes
+                got.setdefault(topic, []).extend(zip(logs.tolist(), rows))
+                starts.append(int(logs.min()))
+            assert min(starts) >= last_block_start
+            last_block_start = min(starts)
+        assert got.keys() == ref.keys()
+        for topic in ref:
+            assert got[topic] == ref[topic], topic
+        # topic filter
+        only = [b for b in r.batches(topics=["/quad/events"])]
+        assert all(set(b) == {"/quad/events"} for b in only)
+        assert sum(len(b["/quad/events"][1]) for b in only) == len(ref["/quad/events"])
