@@ -56,11 +56,12 @@ def test_switching_multimode_modal_hybrid_is_bumpless_with_ground_motion():
     d = res.drive
     assert np.all(np.isfinite(d)) and np.max(np.abs(d)) < 1.0
     step = np.max(np.abs(np.diff(d, axis=0)), axis=1)
-    typical = np.median(step)
     for t_switch in (12.0, 24.0):
         k = int(t_switch * fs)
-        # at and after the switch the drive changes no faster than it does anyway
-        assert step[k - 1:k + int(2 * fs)].max() < 20 * typical + 1e-9
+        # during the 2 s cross-fade the drive changes per sample no faster than in the
+        # 2 s before it (a step at the switch would stand out by orders of magnitude)
+        before = step[k - int(2 * fs):k - 1].max()
+        assert step[k - 1:k + int(2 * fs)].max() < 3 * before
     # everything is linear and the noise streams are seeded: the difference of the two
     # runs is the kick's response alone, which the three laws in turn damp out
     x = res.channel("L3.L") - quiet.channel("L3.L")
