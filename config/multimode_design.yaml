@@ -56,7 +56,8 @@ design_inputs:
     stages: [3, 4, 5]             # numbers of pole/zero pair stages tried in turn (paper: up to 5)
     max_evaluations: 80           # per start, count
     gain_scan_points: 12          # count, coarse log scan of the gain (1e-2 .. 1e5) for the start
-    start_pole_scales: [0.5, 0.7, 1.0]  # pole-frequency scales tried in that scan (dimensionless)
+    start_pole_scales: [0.6, 0.8, 0.9, 1.0]  # pole-frequency scales tried in that scan (dimensionless)
+    starts: 2                     # count, Nelder-Mead runs from the best scan points (distinct scales)
     stage_gain: 0.05              # add a stage only while it lowers the cost by >= 5 % (fraction)
     max_pole_hz: 40.0             # Hz, low-pass poles kept below this (realisable at 256 Hz)
     t_end_s: 200.0                # s, impulse-response horizon of the settling metric
@@ -93,7 +94,7 @@ generated_utc: '2026-12-12'
 designs:
   simple:
     L:
-      gain: 15.388
+      gain: 20.078
       modules:
       - name: simple
         zeros: [0.04]
@@ -102,151 +103,153 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.0489, 3.0]
-        - [9.3346, 3.0]
-        - [9.3346, 3.0]
-        - [9.3346, 3.0]
+        - [9.2954, 3.0]
+        - [9.5889, 3.0]
+        - [9.5889, 3.0]
+        - [9.5889, 3.0]
+        - [9.5889, 3.0]
         poles:
-        - [4.8696, 1.9125]
-        - [5.6812, 2.8688]
-        - [6.2493, 4.4626]
-        - [6.6551, 5.7376]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 4
-      scales: [0.8116, 0.95251, 0.63751]
-      metrics: {phase_margin_deg: 92.836, top_ugf_hz: 5.35981, gain_margin_db: 76.2575, noise_at_10hz: 8.93616e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.44968e-05, stable: true, settling_time_s: 173.862,
-        decay_time_s: 50.1334}
-    T:
-      gain: 21.874
-      modules:
-      - name: simple
-        zeros: [0.04]
-        poles: [40.0]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [8.2931, 3.0]
-        - [8.555, 3.0]
-        - [8.555, 3.0]
-        poles:
-        - [4.311, 1.6205]
-        - [5.0295, 2.4307]
-        - [5.5324, 3.7811]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [0.7185, 0.87296, 0.54016]
-      metrics: {phase_margin_deg: 156.385, top_ugf_hz: 5.65636, gain_margin_db: 68.0089, noise_at_10hz: 1.32996e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91646e-05, stable: true, settling_time_s: 199.879,
-        decay_time_s: 65.8956}
-    V:
-      gain: 6.0286
-      modules:
-      - name: simple
-        zeros: [0.04]
-        poles: [40.0]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.3426, 3.0]
-        - [9.6377, 3.0]
-        - [9.6377, 3.0]
-        - [9.6377, 3.0]
-        poles:
-        - [5.1753, 2.7799]
-        - [6.0379, 4.1699]
-        - [6.6416, 6.4865]
-        - [7.0729, 8.3398]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 4
-      scales: [0.86255, 0.98344, 0.92665]
-      metrics: {phase_margin_deg: 31.0382, top_ugf_hz: 4.59201, gain_margin_db: 1.55124, noise_at_10hz: 8.76035e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.76108e-05, stable: true, settling_time_s: 107.035,
-        decay_time_s: 49.9502}
-    R:
-      gain: 0.012488
-      modules:
-      - name: simple
-        zeros: [0.04]
-        poles: [40.0]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [11.49, 3.0]
-        - [11.853, 3.0]
-        - [11.853, 3.0]
-        poles:
-        - [3.9383, 5.2142]
-        - [4.5946, 7.8212]
-        - [5.0541, 12.166]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [0.65638, 1.2095, 1.7381]
-      metrics: {phase_margin_deg: 38.3561, top_ugf_hz: 5.48502, gain_margin_db: 12.7428, noise_at_10hz: 2.10533e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91645e-05, stable: true, settling_time_s: 153.69,
-        decay_time_s: 144.319}
-    P:
-      gain: 0.27215
-      modules:
-      - name: simple
-        zeros: [0.04]
-        poles: [40.0]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.5661, 3.0]
-        - [9.8682, 3.0]
-        - [9.8682, 3.0]
-        poles:
-        - [6.3913, 1.4998]
-        - [7.4565, 2.2497]
-        - [8.2022, 3.4996]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [1.0652, 1.007, 0.49994]
-      metrics: {phase_margin_deg: 34.2187, top_ugf_hz: 4.64116, gain_margin_db: 1.49675, noise_at_10hz: 8.82441e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0200936, stable: true, settling_time_s: 27.2728,
-        decay_time_s: 7.06734}
-    Y:
-      gain: 1.224
-      modules:
-      - name: simple
-        zeros: [0.04]
-        poles: [40.0]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.4961, 3.0]
-        - [9.796, 3.0]
-        - [9.796, 3.0]
-        - [9.796, 3.0]
-        - [9.796, 3.0]
-        poles:
-        - [6.2149, 1.1616]
-        - [7.2507, 1.7424]
-        - [7.9758, 2.7103]
-        - [8.4937, 3.4847]
-        - [8.908, 4.2591]
+        - [5.159, 1.5994]
+        - [6.0188, 2.3992]
+        - [6.6207, 3.732]
+        - [7.0506, 4.7983]
+        - [7.3945, 5.8646]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [1.0358, 0.99959, 0.38719]
-      metrics: {phase_margin_deg: 30.073, top_ugf_hz: 4.05204, gain_margin_db: 2.82684, noise_at_10hz: 8.56587e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.146123, stable: true, settling_time_s: 22.649,
-        decay_time_s: 6.84355}
+      scales: [0.85983, 0.97846, 0.53314]
+      metrics: {phase_margin_deg: 167.171, top_ugf_hz: 6.22703, gain_margin_db: 14.0367, noise_at_10hz: 6.68282e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.48441e-05, stable: true, settling_time_s: 131.435,
+        decay_time_s: 38.7511}
+    T:
+      gain: 202.37
+      modules:
+      - name: simple
+        zeros: [0.04]
+        poles: [40.0]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.9386, 3.0]
+        - [10.252, 3.0]
+        - [10.252, 3.0]
+        poles:
+        - [14.588, 0.6]
+        - [17.02, 0.9]
+        - [18.722, 1.4]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [2.4314, 1.0462, 0.2]
+      metrics: {phase_margin_deg: 77.2229, top_ugf_hz: 62.0807, gain_margin_db: null, noise_at_10hz: 8.71126e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91365e-05, stable: true, settling_time_s: 46.0641,
+        decay_time_s: 44.4578}
+    V:
+      gain: 10.187
+      modules:
+      - name: simple
+        zeros: [0.04]
+        poles: [40.0]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.9383, 3.0]
+        - [10.252, 3.0]
+        - [10.252, 3.0]
+        - [10.252, 3.0]
+        - [10.252, 3.0]
+        poles:
+        - [5.4439, 1.9375]
+        - [6.3513, 2.9063]
+        - [6.9864, 4.5209]
+        - [7.44, 5.8126]
+        - [7.803, 7.1042]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 5
+      scales: [0.90732, 1.0461, 0.64584]
+      metrics: {phase_margin_deg: 177.339, top_ugf_hz: 6.69288, gain_margin_db: 9.74638, noise_at_10hz: 9.02684e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.65495e-05, stable: true, settling_time_s: 65.4485,
+        decay_time_s: 29.7486}
+    R:
+      gain: 0.020376
+      modules:
+      - name: simple
+        zeros: [0.04]
+        poles: [40.0]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [14.235, 3.0]
+        - [14.684, 3.0]
+        - [14.684, 3.0]
+        poles:
+        - [2.7268, 5.1331]
+        - [3.1812, 7.6996]
+        - [3.4994, 11.977]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [0.45446, 1.4984, 1.711]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 7.97503e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91365e-05, stable: true, settling_time_s: 7.13076,
+        decay_time_s: 1.56417}
+    P:
+      gain: 0.28623
+      modules:
+      - name: simple
+        zeros: [0.04]
+        poles: [40.0]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.7859, 3.0]
+        - [10.095, 3.0]
+        - [10.095, 3.0]
+        poles:
+        - [6.4863, 1.3548]
+        - [7.5673, 2.0322]
+        - [8.324, 3.1613]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [1.081, 1.0301, 0.45161]
+      metrics: {phase_margin_deg: 31.5023, top_ugf_hz: 4.54085, gain_margin_db: 1.98113, noise_at_10hz: 8.66748e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0259535, stable: true, settling_time_s: 27.3247,
+        decay_time_s: 6.85104}
+    Y:
+      gain: 1.2061
+      modules:
+      - name: simple
+        zeros: [0.04]
+        poles: [40.0]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.7456, 3.0]
+        - [10.053, 3.0]
+        - [10.053, 3.0]
+        - [10.053, 3.0]
+        poles:
+        - [6.275, 1.1574]
+        - [7.3208, 1.7361]
+        - [8.0529, 2.7006]
+        - [8.5758, 3.4722]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 4
+      scales: [1.0458, 1.0258, 0.3858]
+      metrics: {phase_margin_deg: 30.3023, top_ugf_hz: 3.96531, gain_margin_db: 3.2432, noise_at_10hz: 8.78757e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.143743, stable: true, settling_time_s: 22.9315,
+        decay_time_s: 6.95686}
   truncated:
     L:
-      gain: 21.608
+      gain: 30.52
       modules:
       - name: truncated
         zeros: [0.04]
@@ -255,24 +258,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.3315, 3.0]
-        - [9.6262, 3.0]
-        - [9.6262, 3.0]
-        - [9.6262, 3.0]
+        - [9.7677, 3.0]
+        - [10.076, 3.0]
+        - [10.076, 3.0]
+        - [10.076, 3.0]
+        - [10.076, 3.0]
         poles:
-        - [5.2706, 3.1504]
-        - [6.149, 4.7256]
-        - [6.7639, 7.351]
-        - [7.2031, 9.4513]
+        - [5.5568, 2.0524]
+        - [6.483, 3.0786]
+        - [7.1313, 4.789]
+        - [7.5943, 6.1573]
+        - [7.9648, 7.5256]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [0.87843, 0.98226, 1.0501]
-      metrics: {phase_margin_deg: 81.8252, top_ugf_hz: 6.7037, gain_margin_db: 5.40647, noise_at_10hz: 8.73121e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.3024e-05, stable: true, settling_time_s: 130.077,
-        decay_time_s: 37.1807}
+      stages: 5
+      scales: [0.92614, 1.0282, 0.68414]
+      metrics: {phase_margin_deg: 102.178, top_ugf_hz: 6.97464, gain_margin_db: 5.0432, noise_at_10hz: 9.13897e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.25827e-05, stable: true, settling_time_s: 94.2445,
+        decay_time_s: 26.9483}
     T:
-      gain: 35.945
+      gain: 28.577
       modules:
       - name: truncated
         zeros: [0.04]
@@ -281,48 +286,48 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [6.7469, 3.0]
-        - [6.96, 3.0]
-        - [6.96, 3.0]
+        - [5.5288, 3.0]
+        - [5.7034, 3.0]
+        - [5.7034, 3.0]
+        - [5.7034, 3.0]
         poles:
-        - [4.4261, 2.5841]
-        - [5.1638, 3.8762]
-        - [5.6801, 6.0296]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [0.73768, 0.7102, 0.86137]
-      metrics: {phase_margin_deg: 148.458, top_ugf_hz: 5.66409, gain_margin_db: null, noise_at_10hz: 9.67997e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91642e-05, stable: true, settling_time_s: 147.756,
-        decay_time_s: 42.454}
-    V:
-      gain: 9.3745
-      modules:
-      - name: truncated
-        zeros: [0.04]
-        poles: [40.0, 3.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [10.542, 3.0]
-        - [10.875, 3.0]
-        - [10.875, 3.0]
-        - [10.875, 3.0]
-        poles:
-        - [5.4224, 3.8415]
-        - [6.3262, 5.7622]
-        - [6.9588, 8.9634]
-        - [7.4107, 11.524]
+        - [3.9848, 3.1311]
+        - [4.6489, 4.6966]
+        - [5.1138, 7.3059]
+        - [5.4458, 9.3933]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.90374, 1.1097, 1.2805]
-      metrics: {phase_margin_deg: 35.9161, top_ugf_hz: 6.98499, gain_margin_db: 1.82761, noise_at_10hz: 6.95896e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.71717e-05, stable: true, settling_time_s: 69.069,
-        decay_time_s: 33.8342}
+      scales: [0.66413, 0.58198, 1.0437]
+      metrics: {phase_margin_deg: 163.213, top_ugf_hz: 5.59642, gain_margin_db: null, noise_at_10hz: 1.93423e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91641e-05, stable: true, settling_time_s: 181.726,
+        decay_time_s: 51.9513}
+    V:
+      gain: 2.4484
+      modules:
+      - name: truncated
+        zeros: [0.04]
+        poles: [40.0, 3.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [10.022, 3.0]
+        - [10.338, 3.0]
+        - [10.338, 3.0]
+        poles:
+        - [5.7656, 2.4188]
+        - [6.7265, 3.6282]
+        - [7.3991, 5.6438]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [0.96093, 1.0549, 0.80626]
+      metrics: {phase_margin_deg: 32.3277, top_ugf_hz: 4.25, gain_margin_db: 8.81943, noise_at_10hz: 6.92458e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.76666e-05, stable: true, settling_time_s: 199.968,
+        decay_time_s: 131.702}
     R:
-      gain: 0.0065474
+      gain: 0.0013465
       modules:
       - name: truncated
         zeros: [0.04]
@@ -331,22 +336,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7363, 3.0]
-        - [10.044, 3.0]
-        - [10.044, 3.0]
+        - [13.567, 3.0]
+        - [13.995, 3.0]
+        - [13.995, 3.0]
+        - [13.995, 3.0]
+        - [13.995, 3.0]
         poles:
-        - [5.926, 5.7165]
-        - [6.9136, 8.5748]
-        - [7.605, 13.339]
+        - [3.2948, 3.0525]
+        - [3.8439, 4.5788]
+        - [4.2283, 7.1225]
+        - [4.5029, 9.1575]
+        - [4.7226, 11.193]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.98766, 1.0249, 1.9055]
-      metrics: {phase_margin_deg: 30.3431, top_ugf_hz: 5.47378, gain_margin_db: 16.4108, noise_at_10hz: 8.93935e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91641e-05, stable: true, settling_time_s: .inf,
-        decay_time_s: 113.78}
+      stages: 5
+      scales: [0.54913, 1.4281, 1.0175]
+      metrics: {phase_margin_deg: 62.0751, top_ugf_hz: 3.9008, gain_margin_db: 7.36851, noise_at_10hz: 1.09777e-21,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91641e-05, stable: true, settling_time_s: 6.91379,
+        decay_time_s: 2.36651}
     P:
-      gain: 0.27746
+      gain: 0.27977
       modules:
       - name: truncated
         zeros: [0.04]
@@ -355,22 +364,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6004, 3.0]
-        - [9.9035, 3.0]
-        - [9.9035, 3.0]
+        - [9.0661, 3.0]
+        - [9.3524, 3.0]
+        - [9.3524, 3.0]
         poles:
-        - [6.6539, 3.9018]
-        - [7.7629, 5.8527]
-        - [8.5392, 9.1041]
+        - [6.441, 3.8]
+        - [7.5145, 5.7]
+        - [8.2659, 8.8667]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.109, 1.0106, 1.3006]
-      metrics: {phase_margin_deg: 107.396, top_ugf_hz: 7.41834, gain_margin_db: null, noise_at_10hz: 8.51381e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.02703, stable: true, settling_time_s: 28.4195,
-        decay_time_s: 7.28059}
+      scales: [1.0735, 0.95433, 1.2667]
+      metrics: {phase_margin_deg: 79.1594, top_ugf_hz: 6.93885, gain_margin_db: null, noise_at_10hz: 8.38785e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0353267, stable: true, settling_time_s: 27.602,
+        decay_time_s: 7.23296}
     Y:
-      gain: 1.4885
+      gain: 1.5799
       modules:
       - name: truncated
         zeros: [0.04]
@@ -379,23 +388,23 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.1011, 3.0]
-        - [9.3885, 3.0]
-        - [9.3885, 3.0]
+        - [9.5825, 3.0]
+        - [9.8851, 3.0]
+        - [9.8851, 3.0]
         poles:
-        - [5.9316, 2.716]
-        - [6.9202, 4.074]
-        - [7.6123, 6.3374]
+        - [6.1262, 2.6725]
+        - [7.1472, 4.0087]
+        - [7.8619, 6.2358]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.98861, 0.95801, 0.90534]
-      metrics: {phase_margin_deg: 81.8328, top_ugf_hz: 6.14287, gain_margin_db: null, noise_at_10hz: 8.6505e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.117965, stable: true, settling_time_s: 20.5223,
-        decay_time_s: 6.15765}
+      scales: [1.021, 1.0087, 0.89083]
+      metrics: {phase_margin_deg: 96.5633, top_ugf_hz: 6.46746, gain_margin_db: null, noise_at_10hz: 8.86177e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0941606, stable: true, settling_time_s: 19.7695,
+        decay_time_s: 5.88268}
   interrupted:
     L:
-      gain: 0.21822
+      gain: 55.648
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -404,24 +413,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.1008, 3.0]
-        - [9.3882, 3.0]
-        - [9.3882, 3.0]
-        - [9.3882, 3.0]
+        - [9.7076, 3.0]
+        - [10.014, 3.0]
+        - [10.014, 3.0]
+        - [10.014, 3.0]
         poles:
-        - [5.1903, 4.0541]
-        - [6.0554, 6.0811]
-        - [6.6609, 9.4595]
-        - [7.0935, 12.162]
+        - [5.3145, 2.6485]
+        - [6.2003, 3.9727]
+        - [6.8203, 6.1797]
+        - [7.2632, 7.9454]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.86506, 0.95798, 1.3514]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.79097e-23,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -2.34779e-06, stable: true, settling_time_s: 199.989,
-        decay_time_s: 4416.12}
+      scales: [0.88575, 1.0219, 0.88282]
+      metrics: {phase_margin_deg: 92.1193, top_ugf_hz: 6.71342, gain_margin_db: 6.23622, noise_at_10hz: 8.84158e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.1999e-05, stable: true, settling_time_s: 75.8926,
+        decay_time_s: 20.6321}
     T:
-      gain: 0.042717
+      gain: 0.0055366
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -430,22 +439,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.274, 3.0]
-        - [9.5669, 3.0]
-        - [9.5669, 3.0]
+        - [10.325, 3.0]
+        - [10.651, 3.0]
+        - [10.651, 3.0]
         poles:
-        - [4.2348, 2.8899]
-        - [4.9406, 4.3348]
-        - [5.4346, 6.7431]
+        - [6.2694, 3.6789]
+        - [7.3143, 5.5184]
+        - [8.0457, 8.5842]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.70579, 0.97621, 0.96329]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 1.15907e-23,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: 3.2649e-08, stable: false, settling_time_s: .inf,
+      scales: [1.0449, 1.0868, 1.2263]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.61408e-23,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: 1.50232e-09, stable: false, settling_time_s: .inf,
         decay_time_s: .inf}
     V:
-      gain: 5.5079
+      gain: 6.8856
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -454,22 +463,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7208, 3.0]
-        - [10.028, 3.0]
-        - [10.028, 3.0]
+        - [9.9961, 3.0]
+        - [10.312, 3.0]
+        - [10.312, 3.0]
+        - [10.312, 3.0]
+        - [10.312, 3.0]
         poles:
-        - [5.8113, 2.4647]
-        - [6.7799, 3.697]
-        - [7.4579, 5.7509]
+        - [5.1347, 3.5219]
+        - [5.9905, 5.2829]
+        - [6.5896, 8.2178]
+        - [7.0175, 10.566]
+        - [7.3598, 12.914]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.96856, 1.0232, 0.82155]
-      metrics: {phase_margin_deg: 37.1595, top_ugf_hz: 4.24822, gain_margin_db: 12.7472, noise_at_10hz: 8.87601e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.77078e-05, stable: true, settling_time_s: .inf,
-        decay_time_s: 88.8401}
+      stages: 5
+      scales: [0.85579, 1.0522, 1.174]
+      metrics: {phase_margin_deg: 30.0828, top_ugf_hz: 6.67111, gain_margin_db: 0.827418, noise_at_10hz: 4.00606e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75572e-05, stable: true, settling_time_s: 150.605,
+        decay_time_s: 67.6793}
     R:
-      gain: 0.18143
+      gain: 0.14405
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -478,22 +491,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.296, 3.0]
-        - [10.621, 3.0]
-        - [10.621, 3.0]
+        - [9.3366, 3.0]
+        - [9.6314, 3.0]
+        - [9.6314, 3.0]
+        - [9.6314, 3.0]
         poles:
-        - [4.4729, 2.9016]
-        - [5.2184, 4.3525]
-        - [5.7402, 6.7705]
+        - [4.5394, 2.5218]
+        - [5.2959, 3.7827]
+        - [5.8255, 5.8843]
+        - [6.2038, 7.5655]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.74548, 1.0838, 0.96721]
-      metrics: {phase_margin_deg: 62.4302, top_ugf_hz: 5.74973, gain_margin_db: 18.641, noise_at_10hz: 7.79216e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 199.938,
-        decay_time_s: 106.219}
+      stages: 4
+      scales: [0.75656, 0.9828, 0.84061]
+      metrics: {phase_margin_deg: 38.5863, top_ugf_hz: 5.88627, gain_margin_db: 3.78856, noise_at_10hz: 2.01113e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 199.957,
+        decay_time_s: 132.834}
     P:
-      gain: 0.37265
+      gain: 0.38665
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -502,22 +517,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [7.8358, 3.0]
-        - [8.0832, 3.0]
-        - [8.0832, 3.0]
+        - [9.7331, 3.0]
+        - [10.04, 3.0]
+        - [10.04, 3.0]
         poles:
-        - [5.7972, 4.8879]
-        - [6.7634, 7.3318]
-        - [7.4398, 11.405]
+        - [6.831, 5.5443]
+        - [7.9695, 8.3164]
+        - [8.7665, 12.937]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.96621, 0.82482, 1.6293]
-      metrics: {phase_margin_deg: 45.234, top_ugf_hz: 3.35765, gain_margin_db: 0.403386, noise_at_10hz: 8.71831e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.000367751, stable: true, settling_time_s: 31.2134,
-        decay_time_s: 7.94301}
+      scales: [1.1385, 1.0245, 1.8481]
+      metrics: {phase_margin_deg: 65.4054, top_ugf_hz: 7.28478, gain_margin_db: null, noise_at_10hz: 8.97344e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0485505, stable: true, settling_time_s: 31.128,
+        decay_time_s: 7.82242}
     Y:
-      gain: 1.6619
+      gain: 2.879
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -537,12 +552,12 @@ designs:
         gain_at_hz: 0.0
       stages: 3
       scales: [1.0, 1.0, 1.0]
-      metrics: {phase_margin_deg: 29.0698, top_ugf_hz: 3.38543, gain_margin_db: 4.92147, noise_at_10hz: 3.90629e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.11471, stable: true, settling_time_s: 29.4864,
-        decay_time_s: 8.71761}
+      metrics: {phase_margin_deg: 126.283, top_ugf_hz: 6.71743, gain_margin_db: null, noise_at_10hz: 6.76141e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.123036, stable: true, settling_time_s: 22.5604,
+        decay_time_s: 6.30557}
   resonant:
     L:
-      gain: 4.4774
+      gain: 41.18
       modules:
       - name: resonant
         zeros:
@@ -553,22 +568,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6779, 3.0]
-        - [9.9835, 3.0]
-        - [9.9835, 3.0]
+        - [9.6077, 3.0]
+        - [9.9111, 3.0]
+        - [9.9111, 3.0]
+        - [9.9111, 3.0]
+        - [9.9111, 3.0]
         poles:
-        - [6.2452, 1.2703]
-        - [7.2861, 1.9055]
-        - [8.0147, 2.9641]
+        - [5.5343, 2.0787]
+        - [6.4567, 3.1181]
+        - [7.1024, 4.8504]
+        - [7.5636, 6.2362]
+        - [7.9325, 7.622]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [1.0409, 1.0187, 0.42345]
-      metrics: {phase_margin_deg: 44.5914, top_ugf_hz: 3.40985, gain_margin_db: 15.9091, noise_at_10hz: 8.88703e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -9.60565e-06, stable: true, settling_time_s: .inf,
-        decay_time_s: 349.614}
+      stages: 5
+      scales: [0.92238, 1.0113, 0.69291]
+      metrics: {phase_margin_deg: 140.943, top_ugf_hz: 6.75811, gain_margin_db: 6.60175, noise_at_10hz: 8.73468e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.29139e-05, stable: true, settling_time_s: 115.315,
+        decay_time_s: 37.593}
     T:
-      gain: 40.366
+      gain: 0.0044074
       modules:
       - name: resonant
         zeros:
@@ -579,22 +598,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [7.4043, 3.0]
-        - [7.6381, 3.0]
-        - [7.6381, 3.0]
+        - [10.544, 3.0]
+        - [10.877, 3.0]
+        - [10.877, 3.0]
         poles:
-        - [4.4816, 2.6484]
-        - [5.2285, 3.9726]
-        - [5.7514, 6.1797]
+        - [6.3262, 3.6898]
+        - [7.3806, 5.5347]
+        - [8.1186, 8.6095]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.74693, 0.7794, 0.88281]
-      metrics: {phase_margin_deg: 123.867, top_ugf_hz: 5.71412, gain_margin_db: null, noise_at_10hz: 3.07995e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 199.438,
-        decay_time_s: 83.3472}
+      scales: [1.0544, 1.1099, 1.2299]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 6.1561e-23,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: 7.36817e-10, stable: false, settling_time_s: .inf,
+        decay_time_s: .inf}
     V:
-      gain: 8.5213
+      gain: 0.39986
       modules:
       - name: resonant
         zeros:
@@ -605,24 +624,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.9442, 3.0]
-        - [10.258, 3.0]
-        - [10.258, 3.0]
-        - [10.258, 3.0]
+        - [10.538, 3.0]
+        - [10.87, 3.0]
+        - [10.87, 3.0]
+        - [10.87, 3.0]
         poles:
-        - [5.723, 8.1792]
-        - [6.6768, 12.269]
-        - [7.3445, 19.085]
-        - [7.8214, 24.538]
+        - [3.5486, 4.3296]
+        - [4.1401, 6.4943]
+        - [4.5541, 10.102]
+        - [4.8498, 12.989]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.95383, 1.0468, 2.7264]
-      metrics: {phase_margin_deg: 45.6063, top_ugf_hz: 7.37458, gain_margin_db: 2.0901, noise_at_10hz: 9.14044e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.68442e-05, stable: true, settling_time_s: 137.244,
-        decay_time_s: 59.1776}
+      scales: [0.59144, 1.1092, 1.4432]
+      metrics: {phase_margin_deg: 30.6801, top_ugf_hz: 4.50972, gain_margin_db: 2.24237, noise_at_10hz: 1.6091e-21,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75269e-05, stable: true, settling_time_s: 81.2066,
+        decay_time_s: 28.9237}
     R:
-      gain: 0.0063012
+      gain: 0.090368
       modules:
       - name: resonant
         zeros:
@@ -633,22 +652,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.249, 3.0]
-        - [10.573, 3.0]
-        - [10.573, 3.0]
+        - [8.4753, 3.0]
+        - [8.7429, 3.0]
+        - [8.7429, 3.0]
+        - [8.7429, 3.0]
         poles:
-        - [5.789, 3.5846]
-        - [6.7538, 5.3768]
-        - [7.4292, 8.364]
+        - [4.426, 2.2239]
+        - [5.1637, 3.3359]
+        - [5.6801, 5.1891]
+        - [6.0489, 6.6717]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.96483, 1.0788, 1.1949]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.13283e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 199.961,
-        decay_time_s: 129.14}
+      stages: 4
+      scales: [0.73767, 0.89213, 0.7413]
+      metrics: {phase_margin_deg: 60.0995, top_ugf_hz: 5.71763, gain_margin_db: 10.1649, noise_at_10hz: 4.98882e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91643e-05, stable: true, settling_time_s: 199.968,
+        decay_time_s: 186.664}
     P:
-      gain: 0.44006
+      gain: 0.42985
       modules:
       - name: resonant
         zeros:
@@ -659,22 +680,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.2352, 3.0]
-        - [9.5269, 3.0]
-        - [9.5269, 3.0]
+        - [8.6328, 3.0]
+        - [8.9055, 3.0]
+        - [8.9055, 3.0]
         poles:
-        - [6.5477, 2.9195]
-        - [7.6389, 4.3793]
-        - [8.4028, 6.8122]
+        - [6.1948, 3.1749]
+        - [7.2272, 4.7624]
+        - [7.95, 7.4081]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0913, 0.97213, 0.97317]
-      metrics: {phase_margin_deg: 30.6218, top_ugf_hz: 4.08676, gain_margin_db: 1.503, noise_at_10hz: 8.74572e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.00300234, stable: true, settling_time_s: 31.0061,
-        decay_time_s: 8.68301}
+      scales: [1.0325, 0.90872, 1.0583]
+      metrics: {phase_margin_deg: 38.512, top_ugf_hz: 6.15833, gain_margin_db: null, noise_at_10hz: 8.8586e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0267402, stable: true, settling_time_s: 31.1348,
+        decay_time_s: 8.86241}
     Y:
-      gain: 2.218
+      gain: 2.104
       modules:
       - name: resonant
         zeros:
@@ -685,72 +706,72 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5201, 3.0]
-        - [9.8208, 3.0]
-        - [9.8208, 3.0]
+        - [9.8314, 3.0]
+        - [10.142, 3.0]
+        - [10.142, 3.0]
         poles:
-        - [6.1145, 2.5488]
-        - [7.1335, 3.8232]
-        - [7.8469, 5.9471]
+        - [6.2159, 2.8751]
+        - [7.2519, 4.3126]
+        - [7.9771, 6.7086]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0191, 1.0021, 0.84959]
-      metrics: {phase_margin_deg: 55.5795, top_ugf_hz: 5.94778, gain_margin_db: null, noise_at_10hz: 8.53189e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.127996, stable: true, settling_time_s: 18.7218,
-        decay_time_s: 5.7598}
+      scales: [1.036, 1.0349, 0.95837]
+      metrics: {phase_margin_deg: 110.659, top_ugf_hz: 6.76733, gain_margin_db: null, noise_at_10hz: 8.89711e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.124252, stable: true, settling_time_s: 19.631,
+        decay_time_s: 6.07711}
   velocity:
     L:
-      gain: 798.01
+      gain: 794.33
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 22.5021, decay_time_s: 5.18674}
+      metrics: {settling_time_s: 22.5021, decay_time_s: 5.19572}
     T:
-      gain: 676.92
+      gain: 678.03
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 42.1305, decay_time_s: 38.4948}
+      metrics: {settling_time_s: 42.1305, decay_time_s: 38.4876}
     V:
-      gain: 877.03
+      gain: 878.52
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 10.5012, decay_time_s: 1.57953}
+      metrics: {settling_time_s: 10.5013, decay_time_s: 1.57779}
     R:
-      gain: 19.246
+      gain: 19.11
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 10.6629, decay_time_s: 2.5536}
+      metrics: {settling_time_s: 10.6638, decay_time_s: 2.56887}
     P:
-      gain: 1.1048
+      gain: 1.106
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 24.1998, decay_time_s: 6.2486}
+      metrics: {settling_time_s: 24.1998, decay_time_s: 6.24301}
     Y:
-      gain: 12.588
+      gain: 12.589
       modules:
       - name: velocity
         zeros: [0.0]
         poles: [50.0]
         gain: 1.0
         gain_at_hz: null
-      metrics: {settling_time_s: 11.543, decay_time_s: 3.87375}
+      metrics: {settling_time_s: 11.543, decay_time_s: 3.87403}

@@ -228,6 +228,12 @@ class _Channel:
         out["decay_time_s"] = tau
         return out
 
+    def noise_limited_gain(self, cascade):
+        """Gain at which the 10 Hz noise reaches the limit x margin (open-loop estimate)."""
+        K10 = abs(cascade.freqresp([self.fn])[0])
+        per_gain = abs(self.P10[1]) * K10 * self.noise
+        return self.limit * self.margin / per_gain if per_gain > 0 else math.inf
+
     def cost(self, met):
         if not met["stable"]:
             return 1e4 * (1.0 + met["max_real_pole"])
@@ -283,37 +289,47 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
                 return lowpass_module(inputs, 3), (1.0, 1.0, 1.0)
             return _lp_from_x(inputs, stages, x, max_pole)
 
-        # coarse scan of gain x pole-frequency scale for a deterministic start point
-        best0 = (math.inf, 0.0, 0.0)
+        # coarse scan of gain x pole-frequency scale for deterministic start points
+        starts = []
         for la in ([0.0] if fixed_lp else [math.log(a) for a in o.get("start_pole_scales", [1.0])]):
             c0 = Cascade([lawm, lp_of(np.array([la, 0.0, 0.0]))[0]])
-            for g in gains:
+            # the 10 Hz noise grows in proportion to the gain (loop gain << 1 there), so
+            # the gain that just meets the limit is known in closed form: try it and a
+            # few fractions of it besides the coarse log scan
+            g_noise = ch.noise_limited_gain(c0)
+            extra = [g_noise * x for x in (1.0, 0.6, 0.35, 0.2)] if math.isfinite(g_noise) else []
+            best_la = (math.inf, 0.0, la)
+            for g in list(gains) + extra:
                 cst = ch.cost(ch.evaluate(c0, g))
-                if cst < best0[0]:
-                    best0 = (cst, math.log(g), la)
-        g0, la0 = best0[1], best0[2]
-        c0 = Cascade([lawm, lp_of(np.array([la0, 0.0, 0.0]))[0]])
-        if fixed_lp:
-            res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg))),
-                                      bounds=(g0 - 1.2, g0 + 1.2), method="bounded",
-                                      options={"xatol": 1e-3})
-            x = np.array([res.x, 0.0, 0.0, 0.0])
-        else:
-            def f(x):
-                lp, _ = lp_of(x[1:])
-                return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0])))
-            x0 = np.array([g0, la0, 0.0, 0.0])
-            simplex = np.vstack([x0] + [x0 + d for d in np.diag([0.5, 0.15, 0.1, 0.3])])
-            res = opt.minimize(f, x0, method="Nelder-Mead",
-                               options={"maxfev": int(o["max_evaluations"]), "xatol": 1e-3,
-                                        "fatol": 1e-3, "initial_simplex": simplex})
-            x = res.x
-        lp, scales = lp_of(x[1:])
-        gain = _r(math.exp(x[0]))
-        casc = Cascade([lawm, lp])
-        met = ch.evaluate(casc, gain)
-        return {"gain": gain, "lp": lp, "scales": [_r(s) for s in scales], "stages": stages,
-                "metrics": met, "cost": ch.cost(met)}
+                if cst < best_la[0]:
+                    best_la = (cst, math.log(g), la)
+            starts.append(best_la)
+        starts.sort(key=lambda t: t[0])
+        results = []
+        for cst0, g0, la0 in starts[: 1 if fixed_lp else int(o.get("starts", 2))]:
+            c0 = Cascade([lawm, lp_of(np.array([la0, 0.0, 0.0]))[0]])
+            if fixed_lp:
+                res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg))),
+                                          bounds=(g0 - 1.2, g0 + 1.2), method="bounded",
+                                          options={"xatol": 1e-3})
+                x = np.array([res.x, 0.0, 0.0, 0.0])
+            else:
+                def f(x):
+                    lp, _ = lp_of(x[1:])
+                    return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0])))
+                x0 = np.array([g0, la0, 0.0, 0.0])
+                simplex = np.vstack([x0] + [x0 + d for d in np.diag([0.5, 0.15, 0.1, 0.3])])
+                res = opt.minimize(f, x0, method="Nelder-Mead",
+                                   options={"maxfev": int(o["max_evaluations"]), "xatol": 1e-3,
+                                            "fatol": 1e-3, "initial_simplex": simplex})
+                x = res.x
+            lp, scales = lp_of(x[1:])
+            gain = _r(math.exp(x[0]))
+            casc = Cascade([lawm, lp])
+            met = ch.evaluate(casc, gain)
+            results.append({"gain": gain, "lp": lp, "scales": [_r(s) for s in scales],
+                            "stages": stages, "metrics": met, "cost": ch.cost(met)})
+        return min(results, key=lambda r: r["cost"])
 
     if law == "interrupted" and dof == "Y":
         best = run(3, fixed_lp=True)
