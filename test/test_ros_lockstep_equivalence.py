@@ -30,6 +30,9 @@ def ros_run(tmp_path, law, extra=()):
         procs.start("damping", "quad_damping.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={law}",
             "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0", *extra])
+        # the probe must hear the damping node before the run starts (no lost drives)
+        assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
+            procs.output("damping")
         procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
             "-p", f"seed:={SEED}", "-p", f"duration_s:={DURATION}",

@@ -368,4 +368,10 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
                     print(f"[quad] {node.get_name()}: shutdown hook failed: {exc}",
                           file=sys.stderr)
         shutdown_context(executor, nodes, context)
+        # The nodes are gone and the process is about to exit; rclpy's shutdown may have
+        # put Python's default SIGINT handler back, and a late stop signal would then end
+        # the process with KeyboardInterrupt (exit -2) instead of the clean 0.
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda *_: None)
     return code

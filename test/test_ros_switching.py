@@ -1,0 +1,149 @@
+"""Runtime law switching in a running multi-process system, through the parameter service.
+
+Simulator and damping node run as separate processes in lockstep; this test process
+switches multimode (interrupted) -> modal -> hybrid -> off at set simulated times with
+``AsyncParameterClient``, and first tries invalid values (unknown law, negative ramp,
+non-finite gain), which must be rejected with a reason and leave the node as it was.
+
+Drive step at a switch. During a cross-fade the drive is ``u = (1 - a) u_old + a u_new``;
+the step the switch itself adds to a sample is ``|a[k] - a[k-1]| |u_new - u_old|`` (an
+abrupt switch: the whole ``|u_new - u_old|`` at once), while the rest of the drive's
+change is each law's own motion. Lockstep runs are deterministic, so ``u_old`` and
+``u_new`` are recomputed here from the OSEM samples the ROS run recorded: the law stack
+is replayed up to the switch, then run on without the switch and with an immediate one.
+``a`` is then read off the ROS drive itself (least squares per sample) -- it must rise
+monotonically from 0 to 1 -- and the largest step must stay below 1 % of each coil's
+drive rms. The whole ROS drive must also equal the offline closed loop with the same
+switches (``quad_damping.closedloop.simulate``), to 1e-9.
+"""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock
+
+from quad_msgs_tools.conventions import OSEM_NAMES
+from quad_msgs_tools.node_runtime import sample_qos
+from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, TopicLog, unique_domain_id
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+FS = 256.0
+NS = "/sw"
+RAMP = 2.0
+SCHEDULE = [(12.0, "modal"), (24.0, "hybrid"), (36.0, "off")]
+DURATION = 44.0
+START_LAW = "interrupted"
+
+
+def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path):
+    domain = unique_domain_id(51)
+    with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
+        probe = h.node("probe", namespace=NS)
+        log = TopicLog(probe).joint_states("drive", OSEM_NAMES, "effort").strings("events")
+        log.joint_states("osem", OSEM_NAMES)
+        clock = {"t": 0.0}
+
+        def on_clock(m):
+            clock["t"] = m.clock.sec + 1e-9 * m.clock.nanosec
+        probe.create_subscription(Clock, "/clock", on_clock, sample_qos())
+        client = AsyncParameterClient(probe, "damping")
+        procs.start("damping", "quad_damping.damping_node", ros_args=[
+            "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={START_LAW}",
+            "-p", f"ramp_time_s:={RAMP}", "-p", "use_sim_time:=true",
+            "-p", "output_limit_n:=100.0"])
+        # the probe must hear the damping node before the run starts (no lost drives)
+        assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
+            procs.output("damping")
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+            "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
+            "-p", "seed:=5", "-p", f"duration_s:={DURATION}", "-p", "kicks:=['1.0:L:1e-3', '1.0:Y:1e-4']",
+            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "exit_when_done:=true"])
+        assert client.wait_for_services(timeout_sec=60), procs.output("damping")
+
+        def call(fut):
+            return h.call(fut, 20.0)
+
+        # --- invalid values while running: rejected with a reason, nothing changes
+        assert h.spin_until(lambda: clock["t"] >= 4.0, 120), procs.output("sim")
+        for name, value, match in [("control_law", "pid", "unknown control_law"),
+                                   ("ramp_time_s", -1.0, "ramp_time_s"),
+                                   ("gain.L", math.nan, "gain.L"),
+                                   ("gain.Y", math.inf, "gain.Y")]:
+            res = call(client.set_parameters([Parameter(name, value=value)]))
+            assert not res.results[0].successful
+            assert match in res.results[0].reason
+        got = call(client.get_parameters(["control_law", "ramp_time_s", "gain.L", "gain.Y"]))
+        assert [v.string_value for v in got.values[:1]] == [START_LAW]
+        assert [v.double_value for v in got.values[1:]] == [RAMP, 1.0, 1.0]
+
+        # --- the switch sequence at set simulated times
+        answers = []
+        for t_switch, law in SCHEDULE:
+            assert h.spin_until(lambda: clock["t"] >= t_switch, 120), procs.output("sim")
+            res = call(client.set_parameters([Parameter("control_law", value=law)]))
+            assert res.results[0].successful, res.results[0].reason
+            answers.append(law)
+        assert h.spin_until(lambda: log.events("events", "run_complete"), 120)
+        h.spin_for(0.5)
+        assert log.events("events", "run_complete")[0]["missed_cycles"] == 0
+        U, stamps = log.array("drive")
+        Y, _ = log.array("osem")
+        switches = log.events("events", "law_switch")
+        procs.wait("sim", 60)                     # exit_when_done: it ends by itself
+        codes = procs.stop()
+    assert codes == {"damping": 0, "sim": 0}
+    assert [(e["from"], e["to"]) for e in switches] == [
+        (START_LAW, "modal"), ("modal", "hybrid"), ("hybrid", "off")]
+    n = int(DURATION * FS)
+    assert U.shape == (n, 6) and np.all(np.isfinite(U))
+    rms = U[: int(SCHEDULE[-1][0] * FS)].std(axis=0)
+    assert np.all(rms > 0)
+    # the switch was applied from the first sample after the last one the node had seen
+    ks = [int(round(e["t"] * FS)) + 1 for e in switches]
+    laws = [law for _, law in SCHEDULE]
+
+    def offline(n_switches):
+        from quad_damping import closedloop
+        return closedloop.simulate(
+            START_LAW, DURATION, FS, seed=5, gain_state="damping",
+            kick=[{"dof": "L", "size": 1e-3, "t_s": 1.0}, {"dof": "Y", "size": 1e-4, "t_s": 1.0}],
+            switch_at=[{"t_s": k / FS, "law": law, "ramp_time_s": RAMP}
+                       for k, law in zip(ks[:n_switches], laws[:n_switches])]).drive
+
+    full = offline(3)
+    np.testing.assert_allclose(U, full, rtol=0, atol=1e-9 * np.abs(full).max())
+
+    from quad_damping.switching import LawSwitcher
+    sw = LawSwitcher(fs=FS, ramp_time_s=RAMP, law=START_LAW, gain_state="damping")
+    n_fade = int(round(RAMP * FS))
+    n_pre = n_fade                        # the switcher's default pre-roll: one ramp time
+    worst, k_done = [], 0
+    for i, k in enumerate(ks):
+        for j in range(k_done, k):        # replay the law stack up to switch i
+            sw.step(Y[j])
+        k_done = k
+        old, new = copy.deepcopy(sw), copy.deepcopy(sw)
+        new.switch(law=laws[i], ramp_time_s=0.0)
+        win = range(k, k + n_pre + n_fade + 4)
+        u_old = np.array([old.step(Y[j]) for j in win])
+        u_new = np.array([new.step(Y[j]) for j in win])
+        du = u_new - u_old
+        a = np.einsum("ij,ij->i", U[k: win.stop] - u_old, du) / np.einsum("ij,ij->i", du, du)
+        assert np.all(np.abs(a[:n_pre]) < 1e-9) and np.all(np.abs(a[-3:] - 1) < 1e-9), a
+        assert np.all(np.diff(a) > -1e-9)                 # monotone cross-fade
+        np.testing.assert_allclose(U[k: win.stop], (1 - a)[:, None] * u_old + a[:, None] * du
+                                   + a[:, None] * u_old, atol=1e-12 * np.abs(U).max())
+        step = np.abs(np.diff(a))[:, None] * np.abs(du[1:])
+        worst.append(float(np.max(step / rms)))
+        sw.switch(law=laws[i], ramp_time_s=RAMP)
+    print(f"largest drive step / rms per switch: {worst}")
+    assert max(worst) < 0.01, f"largest drive step / rms per switch: {worst}"
+    # after 'off' has faded in (pre-roll + ramp), the drive is zero
+    k_off = ks[-1] + n_pre + n_fade + 2
+    assert np.all(U[k_off:] == 0.0)
