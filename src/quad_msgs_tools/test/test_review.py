@@ -69,6 +69,9 @@ def test_settling_agrees_with_offline_computation(run):
         # and the closed form of the envelope: 2 % within half a period below tau ln(1/0.02/peak_env)
         bound = TAU * math.log(1 / (0.02 * ch["peak"] / a))
         assert bound - 1 / (2 * F_MODE) - 0.01 <= ch["t_2pct"] <= bound + 0.01
+        # the envelope's crossing is the closed form itself (design-study definition)
+        assert ch["t_2pct_envelope"] == pytest.approx(bound, rel=0.01)
+        assert ch["t_2pct_envelope_settled"]
         assert ch["peak"] == pytest.approx(ref["peak"], rel=0.01)
 
 

@@ -7,7 +7,8 @@ import pytest
 import scipy.signal
 
 from quad_msgs_tools.review.signal_tools import (Envelope, LogHistogram, RunningStats,
-                                                 StreamingWelch, pow2_segment, settling_times)
+                                                 StreamingWelch, envelope_settling_time,
+                                                 pow2_segment, settling_times)
 
 
 def test_streaming_welch_equals_scipy_in_any_chunking():
@@ -122,3 +123,19 @@ def test_envelope():
     tc, lo, hi = e.arrays()
     assert tc.size == 20 and hi[-1, 0] == 1.0
     assert lo[0, 0] == 0.0 and hi[0, 0] == pytest.approx(np.sin(0.9))
+
+
+def test_envelope_settling_time_closed_form():
+    # exp(-t/tau) sin(w t): the analytic envelope is exp(-t/tau) (to O(1/(w tau))), so
+    # it crosses 2 % of the real peak at tau ln(1 / (0.02 peak)) exactly
+    tau, f = 6.0, 0.45
+    t = np.arange(-2, 150, 1 / 512)
+    y = np.where(t >= 0, np.exp(-t / tau) * np.sin(2 * np.pi * f * np.clip(t, 0, None)), 0.0)
+    peak = np.abs(y).max()
+    e = envelope_settling_time(t, y, 0.0, fraction=0.02, min_quiet_s=2.0)
+    assert e["settled"]
+    assert e["t"] == pytest.approx(tau * math.log(1 / (0.02 * peak)), rel=0.01)
+    # and the zero-crossing based time is earlier by at most half a period
+    r = settling_times(t, y, 0.0, fractions=(0.02,))
+    assert 0 <= e["t"] - r["fractions"][0.02]["t"] <= 1 / (2 * f) + 0.05
+    assert envelope_settling_time(t, np.zeros_like(t), 0.0) == {"t": 0.0, "settled": True}

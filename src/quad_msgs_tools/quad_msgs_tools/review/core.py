@@ -26,7 +26,7 @@ from ..conventions import DEFAULT_NAMESPACE, OSEM_NAMES, TOPICS
 from ..messages import JointStateBatchDecoder, diagnostic_values
 from .config import load_review_config
 from .signal_tools import (Envelope, LogHistogram, RunningStats, StreamingWelch,
-                           pow2_segment, settling_times)
+                           envelope_settling_time, pow2_segment, settling_times)
 
 __all__ = ["Reviewer", "review_bag", "detect_namespace", "ROLES"]
 
@@ -541,6 +541,11 @@ class Reviewer:
                     "t_1e" if abs(f - math.exp(-1)) < 1e-9 else f"t_{f:g}")
                 ch[key] = v["t"]
                 ch[key + "_settled"] = v["settled"]
+            e = envelope_settling_time(t, x[:, i], w.t0, fraction=min(st["fractions"]),
+                                       baseline=base[i], t_end=t_end,
+                                       min_quiet_s=st["min_quiet_s"])
+            ch["t_2pct_envelope"] = e["t"]
+            ch["t_2pct_envelope_settled"] = e["settled"]
             rec["channels"][n] = ch
         dof = ev.get("dof")
         primary = None

@@ -113,6 +113,7 @@ def summary_text(res):
                 L.append(f"  {_fmt(s['t'], ' s'):>12}  {s['event']}: {s.get('note', 'no data')}")
                 continue
             t2 = _fmt(ch.get("t_2pct"), " s") + ("" if ch.get("t_2pct_settled") else " (not settled)")
+            t2 += f" (envelope {_fmt(ch.get('t_2pct_envelope'), ' s')})"
             t1 = _fmt(ch.get("t_1e"), " s") + ("" if ch.get("t_1e_settled") else " (not settled)")
             L.append(f"  {_fmt(s['t'], ' s'):>12}  {s['event']} {s.get('dof') or ''}: {p} "
                      f"peak {_fmt(ch['peak'])}, 2 % in {t2}, 1/e in {t1}"
@@ -419,10 +420,11 @@ def write_report(res, rv, out_dir):
         for n, ch in s["channels"].items():
             rows.append([_fmt(s["t"]), s["event"], s.get("dof") or "", n + (" *" if n == s.get("primary") else ""),
                          _fmt(ch["peak"]), _fmt(ch.get("t_2pct")), _fmt(ch.get("t_2pct_settled")),
+                         _fmt(ch.get("t_2pct_envelope")),
                          _fmt(ch.get("t_1e")), _fmt(ch.get("t_1e_settled")),
                          _fmt(ch.get("noise_rms")), _fmt(ch.get("noise_limited"))])
     b.append(_table(["t [s]", "event", "dof", "channel (* kicked)", "peak", "2 % [s]", "settled",
-                     "1/e [s]", "settled", "pre-event rms", "noise-limited"], rows))
+                     "2 % envelope [s]", "1/e [s]", "settled", "pre-event rms", "noise-limited"], rows))
     for path, alt in event_figs:
         b.append(_img(path, alt))
     b.append("<h2>RMS per state</h2>")

@@ -7,7 +7,7 @@ import numpy as np
 import scipy.signal
 
 __all__ = ["StreamingWelch", "RunningStats", "LogHistogram", "settling_times",
-           "Envelope", "pow2_segment"]
+           "envelope_settling_time", "Envelope", "pow2_segment"]
 
 
 def pow2_segment(fs, segment_s):
@@ -309,6 +309,48 @@ def settling_times(t, y, t0, fractions=(0.02, math.exp(-1)), baseline=0.0,
             settled = False
         out["fractions"][f] = {"t": float(ts), "settled": bool(settled)}
     return out
+
+
+def envelope_settling_time(t, y, t0, fraction=0.02, baseline=0.0, t_end=None, min_quiet_s=0.0):
+    """Settling time on the peak envelope of the response (zero-crossing independent).
+
+    The envelope joins the successive local maxima of ``|y - baseline|`` after ``t0``
+    (``scipy.signal.find_peaks``), geometrically (linear in log), and the time is where it
+    falls below ``fraction`` times the peak for good. For an exponentially decaying
+    oscillation this is the crossing of its exponential envelope, which is what the
+    design studies' modal envelope measures (``quad_damping.analysis``), whereas
+    :func:`settling_times` returns the last oscillation peak above the threshold (up to
+    half a period earlier). (A Hilbert envelope is not used: the Hilbert transform of a
+    causal transient has a 1/t tail from its mean that biases late times.)
+
+    Returns
+    -------
+    dict
+        ``{"t": seconds after t0 or None, "settled": bool}``.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    sel = t >= t0
+    tt, yy = t[sel], np.abs(y[sel] - baseline)
+    if tt.size < 4 or not np.isfinite(yy).all():
+        return {"t": None, "settled": False}
+    if t_end is None:
+        t_end = float(tt[-1])
+    peak = float(np.max(yy))
+    if peak == 0:
+        return {"t": 0.0, "settled": True}
+    thr = fraction * peak
+    pk, _ = scipy.signal.find_peaks(yy)
+    pk = np.concatenate([[int(np.argmax(yy))], pk[pk > int(np.argmax(yy))]])
+    above = np.flatnonzero(yy[pk] > thr)
+    last = int(above[-1])
+    if last + 1 >= pk.size:
+        return {"t": float(tt[-1] - t0), "settled": False}
+    i0, i1 = pk[last], pk[last + 1]
+    la, lb, lt = math.log(yy[i0]), math.log(max(yy[i1], 1e-300)), math.log(thr)
+    frac = (la - lt) / (la - lb) if la != lb else 0.0
+    ts = float(tt[i0] + frac * (tt[i1] - tt[i0]) - t0)
+    return {"t": ts, "settled": bool((t_end - (t0 + ts)) >= min_quiet_s)}
 
 
 class Envelope:
