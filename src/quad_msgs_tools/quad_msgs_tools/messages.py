@@ -594,7 +594,10 @@ class JointStateBatchEncoder:
             keep[a:b] = True
         keep[4:12] = True
         self._tmpl[~keep] = 0
-        self.L = len(raw)
+        # cut rclpy's trailing buffer padding: the result is the exact CDR length, as
+        # messages arrive over DDS (and as rosbags' deserializer requires)
+        self._tmpl = self._tmpl[:lay["end"]]
+        self.L = lay["end"]
         self.m = len(names)
         self.off = lay["fields"][field][0]
 

@@ -303,3 +303,14 @@ def test_parameter_sets_to_the_same_value_are_not_changes():
     res = rv.finish()
     assert [(p["t"], p["value"]) for p in res["parameter_changes"]] == [(1.0, "velocity"), (3.0, "modal")]
     assert res["n_parameter_sets_unchanged"] == 2
+
+
+def test_review_core_is_pure(run):
+    """Reviewing a bag of DDS-serialized messages imports no rclpy (pure core)."""
+    code = ("import sys; from quad_msgs_tools.review import review_bag; "
+            f"res, rv = review_bag({str(run[0])!r}); "
+            "assert res['kicks'], res['problems']; "
+            "bad = [m for m in sys.modules if m == 'rclpy' or m.startswith('rclpy.')]; "
+            "assert not bad, bad")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
