@@ -458,7 +458,7 @@ def _fmt(v, unit="", digits=3):
     v = float(v)
     if not math.isfinite(v):
         return "does not settle" if v > 0 else "n/a"
-    s = f"{v:.{digits}g}"
+    s = f"{v:.0f}" if 1e3 <= abs(v) < 1e6 else f"{v:.{digits}g}"
     return f"{s} {unit}".strip()
 
 
@@ -468,15 +468,67 @@ def _diff(suite, paper, unit="", digits=2, relative=True):
         return "n/a"
     d = float(suite) - float(paper)
     rel = f" ({100.0 * d / float(paper):+.0f} %)" if relative and float(paper) != 0 else ""
-    return f"{d:+.{digits}g} {unit}".rstrip() + rel
+    ds = f"{d:+.0f}" if 1e2 <= abs(d) < 1e6 else f"{d:+.{digits}g}"
+    return f"{ds} {unit}".rstrip() + rel
+
+
+#: A number "agrees" with the paper's when within this fraction of it.
+AGREE_REL = 0.10
 
 
 def _row(section, quantity, source, paper, suite, difference, reason, paper_value=None,
-         suite_value=None, key=None):
-    return {"section": section, "quantity": quantity, "source": source, "paper": paper,
-            "suite": suite, "difference": difference, "reason": reason,
-            "paper_value": _jsonable(paper_value), "suite_value": _jsonable(suite_value),
-            "key": key}
+         suite_value=None, key=None, verdict=None):
+    r = {"section": section, "quantity": quantity, "source": source, "paper": paper,
+         "suite": suite, "difference": difference, "reason": reason,
+         "paper_value": _jsonable(paper_value), "suite_value": _jsonable(suite_value),
+         "key": key}
+    r["verdict"] = verdict or _verdict(r)
+    return r
+
+
+def _verdict(r):
+    """``agrees``, ``differs``, ``not comparable``, ``suite only`` or ``n/a`` for one row."""
+    k, p, s = r["key"] or "", r["paper_value"], r["suite_value"]
+    if s is None or r["suite"] == "n/a":
+        return "n/a"
+    if k == "modal.R_opt_x":
+        return "not comparable"
+    if k.startswith("modal.family."):
+        return "suite only"
+    if k.startswith("plant.ref2005."):
+        if not (isinstance(p, list) and isinstance(s, list) and len(p) == len(s)):
+            return "differs"
+        dev = max(abs(a / b - 1.0) for a, b in zip(s, p))
+        return "agrees" if dev <= 1e-3 else "differs"
+    if isinstance(p, bool) or isinstance(s, bool):
+        return "agrees" if p == s else "differs"
+    if not (_finite(p) and _finite(s)):
+        return "differs"
+    p, s = float(p), float(s)
+    if k in ("plant.n_modes", "plant.modes_below_5hz"):
+        return "agrees" if s == p else "differs"
+    if k == "modal.J_x":
+        return "agrees" if s < p else "differs"
+    if k in ("modal.decay_x", "modal.noise_x"):
+        return "agrees" if s <= p else "differs"
+    if k == "multimode.x_floor":
+        return "agrees" if (1.0 - AGREE_REL) * p <= s <= 1.5 * p else "differs"
+    if p == 0:
+        return "agrees" if s == 0 else "differs"
+    return "agrees" if abs(s / p - 1.0) <= AGREE_REL + 1e-12 else "differs"   # 1e-12: round-off at the edge
+
+
+def _tally(rows):
+    out = {}
+    for r in rows:
+        out[r["verdict"]] = out.get(r["verdict"], 0) + 1
+    return out
+
+
+def _tally_text(rows):
+    t = _tally(rows)
+    order = ("agrees", "differs", "not comparable", "suite only", "n/a")
+    return ", ".join(f"{t[v]} {v}" for v in order if v in t)
 
 
 def _unavailable(section, quantity, source, paper_text, paper_value, key, study, why):
@@ -793,11 +845,12 @@ def _robustness_rows(ref, st):
         mx = s[test][ctrl].get("max_real_pole")
         sd = math.sqrt(N * p0 * (1 - p0))
         expect = f"{p0 * N:.1f} +- {sd:.1f} (binomial) expected from the paper's rate in {N} trials"
+        agree = abs(n - p0 * N) <= 2 * max(sd, 0.5)
         if Rb[test][ctrl] == n and N == N0:
             reason = "same count."
         elif n == 0 and Rb[test][ctrl] == 0:
             reason = "none unstable, as in the paper."
-        elif abs(n - p0 * N) <= 2 * max(sd, 0.5):
+        elif agree:
             reason = f"consistent within sampling: {expect}."
         elif ctrl == "modal" and test == "parameter_variation":
             reason = (f"{expect}. The suite's nominal-model modal controller is "
@@ -821,7 +874,8 @@ def _robustness_rows(ref, st):
         if N != N0:
             reason += f" ({N} trials here, the paper {N0}; run without --quick for {N0}.)"
         rows.append(_row(sec, q, "Secs. V, VI.A", f"{Rb[test][ctrl]}/{N0}", f"{n}/{N}",
-                         f"{100.0 * (n / N - p0):+.0f} points", reason, Rb[test][ctrl], n, k))
+                         f"{100.0 * (n / N - p0):+.0f} points", reason, Rb[test][ctrl], n, k,
+                         verdict="agrees" if agree else "differs"))
     return rows
 
 
@@ -840,7 +894,9 @@ def comparison_rows(results, reference=None):
     list of dict
         One row per number the paper reports: ``section``, ``quantity``, ``source``,
         ``paper``, ``suite``, ``difference``, ``reason`` (text), ``paper_value``,
-        ``suite_value`` (numbers or None), ``key`` (stable id).
+        ``suite_value`` (numbers or None), ``key`` (stable id), ``verdict``
+        (``agrees`` within :data:`AGREE_REL` or two binomial standard deviations for the
+        robustness counts, ``differs``, ``not comparable``, ``suite only``, ``n/a``).
     """
     ref = load_paper_reference(reference)
     missing = {"ok": False, "error": "not run", "result": None}
@@ -883,7 +939,9 @@ def render_markdown(rows, meta=None):
            f"({meta.get('generated_utc', 'unknown time')}, {meta.get('mode', '?')} mode, "
            f"{meta.get('trials', '?')} robustness trials, seed {meta.get('seed', '?')}, commit "
            f"{meta.get('git_commit', 'unknown')}); do not edit by hand. Paper numbers: "
-           "`config/paper_reference.yaml`. Difference = suite - paper.", ""]
+           "`config/paper_reference.yaml`. Difference = suite - paper.", "",
+           f"Verdicts ({int(100 * AGREE_REL)} % for numbers, two binomial standard deviations for the "
+           f"robustness counts): {_tally_text(rows)}.", ""]
     section = None
     for r in rows:
         if r["section"] != section:
@@ -904,7 +962,7 @@ table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
 th,td{border:1px solid #ccc;padding:.3em .5em;vertical-align:top;text-align:left}
 th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}
 table.cmp{table-layout:fixed;width:100%}table.cmp td{overflow-wrap:anywhere}
-h3{margin-bottom:.2em}
+h3{margin-bottom:.2em}td.agree{background:#e6f4e6}td.differ{background:#fbe3e3}
 .fail{color:#a00;font-weight:bold}.ok{color:#070}
 figure{display:inline-block;margin:.5em;vertical-align:top;max-width:620px}
 figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:.85em;color:#444}
@@ -1005,15 +1063,19 @@ def render_html(results, rows, outdir, meta):
             for name, st in results.items()]
     parts.append("<h2>Studies</h2>" + _table(["study", "status", "time", "error"], body, (2,)))
     parts.append("<h2>Paper vs this suite</h2><p>Difference = suite - paper. Paper numbers from "
-                 "<code>config/paper_reference.yaml</code>.</p>")
+                 "<code>config/paper_reference.yaml</code>. Verdicts (within "
+                 f"{int(100 * AGREE_REL)} % for numbers, two binomial standard deviations for the "
+                 f"robustness counts; green agrees, red differs): {_esc(_tally_text(rows))}.</p>")
     widths = (16, 9, 13, 13, 10, 39)        # % of the page, reason widest
     cols = "".join(f"<col style=\"width:{w}%\">" for w in widths)
     head = "".join(f"<th>{h}</th>" for h in ("quantity", "source", "paper", "this suite", "difference",
                                              "reason"))
     sections = list(dict.fromkeys(r["section"] for r in rows))
     for sec in sections:
-        body = "".join("<tr>" + "".join(f"<td>{_esc(r[k])}</td>" for k in ("quantity", "source", "paper",
-                                                                          "suite", "difference", "reason"))
+        cls = {"agrees": " class=\"agree\"", "differs": " class=\"differ\""}
+        body = "".join("<tr>" + "".join(f"<td{cls.get(r['verdict'], '') if k == 'difference' else ''}>"
+                                        f"{_esc(r[k])}</td>"
+                                        for k in ("quantity", "source", "paper", "suite", "difference", "reason"))
                        + "</tr>" for r in rows if r["section"] == sec)
         parts.append(f"<h3>{_esc(sec)}</h3><table class=\"cmp\"><colgroup>{cols}</colgroup>"
                      f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")

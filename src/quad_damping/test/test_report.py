@@ -202,6 +202,35 @@ def test_differences_are_computed_from_the_results():
     assert "at 3.3-3.5 Hz; the worst trial's is nearest the nominal pole at 3.4 Hz, Re(s) = -0.16 1/s" in pm["reason"]
 
 
+def test_verdicts():
+    rows = _by_key(report.comparison_rows(_results()))
+    expect = {
+        "velocity.settling": "agrees",                 # +10.0 %: on the limit
+        "velocity.decay": "agrees",                    # 4.9 vs 4.5: +8.9 %
+        "velocity.damping": "differs",
+        "multimode.table_II.truncated": "agrees",      # 44 vs 42
+        "multimode.table_II.simple": "agrees",         # 40 vs 43: -7 %
+        "multimode.table_II.resonant": "agrees",
+        "multimode.interrupted_decay": "differs",      # 8 vs 9: -11 %
+        "multimode.all_meet_noise": "agrees",
+        "multimode.x_floor": "agrees",                 # 24 s in [18, 30]
+        "plant.modes_below_5hz": "differs",            # counts must be equal
+        "plant.n_modes": "agrees",
+        "plant.ref2005.V": "agrees",
+        "modal.R_opt_x": "not comparable",
+        "modal.J_x": "agrees", "modal.decay_x": "agrees", "modal.noise_x": "agrees",
+        "modal.family.TRP": "suite only",
+        "robustness.parameter_variation.modal": "agrees",
+        "robustness.sensing_errors.multimode": "differs",
+    }
+    assert {k: rows[k]["verdict"] for k in expect} == expect
+    rows["x"] = dict(rows["velocity.settling"], suite_value=19.9)
+    assert report._verdict(rows["x"]) == "differs"
+    md = report.render_markdown(list(rows.values()))
+    assert re.search(r"Verdicts \(10 % for numbers.*\): \d+ agrees, \d+ differs, 1 not comparable, "
+                     r"1 suite only\.", md)
+
+
 def test_failed_study_rows_say_so_and_keep_the_paper_numbers():
     res = _results()
     res["multimode"] = {"ok": False, "elapsed_s": 0.1, "result": None, "error": "ValueError: boom",
@@ -215,6 +244,7 @@ def test_failed_study_rows_say_so_and_keep_the_paper_numbers():
     assert r["paper"] == "16/100" and "not run" in r["reason"]
     assert rows["velocity.settling"]["suite"] == "19.8 s"                # the others are kept
     assert rows["multimode.interrupted_decay"]["suite"] == "n/a"
+    assert t["verdict"] == "n/a" and rows["velocity.settling"]["verdict"] == "agrees"
 
 
 def test_markdown_table():
