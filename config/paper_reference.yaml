@@ -22,6 +22,7 @@ paper_reference:
     n_modes: 24                  # count, Sec. II (24 rigid-body modes, 6 DOF x 4 stages)
     modes_below_5hz: 22          # count, Sec. II ("the 22 rigid-body modes that require to be
                                  #   damped were arranged to lie below ~5 Hz")
+    damped_band_hz: 5.0          # Hz, the "~5 Hz" of that sentence (upper edge of the count)
     undamped_bounce_hz: 9.0      # Hz, Sec. II ("vertical bounce (9 Hz mode)"), not damped
     undamped_roll_hz: 15.0       # Hz, Sec. II ("roll (15 Hz mode) of the lowest stage"); the
                                  #   same section says "near 13 Hz" for the highest roll mode

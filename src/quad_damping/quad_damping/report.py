@@ -72,7 +72,7 @@ class ReportError(ValueError):
 _REQUIRED = {
     "table_I": ("limits_at_10hz", "band_hz"),
     "plant": ("lowest_x_mode_hz", "highest_roll_mode_hz", "n_modes", "modes_below_5hz",
-              "undamped_bounce_hz", "undamped_roll_hz", "decay_time_goal_s"),
+              "damped_band_hz", "undamped_bounce_hz", "undamped_roll_hz", "decay_time_goal_s"),
     "velocity_damping": ("settling_time_s", "decay_time_s", "damping_kg_per_s"),
     "multimode": ("table_II_settling_time_s", "interrupted_quicker_pct",
                   "interrupted_decay_time_s", "all_meet_noise_limit", "x_floor_s"),
@@ -189,6 +189,7 @@ def _study_plant(ctx):
     rows = [{"frequency_hz": float(m.frequency_hz), "family": m.family, "dominant": m.dominant}
             for m in modes]
     f = np.array([r["frequency_hz"] for r in rows])
+    band = float(ref["plant"]["damped_band_hz"])
     x_modes = [r for r in rows if r["dominant"].endswith(".L")]
     roll = [r for r in rows if r["dominant"].endswith(".R")]
     bounce = [r for r in rows if r["dominant"].endswith(".V")]
@@ -211,8 +212,8 @@ def _study_plant(ctx):
         "lowest_x_mode_hz": min(r["frequency_hz"] for r in x_modes) if x_modes else None,
         "highest_roll_mode_hz": max(r["frequency_hz"] for r in roll) if roll else None,
         "highest_bounce_mode_hz": max(r["frequency_hz"] for r in bounce) if bounce else None,
-        "modes_below_5hz": int(np.sum(f < 5.0)),
-        "modes_5_to_6hz": [float(v) for v in f[(f >= 5.0) & (f < 6.0)]],
+        "modes_below_5hz": int(np.sum(f < band)),
+        "modes_5_to_6hz": [float(v) for v in f[(f >= band) & (f < band + 1.0)]],
         "two_highest_hz": [float(v) for v in np.sort(f)[-2:]],
         "two_highest_dominant": [r["dominant"] for r in sorted(rows, key=lambda r: r["frequency_hz"])[-2:]],
         "reference_2005": by_family,
@@ -579,7 +580,8 @@ def _plant_rows(ref, st):
     reason = ("same count." if v == P["modes_below_5hz"] else
               f"the paper's '~5 Hz' is approximate: in the 2005 set "
               f"{', '.join(f'{x:.3g} Hz' for x in extra) or 'no mode'} lie{'s' if len(extra) == 1 else ''} "
-              "between 5 and 6 Hz; the suite damps the lowest 22 modes and leaves the two highest "
+              f"between {P['damped_band_hz']:g} and {P['damped_band_hz'] + 1:g} Hz; the suite's modal design "
+              f"damps the lowest {r['n_modes'] - 2} modes and leaves the two highest "
               f"({', '.join(f'{x:.3g}' for x in r['two_highest_hz'])} Hz) undamped, as the paper does.")
     rows.append(_row(sec, specs[3][1], specs[3][2], _fmt(P["modes_below_5hz"]), _fmt(v),
                      _diff(v, P["modes_below_5hz"]), reason, P["modes_below_5hz"], v, specs[3][0]))
@@ -872,7 +874,7 @@ def _robustness_rows(ref, st):
         if ctrl == "multimode" and n:
             reason += " Multi-mode controller tested: " + str(s.get("multimode_controller", "not recorded")) + "."
         if N != N0:
-            reason += f" ({N} trials here, the paper {N0}; run without --quick for {N0}.)"
+            reason += f" ({N} trials here, the paper {N0}; --trials {N0} for the same number.)"
         rows.append(_row(sec, q, "Secs. V, VI.A", f"{Rb[test][ctrl]}/{N0}", f"{n}/{N}",
                          f"{100.0 * (n / N - p0):+.0f} points", reason, Rb[test][ctrl], n, k,
                          verdict="agrees" if agree else "differs"))
