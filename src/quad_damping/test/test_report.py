@@ -133,8 +133,11 @@ def test_reference_file_holds_the_papers_numbers():
 def test_table_I_agrees_with_the_design_configs():
     from quad_damping import modal
     ref = report.load_paper_reference()["table_I"]["limits_at_10hz"]
+    from quad_damping.multimode_study import load_inputs
     cfg = modal.load_modal_config()["study"]["limits_at_10hz"]
     assert {k: float(v) for k, v in cfg.items()} == ref
+    mm = load_inputs()["targets"]["noise_limits"]
+    assert {k: float(mm[k]) for k in ref} == ref          # (roll: the multi-mode design's own assumption)
 
 
 @pytest.mark.parametrize("mutate, match", [
