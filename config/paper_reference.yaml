@@ -59,6 +59,12 @@ paper_reference:
       modal: 0                   # Sec. V: "Modal control proved robust against 10% peak ..."
       multimode: 0               # Sec. VI.A: "proved stable against ... 10% peak"
 
+  conclusions:                   # Sec. VII (and Sec. VI's end), qualitative
+    x_modal_faster: true         # "in the most important x direction ... the modal approach
+                                 #   produces faster settling"
+    multimode_more_robust: true  # "the multi-mode method is more tolerant to variation in
+                                 #   suspension parameters"
+
   # Not the paper's: the 24 modes of the public May-2005 aLIGO quad parameter set that the
   # suite's config/quad_aligo.yaml reproduces (/work/shared/reference/quad-parameters.md,
   # "Reference: the 24 mode frequencies of this parameter set"), in Hz, per symmetry family.

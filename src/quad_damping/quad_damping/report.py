@@ -78,6 +78,7 @@ _REQUIRED = {
                   "interrupted_decay_time_s", "all_meet_noise_limit", "x_floor_s"),
     "modal": ("R_opt_x", "J_at_optimum_below", "x_noise_limit_met"),
     "robustness": ("trials", "parameter_variation", "sensing_errors"),
+    "conclusions": ("x_modal_faster", "multimode_more_robust"),
     "reference_modes_2005_hz": ("L/P", "T/R", "Y", "V"),
 }
 
@@ -881,6 +882,50 @@ def _robustness_rows(ref, st):
     return rows
 
 
+def _conclusion_rows(ref, st):
+    """The paper's two qualitative conclusions (Sec. VII), judged from the studies' numbers."""
+    C = ref["conclusions"]
+    sec = "Conclusions (Sec. VII)"
+    rows = []
+    q1 = "x: modal damping settles faster than multi-mode damping"
+    if st["modal"]["ok"] and st["multimode"]["ok"]:
+        x = {f["family"]: f for f in st["modal"]["result"]["families"]}.get("L")
+        lx = {r["dof"]: r for r in st["multimode"]["result"]["reports"]}.get("L")
+        fin = {k: v["settling_time_s"] for k, v in (lx or {"laws": {}})["laws"].items()
+               if _finite(v["settling_time_s"])}
+        if x is not None and fin:
+            best = min(fin, key=fin.get)
+            ts = x["settling_time_s"]
+            yes = bool(_finite(ts) and ts < fin[best])
+            rows.append(_row(sec, q1, "Secs. VI, VII", _fmt(C["x_modal_faster"]),
+                             f"{_fmt(yes)}: modal {_fmt(ts, 's')}, best multi-mode {_fmt(fin[best], 's')} "
+                             f"({best}), 2 % settling at the test mass", "same" if yes == C["x_modal_faster"]
+                             else "differs", "from the modal x family and the multi-mode L rows above.",
+                             C["x_modal_faster"], yes, "conclusion.x_modal_faster"))
+    if not rows:
+        why = "; ".join(f"{n}: {st[n]['error']}" for n in ("modal", "multimode") if not st[n]["ok"]) or "no x results"
+        rows.append(_unavailable(sec, q1, "Secs. VI, VII", _fmt(C["x_modal_faster"]), C["x_modal_faster"],
+                                 "conclusion.x_modal_faster", "modal or multi-mode", why))
+    q2 = "multi-mode damping tolerates parameter variation better than modal"
+    if st["robustness"]["ok"]:
+        pv = st["robustness"]["result"]["parameter_variation"]
+        nm, nmm = pv["modal"]["unstable"], pv["multimode"]["unstable"]
+        N = pv["modal"]["trials"]
+        yes = bool(nmm < nm)
+        rows.append(_row(sec, q2, "Secs. V, VI.A, VII", _fmt(C["multimode_more_robust"]),
+                         f"{_fmt(yes)}: {nmm}/{N} multi-mode vs {nm}/{N} modal unstable",
+                         "same" if yes == C["multimode_more_robust"] else "differs",
+                         "from the robustness rows above" + ("" if yes == C["multimode_more_robust"] else
+                                                             "; the suite's multi-mode designs are the cause "
+                                                             "(see the multi-mode robustness row)") + ".",
+                         C["multimode_more_robust"], yes, "conclusion.multimode_more_robust"))
+    else:
+        rows.append(_unavailable(sec, q2, "Secs. V, VI.A, VII", _fmt(C["multimode_more_robust"]),
+                                 C["multimode_more_robust"], "conclusion.multimode_more_robust", "robustness",
+                                 st["robustness"]["error"]))
+    return rows
+
+
 def comparison_rows(results, reference=None):
     """The "paper vs this suite" table from the studies' results.
 
@@ -910,6 +955,7 @@ def comparison_rows(results, reference=None):
     rows += _multimode_rows(ref, st["multimode"], st["velocity"])
     rows += _modal_rows(ref, st["modal"], goal)
     rows += _robustness_rows(ref, st["robustness"])
+    rows += _conclusion_rows(ref, st)
     return rows
 
 

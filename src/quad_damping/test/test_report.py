@@ -115,6 +115,7 @@ EXPECTED_KEYS = (
        "multimode.x_floor"}
     | {"modal.R_opt_x", "modal.J_x", "modal.decay_x", "modal.noise_x"}
     | {f"robustness.{t}.{c}" for t in ("parameter_variation", "sensing_errors") for c in ("modal", "multimode")}
+    | {"conclusion.x_modal_faster", "conclusion.multimode_more_robust"}
 )
 
 
@@ -200,6 +201,10 @@ def test_differences_are_computed_from_the_results():
     sm = rows["robustness.sensing_errors.multimode"]
     assert sm["suite"] == "4/10" and "differs from the paper" in sm["reason"]
     assert "10 trials here" in sm["reason"]
+    c = rows["conclusion.x_modal_faster"]          # modal 4 x 5.7 s = 22.8 s < interrupted 24 s
+    assert c["suite_value"] is True and c["verdict"] == "agrees" and "(interrupted)" in c["suite"]
+    c = rows["conclusion.multimode_more_robust"]   # 0/10 multi-mode vs 3/10 modal
+    assert c["suite"] == "yes: 0/10 multi-mode vs 3/10 modal unstable" and c["verdict"] == "agrees"
     assert ("Unstable poles of the trials at 5.6 Hz; the worst trial's is nearest the nominal pole at "
             "5.55 Hz, Re(s) = -0.01 1/s (1/e time 100 s).") in sm["reason"]
     assert "at 3.3-3.5 Hz; the worst trial's is nearest the nominal pole at 3.4 Hz, Re(s) = -0.16 1/s" in pm["reason"]
@@ -257,7 +262,7 @@ def test_markdown_table():
     lines = [ln for ln in md.splitlines() if ln.startswith("| ") and not ln.startswith("| quantity")]
     assert len(lines) == len(rows)
     assert "a \\| b" in md
-    assert md.count("| quantity | source | paper | this suite | difference | reason |") == 5
+    assert md.count("| quantity | source | paper | this suite | difference | reason |") == 6   # sections
     assert "quick mode, 10 robustness trials, seed 3" in md
 
 
