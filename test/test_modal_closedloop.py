@@ -63,10 +63,10 @@ def test_switching_multimode_modal_hybrid_is_bumpless_with_ground_motion():
         before = step[k - int(2 * fs):k - 1].max()
         assert step[k - 1:k + int(2 * fs)].max() < 3 * before
     # everything is linear and the noise streams are seeded: the difference of the two
-    # runs is the kick's response alone, which the three laws in turn damp out (the
-    # multi-mode P loop leaves the pitch-coupled part of x ringing longest)
+    # runs is the kick's response alone, which the three laws in turn damp out (0.7 %
+    # of the peak is left at 36 s; with the estimators started at their constant-input
+    # steady state instead of zero it was 6 %)
     x = res.channel("L3.L") - quiet.channel("L3.L")
     peak = np.max(np.abs(x))
-    at_first_switch = np.max(np.abs(x[int(11 * fs):int(13 * fs)]))
     assert peak > 1e-6
-    assert np.max(np.abs(x[-int(2 * fs):])) < min(0.1 * peak, 0.25 * at_first_switch)
+    assert np.max(np.abs(x[-int(2 * fs):])) < 0.03 * peak

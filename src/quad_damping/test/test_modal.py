@@ -388,16 +388,28 @@ def test_output_limit_clips_and_feeds_back_the_applied_force(design):
     np.testing.assert_allclose(A @ c.euler_output, u, rtol=1e-12)
 
 
-def test_settle_to_gives_zero_output_for_a_constant_offset(design):
+def test_settle_to_leaves_the_estimators_alone_and_shadowing_is_exact(design):
     c = modal.ModalController(design, 256.0, np.eye(6), np.eye(6))
-    e = np.array([1e-4, 0, 2e-5, 0, 1e-5, 0])
-    c.settle_to(e)
-    for _ in range(5):
-        u = c.step(e)
-    assert np.max(np.abs(u)) < 1e-9 * 1e4 * np.max(np.abs(e))   # << a kick's response
-    c.reset()
-    u0 = [c.step(e) for _ in range(30)][-1]
-    assert np.max(np.abs(u0)) > 1e3 * np.max(np.abs(u))
+    c.step(np.full(6, 1e-6))
+    before = c._x.copy()
+    c.settle_to(np.array([1e-4, 0, 2e-5, 0, 1e-5, 0]))
+    np.testing.assert_array_equal(c._x, before)
+    with pytest.raises(ValueError, match="shape"):
+        c.settle_to(np.zeros(3))
+    # a law in the shadow of another, told the applied force, tracks it exactly
+    a = modal.ModalController(design, 256.0, np.eye(6), np.eye(6))
+    b = modal.ModalController(design, 256.0, np.eye(6), np.eye(6), gains=[0.0] * 6)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        y = rng.normal(size=6) * 1e-6
+        a.step(y)
+        b.step(y)
+        b.observe_applied(a.euler_output)
+    for name, start, m, _ in a._layout:
+        np.testing.assert_allclose(b._x[start:start + 2 * m], a._x[start:start + 2 * m],
+                                   rtol=1e-12, atol=1e-30)
+    with pytest.raises(ValueError, match="6 finite"):
+        b.observe_applied([np.nan] * 6)
 
 
 def test_gain_state_scales_the_euler_output(design):
