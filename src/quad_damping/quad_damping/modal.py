@@ -1018,7 +1018,8 @@ class ModalController:
         input so that a DC offset causes no start-up transient. For the estimators that
         steady state is the static deflection they would infer from a constant ``e``;
         when the suspension is moving (the usual case at a switch) that guess is far off
-        (16 times the L modal amplitude 12 s after an L kick), and starting from zero
+        (an estimate error up to 17 times the L modal amplitude at a switch 12 s after
+        an L kick), and starting from zero
         gave the smallest switching transient of the options measured (interrupted ->
         modal -> hybrid after a kick: residual 1.2e-8 m vs 1.0e-7 m with the steady
         start). The switcher's pre-roll runs the estimators in the shadow long enough for
