@@ -110,7 +110,7 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
               law_switches=((30.0, "velocity", "modal"),), gain_changes=((35.0, "damping", "low_noise"),),
               watchdogs=(), trips=(), log_offset_s=1000.0, latency_s=3e-4, diag_period_s=1.0,
               missed_every=0, roles=None, seed=0, block_s=1.0, bad_event_at=None,
-              flush_period_s=1.0, stop_after_s=None):
+              flush_period_s=1.0, stop_after_s=None, truth_decimation=1):
     """Write a synthetic run of the suite's topics to a new bag.
 
     Parameters
@@ -141,6 +141,8 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
         Also write a malformed (non-JSON) event at this time [s].
     stop_after_s : float, optional
         Stop writing at this time without closing the bag (for crash tests).
+    truth_decimation : int
+        Write ``truth`` for every N-th sample only (as the simulator's option).
 
     Returns
     -------
@@ -245,7 +247,9 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
         if "osem" in roles:
             batch += list(zip(log, ["osem"] * k.size, enc_osem.encode(stamps, osem)))
         if "truth" in roles:
-            batch += list(zip(log + 100, ["truth"] * k.size, enc_truth.encode(stamps, truth)))
+            sel = (k % int(truth_decimation)) == 0
+            batch += list(zip(log[sel] + 100, ["truth"] * int(sel.sum()),
+                              enc_truth.encode(stamps[sel], truth[sel])))
         if "drive" in roles:
             batch += list(zip(log + lat_ns, ["drive"] * k.size, enc_drive.encode(stamps, drive)))
         if "wrench" in roles:

@@ -314,3 +314,17 @@ def test_review_core_is_pure(run):
             "assert not bad, bad")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
+
+
+def test_decimated_truth_uses_its_own_rate(tmp_path):
+    p = tmp_path / "dec"
+    synth_run(p, duration_s=90.0, kicks=((35.0, "L", 1e-6),), tau_s=TAU, mode_hz=F_MODE,
+              states=((0.0, "SAFE"), (30.0, "DAMPING")), law_switches=(), gain_changes=(),
+              truth_decimation=4)
+    res, _ = review_bag(p)
+    assert res["sample_rates_hz"] == {"osem": 512.0, "truth": 128.0, "drive": 512.0}
+    a = res["asd_at_10hz"]["SAFE"]["testmass"]          # 30 s of white noise only
+    assert a["f_hz"] == pytest.approx(10.0, abs=0.07) and a["n_segments"] == 6
+    assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 128), rel=0.3)   # white noise at 128 Hz
+    ch = res["settling"][0]["channels"]["L3.L"]
+    assert ch["t_2pct_envelope"] == pytest.approx(TAU * math.log(1 / (0.02 * ch["peak"] / 1e-6)), rel=0.02)

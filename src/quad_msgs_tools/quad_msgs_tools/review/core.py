@@ -179,6 +179,8 @@ class Reviewer:
         self.last_log = None
         self.offset_ns = None        # log time - stamp time
         self.fs = None
+        self.fs_of = {}              # role -> sample rate [Hz] from the stamps
+        self._tm_names = None
         self.t_first_stamp = None
         self.t_last_stamp = None
 
@@ -284,15 +286,19 @@ class Reviewer:
         decoded = {r: self._decode(r) for r in _BATCH_ROLES}
         self._n_pending = 0
         # clock offset and rate first, so sparse messages can be placed in stamp time
+        for r in _BATCH_ROLES:
+            d = decoded[r]
+            if d is not None and d[1].size > 8 and r not in self.fs_of:
+                # each stream its own rate: truth may be decimated (sim truth_decimation)
+                dt = np.diff(d[1]) * 1e-9
+                dt = dt[dt > 0]
+                if dt.size:
+                    self.fs_of[r] = 1.0 / float(np.median(dt))
+        self.fs = self.fs_of.get("osem", self.fs_of.get("truth", self.fs_of.get("drive")))
         for r in ("osem", "truth"):
             d = decoded[r]
             if d is not None and d[0].size:
                 self.offset_ns = int(np.median(d[0] - d[1]))
-                if self.fs is None and d[1].size > 8:
-                    dt = np.diff(d[1]) * 1e-9
-                    dt = dt[dt > 0]
-                    if dt.size:
-                        self.fs = 1.0 / float(np.median(dt))
                 break
         sparse, self._sparse = self._sparse, []
         sparse.sort(key=lambda m: m[0])
@@ -416,7 +422,7 @@ class Reviewer:
             names = self.names["truth"]
             stage = "L3" if any(n.startswith("L3.") for n in names) else names[-1].split(".")[0]
             idx = [i for i, n in enumerate(names) if n.startswith(stage + ".")]
-            if not hasattr(self, "_tm_names"):
+            if self._tm_names is None:
                 self._tm_names = [names[i] for i in idx]
             return "testmass", values[:, idx]
         return role, values
@@ -450,11 +456,11 @@ class Reviewer:
             keep = rt >= rt.max() - pre
             self._truth_ring = (rt[keep], rx[keep])
             self._close_windows(float(t.max()))
-        self._per_state(sig, t, x)
+        self._per_state(sig, t, x, self.fs_of.get(role))
 
-    def _per_state(self, sig, t, x):
+    def _per_state(self, sig, t, x, fs):
         si = self._state_index(t)
-        dt = 1.0 / self.fs if self.fs else None
+        dt = 1.0 / fs if fs else None
         # split into runs of one state without gaps
         cut = np.flatnonzero(np.diff(si) != 0) + 1
         if dt:
@@ -468,17 +474,16 @@ class Reviewer:
             if s is None:
                 s = self.stats[(sig, state)] = RunningStats(x.shape[1])
             s.add(x[a:b])          # 'all' is merged from the states at the end
-            if self.fs:
+            if fs:
                 # 'all' is the average over every state's segments (merged at the end)
-                self._welch_feed((sig, state), t[a:b], x[a:b], dt)
+                self._welch_feed((sig, state), t[a:b], x[a:b], dt, fs)
 
-    def _welch_feed(self, key, t, x, dt):
+    def _welch_feed(self, key, t, x, dt, fs):
         w = self.welch.get(key)
         if w is None:
             wc = self.cfg["welch"]
             w = self.welch[key] = StreamingWelch(
-                self.fs, pow2_segment(self.fs, wc["segment_s"]), x.shape[1],
-                overlap=wc["overlap"])
+                fs, pow2_segment(fs, wc["segment_s"]), x.shape[1], overlap=wc["overlap"])
         last = self._welch_last.get(key)
         if last is not None and not (0 < t[0] - last <= 1.5 * dt):
             w.gap()
@@ -516,7 +521,7 @@ class Reviewer:
         self.windows_open = still
 
     def _measure(self, w):
-        names = getattr(self, "_tm_names", None) or []
+        names = self._tm_names or []
         t, x = w.arrays(len(names))
         st = self.cfg["settling"]
         ev = w.event
@@ -577,6 +582,7 @@ class Reviewer:
         res["t_start_s"] = self.t_first_stamp
         res["t_end_s"] = self.t_last_stamp
         res["sample_rate_hz"] = self.fs
+        res["sample_rates_hz"] = dict(self.fs_of)
         res["topics"] = {
             t: {"type": i.msgtype, "count": i.count, "role": self.role_of.get(t)}
             for t, i in sorted(self.bag_topics.items())}
@@ -619,7 +625,7 @@ class Reviewer:
 
     def _names_of(self, sig):
         return {"osem": list(OSEM_NAMES), "drive": list(OSEM_NAMES),
-                "testmass": getattr(self, "_tm_names", [])}[sig]
+                "testmass": self._tm_names or []}[sig]
 
     def _rms(self):
         out = {}
