@@ -30,7 +30,8 @@ modal:
   # top-mass Euler channels, in the modal basis of unit-2-norm eigenvectors, Q = diag(1/w^2)
   # [s^2] on [q; q']. Paper Sec. V.B: L, V and Y alone (scalar R), T/R/P together
   # (diagonal R). R [m^2 or rad^2 per unit of Q] from `quad-design modal --family all` on
-  # the nominal quad (quad_aligo.yaml); see docs/modal.md for how it relates to the
+  # the nominal quad (quad_aligo.yaml; 2026-12-12, families optimised in the order L, V,
+  # Y, TRP, each with the others closed); see docs/modal.md for how it relates to the
   # paper's R = 0.06.
   # Which modal states carry Q = diag(1/omega_i^2) [s^2]: both (positions and velocities,
   # our reading of paper Sec. V.B), position or velocity.
