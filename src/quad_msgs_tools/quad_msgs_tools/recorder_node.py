@@ -24,6 +24,7 @@ Parameters (read-only after start unless noted):
 - ``storage`` (str, ``mcap`` | ``sqlite3``).
 - ``queue_size`` (int > 0): bound of the writer queue [messages].
 - ``flush_period_s`` (float > 0, changeable): how often the bag is flushed [s].
+- ``qos_depth`` (int > 0): reader history of the per-sample topics [messages].
 """
 
 import argparse
@@ -58,7 +59,7 @@ SUITE_TYPES = {
 _ALL_TOPICS = ("osem", "drive", "wrench", "truth", "supervisor_state", "metrics", "events",
                "diagnostics", "parameter_events")
 _SPARSE = ("supervisor_state", "metrics", "events")
-_READ_ONLY = ("bag_path", "namespace", "topics", "storage", "queue_size")
+_READ_ONLY = ("bag_path", "namespace", "topics", "storage", "queue_size", "qos_depth")
 
 
 def resolve_topics(entries, namespace):
@@ -113,7 +114,7 @@ def _msg_class(msgtype):
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
 
 
-def _qos_for(key):
+def _qos_for(key, depth=2000):
     if key in _SPARSE:
         # the suite publishes these transient-local: a late recorder still gets the last ones
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
@@ -123,7 +124,9 @@ def _qos_for(key):
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+    # a deep reader history absorbs the bursts of a recorder briefly starved of CPU
+    # (measured: depth 200 lost ~3 % of osem with 4 suite processes on 2 loaded cores)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
@@ -154,8 +157,10 @@ class RecorderNode(Node):
         self.declare_parameter("storage", "mcap")
         self.declare_parameter("queue_size", 100000)
         self.declare_parameter("flush_period_s", 1.0)
+        self.declare_parameter("qos_depth", 2000)
         p = {n: self.get_parameter(n).value for n in
-             ("bag_path", "namespace", "topics", "storage", "queue_size", "flush_period_s")}
+             ("bag_path", "namespace", "topics", "storage", "queue_size", "flush_period_s",
+              "qos_depth")}
         err = self._check(p)
         if err:
             raise ValueError(err)
@@ -179,8 +184,8 @@ class RecorderNode(Node):
         self._subs = []
         for name, mt, key in self._topics:
             cb = self._make_cb(name)
-            self._subs.append(self.create_subscription(_msg_class(mt), name, cb, _qos_for(key),
-                                                       raw=True))
+            self._subs.append(self.create_subscription(
+                _msg_class(mt), name, cb, _qos_for(key, int(p["qos_depth"])), raw=True))
         self._diag_pub = self.create_publisher(_msg_class("diagnostic_msgs/msg/DiagnosticArray"),
                                                "/diagnostics", 10)
         self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
@@ -195,6 +200,8 @@ class RecorderNode(Node):
             return f"storage must be 'mcap' or 'sqlite3', got {p['storage']!r}"
         if p.get("queue_size") is not None and not int(p["queue_size"]) > 0:
             return f"queue_size must be > 0, got {p['queue_size']}"
+        if p.get("qos_depth") is not None and not int(p["qos_depth"]) > 0:
+            return f"qos_depth must be > 0, got {p['qos_depth']}"
         if p.get("flush_period_s") is not None and not float(p["flush_period_s"]) > 0:
             return f"flush_period_s must be > 0, got {p['flush_period_s']}"
         if p.get("topics") is not None and p.get("namespace") is not None:

@@ -136,9 +136,14 @@ def test_killed_writer_stays_readable(tmp_path, storage):
     assert any("metadata.yaml regenerated" in s for s in notes)
     with BagReader(p) as r:
         assert r.mode == "rosbags" and r.problems == []
-        assert r.topics["/quad/osem"].count == n
+        m = r.topics["/quad/osem"].count
+        # SQLite: opening the database read-write replays commits still in the WAL,
+        # so the repaired bag can hold more than the read-only view of the crashed one
+        assert m == n if storage == "mcap" else m >= n
+        vals2 = [jointstate_to_array(x, OSEM_NAMES)[0] for _t, _ts, x in r.messages()]
+        assert vals2 == [float(i) for i in range(m)]
     with Reader(p) as rr:                       # a plain rosbags reader accepts it now
-        assert rr.message_count == n
+        assert rr.message_count == m
 
 
 def test_truncated_mcap_file(tmp_path):

@@ -76,10 +76,10 @@ def test_log_histogram_quantiles():
     h.add(v)
     h.add([-1.0, 0.0])
     s = h.summary()
-    assert s["n"] == 10001 and s["n_nonpositive"] == 2
+    assert s["n"] == 10003 and s["n_nonpositive"] == 2
     assert s["p50"] == pytest.approx(1e-3, rel=0.03)
     assert s["p99"] == pytest.approx(10 ** (-4 + 2 * 0.99), rel=0.03)
-    assert s["min"] == v[0] and s["max"] == v[-1]
+    assert s["min"] == 0.0 and s["max"] == v[-1] and h.min == v[0]   # the two <= 0 count as 0
     with pytest.raises(ValueError):
         LogHistogram(1.0, 0.5, 10)
 
@@ -139,3 +139,12 @@ def test_envelope_settling_time_closed_form():
     r = settling_times(t, y, 0.0, fractions=(0.02,))
     assert 0 <= e["t"] - r["fractions"][0.02]["t"] <= 1 / (2 * f) + 0.05
     assert envelope_settling_time(t, np.zeros_like(t), 0.0) == {"t": 0.0, "settled": True}
+
+
+def test_log_histogram_zeros_count_in_quantiles():
+    h = LogHistogram(1e-6, 1.0, 100)
+    h.add(np.zeros(90))
+    h.add(np.full(10, 0.5))
+    s = h.summary()
+    assert (s["n"], s["p50"], s["max"]) == (100, 0.0, 0.5)
+    assert s["p95"] == pytest.approx(0.5, rel=0.1) and s["mean"] == pytest.approx(0.05)

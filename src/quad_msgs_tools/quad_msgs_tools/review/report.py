@@ -137,14 +137,13 @@ def summary_text(res):
                                               if lim else "  (no limit)"))
     lat = res.get("latency") or {}
     if lat.get("n"):
+        zero = (f"; {lat['n_nonpositive']} at zero (same recorder clock reading: sim time in "
+                "lockstep)") if lat.get("n_nonpositive") else ""
         L.append(f"latency osem->drive (recorder receive times): p50 {_fmt(lat['p50'] * 1e3, ' ms')}, "
                  f"p99 {_fmt(lat['p99'] * 1e3, ' ms')}, max {_fmt(lat['max'] * 1e3, ' ms')} "
-                 f"over {lat['n']} replies; unanswered osem samples: {_fmt(lat['n_osem_unanswered'])}, "
-                 f"drives without a matching osem: {_fmt(lat['n_drive_unmatched'])}")
-    elif lat.get("n_nonpositive"):
-        L.append(f"latency osem->drive: {lat['n_nonpositive']} replies received at the same (or an "
-                 "earlier) recorder clock reading as their osem sample -- zero on sim time in "
-                 f"lockstep; unanswered osem samples: {_fmt(lat['n_osem_unanswered'])}")
+                 f"over {lat['n']} replies{zero}; unanswered osem samples: "
+                 f"{_fmt(lat['n_osem_unanswered'])}, drives without a recorded osem: "
+                 f"{_fmt(lat['n_drive_unmatched'])}")
     for name, m in (res.get("missed_cycles") or {}).items():
         L.append(f"missed cycles ({name}): {_fmt(m.get('missed_cycles'))} of {_fmt(m.get('cycles'))}")
     for name, d in (res.get("diagnostics") or {}).items():
@@ -302,7 +301,7 @@ def _fig_asd(res, rv, sig, out, ylabel):
 
 def _fig_latency(res, rv, out):
     h = rv.latency
-    if h.n == 0:
+    if h.n == 0:         # nothing positive to draw (e.g. all zero on sim time)
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 3.2))

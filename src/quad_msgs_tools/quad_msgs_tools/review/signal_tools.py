@@ -222,11 +222,15 @@ class LogHistogram:
         self.counts += np.bincount(idx, minlength=self.counts.size)
 
     def quantile(self, q):
-        """Approximate quantile (geometric bin centre; exact min/max at the ends)."""
-        if self.n == 0:
+        """Approximate quantile over all values added, values <= 0 counted as 0
+        (geometric bin centre; exact min/max at the ends)."""
+        total = self.n + self.n_nonpositive
+        if total == 0:
             return None
+        if q * total <= self.n_nonpositive:
+            return 0.0
         c = np.cumsum(self.counts)
-        i = int(np.searchsorted(c, q * self.n, side="left"))
+        i = int(np.searchsorted(c, q * total - self.n_nonpositive, side="left"))
         if i == 0:
             return self.min
         if i >= len(self.edges):
@@ -235,13 +239,15 @@ class LogHistogram:
         return float(min(max(val, self.min), self.max))
 
     def summary(self):
-        """Dict with n, mean, min, p50, p95, p99, max [units of the data]."""
-        if self.n == 0:
-            return {"n": 0, "n_nonpositive": self.n_nonpositive}
-        return {"n": int(self.n), "mean": self.total / self.n, "min": self.min,
+        """Dict with n (all values), n_nonpositive, mean, min, p50, p95, p99, max over all
+        values (those <= 0 as 0) [units of the data]."""
+        total = self.n + self.n_nonpositive
+        if total == 0:
+            return {"n": 0, "n_nonpositive": 0}
+        return {"n": int(total), "n_nonpositive": int(self.n_nonpositive),
+                "mean": self.total / total, "min": 0.0 if self.n_nonpositive else self.min,
                 "p50": self.quantile(0.5), "p95": self.quantile(0.95),
-                "p99": self.quantile(0.99), "max": self.max,
-                "n_nonpositive": self.n_nonpositive}
+                "p99": self.quantile(0.99), "max": self.max if self.n else 0.0}
 
 
 def settling_times(t, y, t0, fractions=(0.02, math.exp(-1)), baseline=0.0,
