@@ -1279,20 +1279,28 @@ def update_docs(outdir, docs_dir=None):
     Raises
     ------
     ReportError
-        If the report has no comparison table or ``docs_dir`` does not exist. Missing key
-        figures (a failed study) are skipped, not copied stale.
+        If the report has no comparison table or JSON, or ``docs_dir`` does not exist.
+        Key figures this report did not draw (a failed study), or that are not valid
+        PNGs, are skipped, never copied stale from an earlier run.
     """
     outdir = Path(outdir)
     docs = Path(docs_dir) if docs_dir else Path(__file__).resolve().parents[3] / "docs"
     if not docs.is_dir():
         raise ReportError(f"docs directory {docs} not found; pass --docs-dir")
     md = outdir / "paper_comparison.md"
-    if not md.is_file():
-        raise ReportError(f"{md} not found; write the report first")
+    js = outdir / "report.json"
+    if not (md.is_file() and js.is_file()):
+        raise ReportError(f"{md} or {js} not found; write the report first")
+    try:
+        made = set(json.loads(js.read_text())["files"]["figures"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ReportError(f"{js} is not a report written by quad-design report ({exc})") from exc
     figdir = docs / "figures"
     figdir.mkdir(exist_ok=True)
     written = []
     for name in KEY_FIGURES:
+        if name not in made:        # a PNG left from an earlier run is not this report's
+            continue
         src = outdir / name
         if src.is_file() and is_png(src):
             shutil.copyfile(src, figdir / name)

@@ -322,8 +322,14 @@ def test_update_docs_copies_key_figures_and_table(tmp_path):
     with pytest.raises(report.ReportError, match="write the report first"):
         report.update_docs(out, docs)
     _png(out / "fig7_velocity_sweep.png")
+    _png(out / "fig3_modal_loop_bode.png")                     # stale: not in this report's list
     (out / "fig5_x_spectrum.png").write_text("broken")          # not a PNG: not copied
     (out / "paper_comparison.md").write_text("# Paper vs this suite\n")
+    (out / "report.json").write_text("{not json")
+    with pytest.raises(report.ReportError, match="is not a report written by"):
+        report.update_docs(out, docs)
+    (out / "report.json").write_text(json.dumps(
+        {"files": {"figures": ["fig7_velocity_sweep.png", "fig5_x_spectrum.png"]}}))
     written = report.update_docs(out, docs)
     assert sorted(p.name for p in written) == ["fig7_velocity_sweep.png", "paper_comparison.md"]
     assert report.is_png(docs / "figures" / "fig7_velocity_sweep.png")
