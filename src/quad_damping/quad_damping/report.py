@@ -60,6 +60,11 @@ KEY_FIGURES = (
 )
 MULTIMODE_LAWS = ("simple", "truncated", "interrupted", "resonant")
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: Points of the quick mode's Eq. (12) sweep of the x family (over the configured R grid).
+_QUICK_SWEEP_POINTS = 8
+#: Rate [Hz] the multi-mode law is instantiated at for the robustness test; only its
+#: continuous form is used (as in robustness.run_study).
+_LAW_FS_HZ = 256.0
 
 
 class ReportError(ValueError):
@@ -249,13 +254,14 @@ def _study_multimode(ctx):
         # Quick: the designs saved by `quad-design multimode --dof all --write` (the same
         # study's output), evaluated afresh; a full report re-designs them.
         designs = {law: have[law] for law in MULTIMODE_LAWS}
-        how = "saved designs of config/multimode_design.yaml (quick mode: not re-designed)"
+        how = "saved designs of config/multimode_design.yaml, not re-designed in quick mode"
     else:
         designs = mm.design_all(model, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=inputs, velocity=False)
         how = "re-designed for every DOF and law"
     t_design = time.perf_counter() - t0
     doc = {"design_inputs": inputs, "designs": designs}
     ctx["multimode_doc"] = doc          # the robustness study tests these same designs
+    ctx["multimode_how"] = how
     reports = mm.multimode_report(list(DOFS), doc, model=model, inputs=inputs, mimo=True)
     out = ctx["outdir"]
     figs = []
@@ -282,7 +288,7 @@ def _study_modal(ctx):
         # Quick: the configured R of every family (not re-optimised); the Eq. (12) sweep
         # on a coarse grid for the x family only.
         lo, hi, _n = sctx.cfg["study"]["R_grid"]
-        grid = np.logspace(float(lo), float(hi), 8)
+        grid = np.logspace(float(lo), float(hi), _QUICK_SWEEP_POINTS)
         results = {}
         for fam in design.families:
             ev = ms.evaluate(design, sctx, fam)
@@ -311,7 +317,7 @@ def _study_modal(ctx):
                      "Test-mass x ASD with the modal design: sensor-noise and ground-motion "
                      "contributions, their sum and the Table I requirement."))
     f = spec["f"]
-    i10 = int(np.argmin(np.abs(f - 10.0)))
+    i10 = int(np.argmin(np.abs(f - sctx.f_noise)))
     ctx["modal_design"] = design
     return {"how": how, "families": fams, "design": design.summary(),
             "x_spectrum_at_10hz": {"f_hz": float(f[i10]), "total": float(spec["total"][i10]),
@@ -327,9 +333,8 @@ def _study_robustness(ctx):
     law = "interrupted"             # the multi-mode law the suite's robustness study tests
     doc = ctx.get("multimode_doc")
     if doc is not None:
-        mm_ss = robustness.multimode_continuous_ss(laws.make_controller(law, 256.0, design=doc))
-        mm_from = (f"the {law} law of this report's multi-mode study "
-                   f"({'saved' if ctx['quick'] else 're-designed'} designs)")
+        mm_ss = robustness.multimode_continuous_ss(laws.make_controller(law, _LAW_FS_HZ, design=doc))
+        mm_from = f"the {law} law of this report's multi-mode study: {ctx['multimode_how']}"
     else:
         mm_ss = None
         mm_from = f"the registry's {law} law (config/multimode_design.yaml; the multi-mode study did not run)"
