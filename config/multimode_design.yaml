@@ -58,6 +58,10 @@ design_inputs:
     gain_scan_points: 12          # count, coarse log scan of the gain (1e-2 .. 1e5) for the start
     start_pole_scales: [0.6, 0.8, 0.9, 1.0]  # pole-frequency scales tried in that scan (dimensionless)
     starts: 2                     # count, Nelder-Mead runs from the best scan points (distinct scales)
+    rescue:                       # designs that do not settle within t_end get a wider scan
+      pole_scales: [0.4, 0.6, 0.8, 1.0, 1.3, 1.7]   # dimensionless (x the paper pattern)
+      zero_scales: [0.8, 1.0, 1.3]                  # dimensionless
+      q_scales: [0.5, 1.0, 2.0]                     # dimensionless
     stage_gain: 0.05              # add a stage only while it lowers the cost by >= 5 % (fraction)
     max_pole_hz: 40.0             # Hz, low-pass poles kept below this (realisable at 256 Hz)
     t_end_s: 200.0                # s, impulse-response horizon of the settling metric
@@ -277,7 +281,7 @@ designs:
         noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.25827e-05, stable: true, settling_time_s: 94.2445,
         decay_time_s: 26.9483}
     T:
-      gain: 28.577
+      gain: 162.2
       modules:
       - name: truncated
         zeros: [0.04]
@@ -286,48 +290,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [5.5288, 3.0]
-        - [5.7034, 3.0]
-        - [5.7034, 3.0]
-        - [5.7034, 3.0]
+        - [9.5274, 3.0]
+        - [9.8282, 3.0]
+        - [9.8282, 3.0]
         poles:
-        - [3.9848, 3.1311]
-        - [4.6489, 4.6966]
-        - [5.1138, 7.3059]
-        - [5.4458, 9.3933]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 4
-      scales: [0.66413, 0.58198, 1.0437]
-      metrics: {phase_margin_deg: 163.213, top_ugf_hz: 5.59642, gain_margin_db: null, noise_at_10hz: 1.93423e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91641e-05, stable: true, settling_time_s: 181.726,
-        decay_time_s: 51.9513}
-    V:
-      gain: 2.4484
-      modules:
-      - name: truncated
-        zeros: [0.04]
-        poles: [40.0, 3.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [10.022, 3.0]
-        - [10.338, 3.0]
-        - [10.338, 3.0]
-        poles:
-        - [5.7656, 2.4188]
-        - [6.7265, 3.6282]
-        - [7.3991, 5.6438]
+        - [13.457, 1.5147]
+        - [15.7, 2.272]
+        - [17.27, 3.5342]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.96093, 1.0549, 0.80626]
-      metrics: {phase_margin_deg: 32.3277, top_ugf_hz: 4.25, gain_margin_db: 8.81943, noise_at_10hz: 6.92458e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.76666e-05, stable: true, settling_time_s: 199.968,
-        decay_time_s: 131.702}
-    R:
-      gain: 0.0013465
+      scales: [2.2429, 1.0029, 0.50489]
+      metrics: {phase_margin_deg: 32.0662, top_ugf_hz: 23.3911, gain_margin_db: 8.45314, noise_at_10hz: 8.54415e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90887e-05, stable: true, settling_time_s: 52.7142,
+        decay_time_s: 50.8623}
+    V:
+      gain: 10.878
       modules:
       - name: truncated
         zeros: [0.04]
@@ -336,24 +314,52 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [13.567, 3.0]
-        - [13.995, 3.0]
-        - [13.995, 3.0]
-        - [13.995, 3.0]
-        - [13.995, 3.0]
+        - [9.5887, 3.0]
+        - [9.8915, 3.0]
+        - [9.8915, 3.0]
+        - [9.8915, 3.0]
+        - [9.8915, 3.0]
         poles:
-        - [3.2948, 3.0525]
-        - [3.8439, 4.5788]
-        - [4.2283, 7.1225]
-        - [4.5029, 9.1575]
-        - [4.7226, 11.193]
+        - [5.4619, 2.8953]
+        - [6.3722, 4.343]
+        - [7.0095, 6.7557]
+        - [7.4646, 8.6859]
+        - [7.8288, 10.616]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.54913, 1.4281, 1.0175]
-      metrics: {phase_margin_deg: 62.0751, top_ugf_hz: 3.9008, gain_margin_db: 7.36851, noise_at_10hz: 1.09777e-21,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91641e-05, stable: true, settling_time_s: 6.91379,
-        decay_time_s: 2.36651}
+      scales: [0.91032, 1.0093, 0.9651]
+      metrics: {phase_margin_deg: 85.9566, top_ugf_hz: 6.95614, gain_margin_db: 3.23005, noise_at_10hz: 4.63542e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.73453e-05, stable: true, settling_time_s: 65.6936,
+        decay_time_s: 29.2265}
+    R:
+      gain: 0.00041976
+      modules:
+      - name: truncated
+        zeros: [0.04]
+        poles: [40.0, 3.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [13.96, 3.0]
+        - [14.401, 3.0]
+        - [14.401, 3.0]
+        - [14.401, 3.0]
+        - [14.401, 3.0]
+        poles:
+        - [3.374, 5.9311]
+        - [3.9363, 8.8967]
+        - [4.3299, 13.839]
+        - [4.6111, 17.793]
+        - [4.836, 21.747]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 5
+      scales: [0.56233, 1.4695, 1.977]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 5.70429e-22,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90887e-05, stable: true, settling_time_s: 3.9062,
+        decay_time_s: 2.2534}
     P:
       gain: 0.27977
       modules:
@@ -430,7 +436,7 @@ designs:
         noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.1999e-05, stable: true, settling_time_s: 75.8926,
         decay_time_s: 20.6321}
     T:
-      gain: 0.0055366
+      gain: 221.75
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -439,20 +445,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.325, 3.0]
-        - [10.651, 3.0]
-        - [10.651, 3.0]
+        - [9.6856, 3.0]
+        - [9.9915, 3.0]
+        - [9.9915, 3.0]
+        - [9.9915, 3.0]
         poles:
-        - [6.2694, 3.6789]
-        - [7.3143, 5.5184]
-        - [8.0457, 8.5842]
+        - [11.345, 2.1167]
+        - [13.235, 3.1751]
+        - [14.559, 4.9391]
+        - [15.504, 6.3502]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [1.0449, 1.0868, 1.2263]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.61408e-23,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: 1.50232e-09, stable: false, settling_time_s: .inf,
-        decay_time_s: .inf}
+      stages: 4
+      scales: [1.8908, 1.0195, 0.70558]
+      metrics: {phase_margin_deg: 30.5256, top_ugf_hz: 20.9522, gain_margin_db: null, noise_at_10hz: 7.11886e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.84211e-05, stable: true, settling_time_s: 67.4314,
+        decay_time_s: 73.7909}
     V:
       gain: 6.8856
       modules:
@@ -482,7 +490,7 @@ designs:
         noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75572e-05, stable: true, settling_time_s: 150.605,
         decay_time_s: 67.6793}
     R:
-      gain: 0.14405
+      gain: 0.00038898
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -491,22 +499,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.3366, 3.0]
-        - [9.6314, 3.0]
-        - [9.6314, 3.0]
-        - [9.6314, 3.0]
+        - [16.677, 3.0]
+        - [17.204, 3.0]
+        - [17.204, 3.0]
+        - [17.204, 3.0]
+        - [17.204, 3.0]
         poles:
-        - [4.5394, 2.5218]
-        - [5.2959, 3.7827]
-        - [5.8255, 5.8843]
-        - [6.2038, 7.5655]
+        - [2.5792, 2.6363]
+        - [3.0091, 3.9544]
+        - [3.31, 6.1513]
+        - [3.525, 7.9088]
+        - [3.6969, 9.6663]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [0.75656, 0.9828, 0.84061]
-      metrics: {phase_margin_deg: 38.5863, top_ugf_hz: 5.88627, gain_margin_db: 3.78856, noise_at_10hz: 2.01113e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 199.957,
-        decay_time_s: 132.834}
+      stages: 5
+      scales: [0.42987, 1.7555, 0.87875]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 3.03639e-23,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.84211e-05, stable: true, settling_time_s: 5.12207,
+        decay_time_s: 1.55056}
     P:
       gain: 0.38665
       modules:
@@ -587,7 +597,7 @@ designs:
         noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.29139e-05, stable: true, settling_time_s: 115.315,
         decay_time_s: 37.593}
     T:
-      gain: 0.0044074
+      gain: 330.8
       modules:
       - name: resonant
         zeros:
@@ -598,20 +608,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.544, 3.0]
-        - [10.877, 3.0]
-        - [10.877, 3.0]
+        - [9.3923, 3.0]
+        - [9.6889, 3.0]
+        - [9.6889, 3.0]
         poles:
-        - [6.3262, 3.6898]
-        - [7.3806, 5.5347]
-        - [8.1186, 8.6095]
+        - [16.431, 1.324]
+        - [19.169, 1.986]
+        - [21.086, 3.0894]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0544, 1.1099, 1.2299]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 6.1561e-23,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: 7.36817e-10, stable: false, settling_time_s: .inf,
-        decay_time_s: .inf}
+      scales: [2.7385, 0.98867, 0.44134]
+      metrics: {phase_margin_deg: 36.5798, top_ugf_hz: 42.6713, gain_margin_db: null, noise_at_10hz: 8.36047e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91568e-05, stable: true, settling_time_s: 38.3266,
+        decay_time_s: 33.1425}
     V:
       gain: 0.39986
       modules:
@@ -641,7 +651,7 @@ designs:
         noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75269e-05, stable: true, settling_time_s: 81.2066,
         decay_time_s: 28.9237}
     R:
-      gain: 0.090368
+      gain: 0.042794
       modules:
       - name: resonant
         zeros:
@@ -652,22 +662,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [8.4753, 3.0]
-        - [8.7429, 3.0]
-        - [8.7429, 3.0]
-        - [8.7429, 3.0]
+        - [14.431, 3.0]
+        - [14.886, 3.0]
+        - [14.886, 3.0]
         poles:
-        - [4.426, 2.2239]
-        - [5.1637, 3.3359]
-        - [5.6801, 5.1891]
-        - [6.0489, 6.6717]
+        - [2.8199, 5.9214]
+        - [3.2898, 8.8821]
+        - [3.6188, 13.817]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [0.73767, 0.89213, 0.7413]
-      metrics: {phase_margin_deg: 60.0995, top_ugf_hz: 5.71763, gain_margin_db: 10.1649, noise_at_10hz: 4.98882e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91643e-05, stable: true, settling_time_s: 199.968,
-        decay_time_s: 186.664}
+      stages: 3
+      scales: [0.46998, 1.519, 1.9738]
+      metrics: {phase_margin_deg: 87.1298, top_ugf_hz: 2.5114, gain_margin_db: 8.1871, noise_at_10hz: 5.02829e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91568e-05, stable: true, settling_time_s: 9.45058,
+        decay_time_s: 2.19488}
     P:
       gain: 0.42985
       modules:

@@ -283,7 +283,7 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
     max_pole = float(o["max_pole_hz"])
     gains = np.geomspace(1e-2, 1e5, int(o["gain_scan_points"]))
 
-    def run(stages, fixed_lp=False):
+    def run(stages, fixed_lp=False, grid=None):
         def lp_of(x):
             if fixed_lp:
                 return lowpass_module(inputs, 3), (1.0, 1.0, 1.0)
@@ -304,10 +304,24 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
                 if cst < best_la[0]:
                     best_la = (cst, math.log(g), la)
             starts.append(best_la)
+        if grid is not None:
+            # rescue scan: every (pole scale, zero scale, Q scale) of the grid at the
+            # noise-limited gain and fractions of it
+            for a, b, q in grid:
+                x3 = np.log([a, b, q])
+                c0 = Cascade([lawm, lp_of(x3)[0]])
+                g_noise = ch.noise_limited_gain(c0)
+                if not math.isfinite(g_noise):
+                    continue
+                for frac in (1.0, 0.5, 0.25, 0.1):
+                    cst = ch.cost(ch.evaluate(c0, g_noise * frac))
+                    starts.append((cst, math.log(g_noise * frac), x3))
         starts.sort(key=lambda t: t[0])
         results = []
         for cst0, g0, la0 in starts[: 1 if fixed_lp else int(o.get("starts", 2))]:
-            c0 = Cascade([lawm, lp_of(np.array([la0, 0.0, 0.0]))[0]])
+            x3 = np.atleast_1d(la0)
+            x3 = np.array([x3[0], 0.0, 0.0]) if len(x3) == 1 else x3
+            c0 = Cascade([lawm, lp_of(x3)[0]])
             if fixed_lp:
                 res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg))),
                                           bounds=(g0 - 1.2, g0 + 1.2), method="bounded",
@@ -317,7 +331,7 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
                 def f(x):
                     lp, _ = lp_of(x[1:])
                     return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0])))
-                x0 = np.array([g0, la0, 0.0, 0.0])
+                x0 = np.concatenate([[g0], x3])
                 simplex = np.vstack([x0] + [x0 + d for d in np.diag([0.5, 0.15, 0.1, 0.3])])
                 res = opt.minimize(f, x0, method="Nelder-Mead",
                                    options={"maxfev": int(o["max_evaluations"]), "xatol": 1e-3,
@@ -340,6 +354,16 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
             if best is not None and r["cost"] > (1.0 - float(o["stage_gain"])) * best["cost"]:
                 break   # one more stage does not pay: keep the simpler filter
             best = r
+        ts = best["metrics"]["settling_time_s"]
+        rescue = o.get("rescue")
+        if rescue and not (math.isfinite(ts) and ts < 0.9 * ch.t[-1]):
+            # no settling within the horizon: wider deterministic scan of the low-pass
+            grid = [(a, b, q) for a in rescue["pole_scales"] for b in rescue["zero_scales"]
+                    for q in rescue["q_scales"]]
+            for st in o["stages"]:
+                r = run(int(st), grid=grid)
+                if r["cost"] < best["cost"]:
+                    best = r
     return {"gain": best["gain"], "modules": [lawm.to_dict(), best["lp"].to_dict()],
             "stages": best["stages"], "scales": best["scales"], "metrics": _clean(best["metrics"])}
 
@@ -375,9 +399,16 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     # sequential loop closing inside the coupled families: P is designed with the L loop
     # closed and R with the T loop closed (each with the same law)
     order = [d for d in ("V", "Y", "L", "T", "P", "R") if d in dofs]
+    try:
+        saved = load_design().get("designs") or {}
+    except Exception:  # noqa: BLE001 - no saved designs yet
+        saved = {}
     for dof in order:
         for law in laws:
-            closed = _inner_closed(out.get(law, {}), dof)
+            # the inner loop (L for P, T for R): this run's design, else the saved one
+            inner = dict(saved.get(law, {}))
+            inner.update(out.get(law, {}))
+            closed = _inner_closed(inner, dof)
             ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)], closed=closed)
             out.setdefault(law, {})[dof] = design_channel(model, law, dof, inputs, noise[DOFS.index(dof)], ch)
     out = {law: {d: out[law][d] for d in DOFS if d in out[law]} for law in out}

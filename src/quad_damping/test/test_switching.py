@@ -99,18 +99,18 @@ def test_cross_fade_weights_are_linear():
 
 
 def test_interrupting_a_cross_fade_keeps_the_drive_continuous():
-    sw = LawSwitcher(fs=FS, ramp_time_s=2.0, preroll_s=0.0, law="velocity", gain_state="damping")
-    t = np.arange(int(10 * FS)) / FS
+    sw = LawSwitcher(fs=FS, ramp_time_s=2.0, law="velocity", gain_state="damping")
+    t = np.arange(int(12 * FS)) / FS
     y = np.column_stack([1e-6 * np.sin(2 * np.pi * 0.4 * t + k) for k in range(6)])
     out = []
     for k, v in enumerate(y):
         if k == int(2 * FS):
             sw.switch(law="interrupted")
-        if k == int(3 * FS):
-            sw.switch(law="resonant")     # halfway through the first fade
+        if k == int(5 * FS):
+            sw.switch(law="resonant")     # halfway through the first cross-fade (4-6 s)
         out.append(sw.step(v))
     out = np.array(out)
-    d2 = np.abs(np.diff(out, 2, axis=0))[int(2 * FS) - 2:int(6 * FS)]
+    d2 = np.abs(np.diff(out, 2, axis=0))[int(2 * FS) - 2:int(10 * FS)]
     rms = np.sqrt(np.mean(out ** 2, axis=0))
     assert np.all(d2.max(axis=0) < 0.02 * rms)
 
