@@ -46,7 +46,7 @@ __all__ = [
     "ReportError", "REFERENCE_FILE", "STUDIES", "KEY_FIGURES", "load_paper_reference",
     "run_studies", "comparison_rows", "render_markdown", "render_html", "write_report",
     "write_outputs",
-    "update_docs", "is_png", "add_subcommands", "run_report", "main",
+    "update_docs", "is_png", "plot_comparison", "add_subcommands", "run_report", "main",
 ]
 
 REFERENCE_FILE = "paper_reference.yaml"
@@ -56,7 +56,7 @@ STUDIES = ("plant", "velocity", "multimode", "modal", "robustness")
 KEY_FIGURES = (
     "fig3_modal_loop_bode.png", "fig4_cost_vs_R_L.png", "fig5_x_spectrum.png",
     "fig6_poles_parameter_variation_modal.png", "fig6_poles_parameter_variation_multimode.png",
-    "fig7_velocity_sweep.png", "fig8_open_loop_Y.png", "fig9_noise_Y.png",
+    "fig7_velocity_sweep.png", "fig8_open_loop_Y.png", "fig9_noise_Y.png", "comparison_ratio.png",
 )
 MULTIMODE_LAWS = ("simple", "truncated", "interrupted", "resonant")
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -664,7 +664,7 @@ def _multimode_rows(ref, st, velocity_st):
                M["interrupted_decay_time_s"], "s"),
               ("multimode.all_meet_noise", "all four laws meet the 10 Hz limit (yaw)", "Fig. 9",
                M["all_meet_noise_limit"], ""),
-              ("multimode.x_floor", "best multi-mode x settling (paper: cannot go below)", "Sec. VI",
+              ("multimode.x_floor", "best multi-mode x settling (the paper's floor)", "Sec. VI",
                M["x_floor_s"], "s")]
     if not st["ok"]:
         return [_unavailable(sec, q, s, ("~" if "floor" in k else "") + _fmt(v, u), v, k, "multi-mode",
@@ -727,7 +727,7 @@ def _multimode_rows(ref, st, velocity_st):
         fin = {k: v["settling_time_s"] for k, v in lx["laws"].items() if _finite(v["settling_time_s"])}
         best = min(fin, key=fin.get) if fin else None
         bv = fin.get(best)
-        rows.append(_row(sec, "best multi-mode x settling (paper: cannot go below)", "Sec. VI",
+        rows.append(_row(sec, "best multi-mode x settling (the paper's floor)", "Sec. VI",
                          f"~{M['x_floor_s']:g} s", f"{_fmt(bv, 's')} ({best})" if best else "n/a",
                          _diff(bv, M["x_floor_s"], "s"),
                          _floor_reason(bv, best, lx, M["x_floor_s"]) + " Study: " + (lx.get("difference") or ""),
@@ -1046,7 +1046,7 @@ def _figures_html(outdir, figs):
             continue
         data = base64.b64encode(p.read_bytes()).decode("ascii")
         parts.append(f"<figure><img src=\"data:image/png;base64,{data}\" alt=\"{_esc(f['file'])}\">"
-                     f"<figcaption><b>{_esc(f['paper_figure'])}-style</b> ({_esc(f['file'])}): "
+                     f"<figcaption><b>{_esc(f['paper_figure'])}{'-style' if f['paper_figure'].startswith('Fig') else ''}</b> ({_esc(f['file'])}): "
                      f"{_esc(f['caption'])}</figcaption></figure>")
     return "\n".join(parts)
 
@@ -1123,6 +1123,11 @@ def render_html(results, rows, outdir, meta):
     cols = "".join(f"<col style=\"width:{w}%\">" for w in widths)
     head = "".join(f"<th>{h}</th>" for h in ("quantity", "source", "paper", "this suite", "difference",
                                              "reason"))
+    if meta.get("comparison_figure"):
+        parts.append(_figures_html(outdir, [{"file": meta["comparison_figure"], "paper_figure": "Overview",
+                                             "caption": "suite / paper for every row with a positive number on "
+                                                        "both sides (robustness counts left out), coloured by "
+                                                        "verdict."}]))
     sections = list(dict.fromkeys(r["section"] for r in rows))
     for sec in sections:
         cls = {"agrees": " class=\"agree\"", "differs": " class=\"differ\""}
@@ -1143,6 +1148,61 @@ def render_html(results, rows, outdir, meta):
         parts.append(_figures_html(outdir, res.get("figures", [])))
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+COMPARISON_FIGURE = "comparison_ratio.png"
+
+
+def plot_comparison(rows, path):
+    """Chart of suite / paper for every row with two finite, positive numbers.
+
+    Robustness counts are left out (they come from different numbers of trials).
+
+    Parameters
+    ----------
+    rows : list of dict from :func:`comparison_rows`
+    path : str or Path
+        PNG to write.
+
+    Returns
+    -------
+    int
+        Number of rows drawn (0: nothing comparable, no file written).
+    """
+    pick = []
+    for r in rows:
+        p, s = r["paper_value"], r["suite_value"]
+        if r["verdict"] in ("not comparable", "suite only", "n/a") or isinstance(p, bool) or isinstance(s, bool):
+            continue
+        if (r["key"] or "").startswith("robustness."):     # counts of different trial numbers
+            continue
+        if _finite(p) and _finite(s) and float(p) > 0 and float(s) > 0:
+            pick.append((r["quantity"], float(s) / float(p), r["verdict"]))
+    if not pick:
+        return 0
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8.0, 0.32 * len(pick) + 1.2))
+    y = np.arange(len(pick))[::-1]
+    colours = ["#3a8f3a" if v == "agrees" else "#c0392b" for _, _, v in pick]
+    q = np.array([v for _, v, _ in pick])
+    ax.hlines(y, np.minimum(q, 1.0), np.maximum(q, 1.0), colors=colours, lw=2)
+    ax.scatter(q, y, c=colours, s=30, zorder=3)
+    ax.set_xscale("log")
+    lo, hi = min(q.min(), 0.5), max(q.max(), 2.0)
+    ax.set_xlim(lo / 1.5, hi * 1.5)
+    ax.axvline(1.0, color="k", lw=0.8)
+    ax.axvspan(1.0 - AGREE_REL, 1.0 + AGREE_REL, color="#3a8f3a", alpha=0.15, lw=0)
+    ax.set_yticks(y)
+    ax.set_yticklabels([q if len(q) <= 55 else q[:52] + "..." for q, _, _ in pick], fontsize=7)
+    ax.set_xlabel(f"this suite / paper (green band: within {100 * AGREE_REL:.0f} %)")
+    ax.set_title("Paper vs this suite: every number with a value on both sides", fontsize=9)
+    ax.grid(True, axis="x", which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return len(pick)
 
 
 def is_png(path):
@@ -1245,9 +1305,13 @@ def write_outputs(outdir, results, meta=None, reference=None):
     meta["studies_failed"] = [n for n, s in results.items() if not s["ok"]]
     md = render_markdown(rows, meta)
     (outdir / "paper_comparison.md").write_text(md)
+    n_bar = plot_comparison(rows, outdir / COMPARISON_FIGURE)
+    meta["comparison_figure"] = COMPARISON_FIGURE if n_bar else None
     page = render_html(results, rows, outdir, meta)
     (outdir / "report.html").write_text(page)
     figs = [f["file"] for s in results.values() if s["ok"] for f in s["result"].get("figures", [])]
+    if n_bar:
+        figs.append(COMPARISON_FIGURE)
     doc = {"meta": meta,
            "studies": {n: {"ok": s["ok"], "elapsed_s": s["elapsed_s"], "error": s["error"],
                            "result": _strip(s["result"])} for n, s in results.items()},

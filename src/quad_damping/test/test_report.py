@@ -279,7 +279,9 @@ def test_write_outputs_embeds_figures_and_writes_strict_json(tmp_path):
     doc = report.write_outputs(tmp_path, res, {"mode": "quick", "trials": 10})
     page = (tmp_path / "report.html").read_text()
     srcs = _data_images(page)
-    assert len(srcs) == 2
+    assert len(srcs) == 3                       # two study figures and the suite/paper overview
+    assert report.is_png(tmp_path / report.COMPARISON_FIGURE)
+    assert report.COMPARISON_FIGURE in doc["files"]["figures"]
     for s in srcs:
         assert s.startswith("data:image/png;base64,")
         raw = base64.b64decode(s.split(",", 1)[1])
@@ -303,6 +305,18 @@ def test_failed_study_is_shown_on_the_page(tmp_path):
     page = (tmp_path / "report.html").read_text()
     assert "This study failed: KeyError: &#x27;L&#x27;" in page
     assert doc["meta"]["studies_failed"] == ["modal"]
+
+
+def test_comparison_figure_only_with_numbers_on_both_sides(tmp_path):
+    rows = report.comparison_rows(_results())
+    n = report.plot_comparison(rows, tmp_path / "c.png")
+    drawn = [r for r in rows if r["verdict"] in ("agrees", "differs") and isinstance(r["paper_value"], (int, float))
+             and not isinstance(r["paper_value"], bool) and isinstance(r["suite_value"], (int, float))
+             and not isinstance(r["suite_value"], bool) and r["paper_value"] > 0 and r["suite_value"] > 0
+             and not r["key"].startswith("robustness.")]
+    assert n == len(drawn) > 10 and report.is_png(tmp_path / "c.png")
+    none = report.comparison_rows({})                # every study missing: nothing to draw
+    assert report.plot_comparison(none, tmp_path / "d.png") == 0 and not (tmp_path / "d.png").exists()
 
 
 def test_is_png(tmp_path):
