@@ -269,16 +269,26 @@ def test_progress_bar_only_when_asked_or_on_a_tty(run, capsys):
     assert "review" in err and "msg" in err
 
 
-def test_state_changes_merge_sources_and_order():
+def test_state_events_are_authoritative_over_the_latched_topic():
     from quad_msgs_tools.bag import TopicInfo
     from quad_msgs_tools.review import Reviewer
     rv = Reviewer({"/quad/osem": TopicInfo("sensor_msgs/msg/JointState", 0)})
-    rv._state_change(1.0004, "DAMPING", "supervisor/state")    # topic message first
-    rv._state_change(1.0, "DAMPING", "events")                 # then the exact event
-    rv._state_change(0.0, "SAFE", "events")                    # a late, earlier change
-    rv._state_change(0.0001, "SAFE", "supervisor/state")
-    assert rv.states == [(0.0, "SAFE", "events"), (1.0, "DAMPING", "events")]
-    np.testing.assert_array_equal(rv._state_index(np.array([-1.0, 0.5, 1.0, 9.0])), [-1, 0, 1, 1])
+    rv.first_log = 0
+    rv._state_change(0.5, "SAFE", "supervisor/state")          # before any event: used
+    rv._event({"type": "state", "t": 2.0, "from": "SAFE", "to": "DAMPING"}, 2.0)
+    # a late recorder gets the latched history at its join time: ignored now
+    rv._sparse_one(4_900_000_000, "state", _string_cdr("SAFE"))
+    rv._sparse_one(4_900_000_001, "state", _string_cdr("DAMPING"))
+    rv._event({"type": "state", "t": 20.0, "from": "DAMPING", "to": "DAMPED"}, 20.0)
+    assert [(t, s) for t, s, _src in rv.states] == [(0.0, "SAFE"), (2.0, "DAMPING"), (20.0, "DAMPED")]
+    np.testing.assert_array_equal(rv._state_index(np.array([-1.0, 1.0, 2.0, 25.0])), [-1, 0, 1, 2])
+    assert rv.n_state_msgs == 2
+
+
+def _string_cdr(text):
+    from quad_msgs_tools.bag import typestore
+    ts = typestore()
+    return bytes(ts.serialize_cdr(ts.types["std_msgs/msg/String"](data=text), "std_msgs/msg/String"))
 
 
 def test_noise_limited_settling_is_flagged(tmp_path):

@@ -187,6 +187,8 @@ class Reviewer:
         self.events = []
         self.n_events_dropped = 0
         self.states = []             # (t, state, source)
+        self._have_state_events = False
+        self.n_state_msgs = 0
         self._state_t = np.zeros(0)
         self._state_names = []
         self.param_changes = []
@@ -333,7 +335,11 @@ class Reviewer:
                 return
             self._event(ev, t_log)
         elif role == "state":
-            self._state_change(t_log, str(msg.data).strip(), "supervisor/state")
+            self.n_state_msgs += 1
+            # the events topic is authoritative (exact sample times); the state topic is
+            # transient-local, so a late recorder receives old states at its join time
+            if not self._have_state_events:
+                self._state_change(t_log, str(msg.data).strip(), "supervisor/state")
         elif role == "parameter_events":
             node = str(msg.node)
             self.n_param_new += len(msg.new_parameters)
@@ -382,6 +388,15 @@ class Reviewer:
             self.n_events_dropped += 1
         kind = ev["type"]
         if kind == "state" and isinstance(ev.get("to"), str):
+            if not self._have_state_events:
+                self._have_state_events = True
+                # drop what the state topic said; start from the state this event leaves
+                self.states = [x for x in self.states if x[2] == "events"]
+                if not self.states and isinstance(ev.get("from"), str) and ev["from"]:
+                    t0 = self._t_of_log(self.first_log) if self.first_log is not None else ev["t"]
+                    self.states = [(min(t0, ev["t"]), ev["from"], "events (from)")]
+                self._state_t = np.array([x[0] for x in self.states])
+                self._state_names = [x[1] for x in self.states]
             self._state_change(ev["t"], ev["to"], "events")
         if kind in _DISTURBANCES:
             st = self.cfg["settling"]
