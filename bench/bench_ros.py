@@ -17,7 +17,7 @@ All in one run, so the ratios hold on a noisy machine:
 Both across processes (the peer in a child process) and in one process (both nodes on one
 executor). Prints a table and writes ``bench/results/ros.json``.
 
-Usage: ``.venv/bin/python bench/bench_ros.py [--quick] [--law interrupted]``
+Usage: ``.venv/bin/python bench/bench_ros.py [--quick] [--law simple]``
 """
 
 import argparse
@@ -264,7 +264,7 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs (smoke test)")
-    ap.add_argument("--law", default="interrupted")
+    ap.add_argument("--law", default="simple")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--ns", default="/bench", help=argparse.SUPPRESS)
     ap.add_argument("--domain-id", type=int, default=None)

@@ -32,15 +32,23 @@
 /**/damping:
   ros__parameters:
     sample_rate_hz: 256.0         # Hz, must equal the simulator's (bring-up sets both)
-    control_law: interrupted      # the paper's best multi-mode law (Table II: 36 s yaw settling)
+    control_law: simple           # multi-mode (Sec. VI): the simple differentiator. The paper's
+                                  #   best, interrupted, is unstable in L with the current
+                                  #   design file (closed loop grows to the coil limit), so not
+                                  #   the default
+
     gain_state: damping           # named gains of config/gain_states.yaml (fast damping)
     damping_enabled: true         # the supervisor turns it off in SAFE and TRIPPED
     ramp_time_s: 2.0              # s; design choice: > 1 period of the lowest mode (0.33 Hz)
                                   #   so a law switch is bumpless
-    disable_ramp_time_s: 0.1      # s; ramp to zero on damping_enabled=false (SAFE, TRIPPED):
-                                  #   short, a sensor fault must not drive the coils for long
-    output_limit_n: 1.0           # N per coil; design choice (assumption: a BOSEM-class coil
-                                  #   driver's range, well above the damping drive of a kick)
+    disable_ramp_time_s: 0.02     # s; ramp to zero on damping_enabled=false (SAFE, TRIPPED):
+                                  #   near-immediate like LIGO's watchdog cut; a sensor fault
+                                  #   must not drive the coils for long
+    output_limit_n: 0.1           # N per coil; design choice: 5x the largest drive of the
+                                  #   default kick response (1.8e-2 N, simple law) and 100x the
+                                  #   ground-driven drive, so a faulty sensor can only shake the
+                                  #   suspension a little before the watchdog cuts the drive
+                                  #   (config/gain_states.yaml's 1 N is the laws' own backstop)
     stale_timeout_s: 0.5          # s without osem before the drives ramp to zero (design
                                   #   choice: 128 samples at 256 Hz)
     gain.L: 1.0                   # per-DOF multipliers on the gain state (1 = as designed)
@@ -61,27 +69,32 @@
     damping_node: damping         # node whose parameters it sets (same namespace)
     damping_gain_state: damping   # gain state in DAMPING (config/gain_states.yaml)
     damped_gain_state: damped     # gain state in DAMPED (config/gain_states.yaml)
-    band_hz: [0.1, 10.0]          # Hz, band-limited rms band: LIGO's SUS watchdog BLRMS band
-                                  #   covers the suspension modes (0.3-13 Hz here)
-    band_order: 2                 # Butterworth order of each band edge
+    band_hz: [0.1, 5.0]           # Hz, band-limited rms band: the 22 modes that must be damped
+                                  #   lie below 5 Hz (paper Sec. II); the V bounce (8.8 Hz) and
+                                  #   roll (12.5 Hz) modes, which no law damps, are kept out
+    band_order: 4                 # Butterworth order of each band edge: 8.8 Hz at -20 dB
     rms_time_s: 2.0               # s, averaging time of the mean square for settling (design choice)
     watchdog_time_s: 0.25         # s, averaging time of the watchdog's mean square and
                                   #   saturated fraction (design choice: trips a 1e-3 m fault in ~50 ms)
-    settle_rms_m: 2.0e-7          # m; DAMPED once every OSEM BLRMS is below (design choice,
-                                  #   a few times the damped ground-driven level, see docs/nodes.md)
+    settle_rms_m: 2.5e-7          # m; DAMPED once every OSEM BLRMS is below. Design choice:
+                                  #   2.5x the damped ground-driven level (0.8-1.0e-7 m with the
+                                  #   simple, velocity, modal and hybrid laws; undamped 1.4e-6)
     settle_hold_s: 5.0            # s the rms must stay below settle_rms_m
     redamp_rms_m: -1.0            # m; DAMPED -> DAMPING above it; -1 = never
-    trip_rms_m: 1.0e-4            # m; watchdog: any OSEM BLRMS above it trips (design choice,
-                                  #   10x the motion of the default 1e-3 N s kick)
-    output_limit_n: 1.0           # N, the damping node's output_limit_n
+    trip_rms_m: 5.0e-4            # m; watchdog: any OSEM BLRMS above it trips. Design choice:
+                                  #   350x the motion of the default 1e-3 N s kick (1.4e-6 m
+                                  #   undamped), above what the saturated drive burst of a
+                                  #   sensor fault leaves behind before the trip cuts it
+                                  #   (2.5e-4 m measured), and inside a BOSEM's ~0.7 mm range
+    output_limit_n: 0.1           # N, the damping node's output_limit_n
     saturation_level: 0.999       # a sample counts as saturated at |u| >= 0.999 limit
     trip_saturation_fraction: 0.5 # watchdog: averaged fraction of saturated samples above it
-    clear_fraction: 0.5           # watchdog clears below 0.5 x its thresholds (hysteresis)
+    clear_fraction: 0.7           # watchdog clears below 0.7 x its thresholds (hysteresis)
     trip_holdoff_s: 5.0           # s the watchdog must stay clear before TRIPPED -> DAMPING
     engage_after_s: 2.0           # s after start SAFE -> DAMPING; -1 = only on request
     initial_state: SAFE
     auto_recover: true
-    evaluate_period_s: 0.05       # s of simulated time between evaluations (watchdog latency)
+    evaluate_period_s: 0.02       # s of simulated time between evaluations (watchdog latency)
     metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
     param_timeout_s: 2.0          # s wall to wait for the damping node's answer
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)

@@ -62,7 +62,7 @@ def offline_run(law, **kw):
                                kick={"dof": dof, "size": size, "kind": kind, "t_s": t}, **kw)
 
 
-@pytest.mark.parametrize("law", ["interrupted", "hybrid"])
+@pytest.mark.parametrize("law", ["simple", "hybrid"])
 def test_lockstep_equals_offline(tmp_path, law):
     compare(tmp_path, law)
 

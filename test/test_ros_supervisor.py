@@ -17,7 +17,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 FS = 256.0
 NS = "/supv"
 FAULT_ON, FAULT_OFF = 40.0, 44.0
-DURATION = 90.0
+DURATION = 120.0
 
 
 def test_kick_settles_fault_trips_and_recovers(tmp_path):
@@ -44,11 +44,11 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
             "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}", "-p", "seed:=2",
             "-p", f"duration_s:={DURATION}", "-p", "kicks:=['5.0:L:1e-3']",
             "-p", "wait_for_subscribers:=3", "-p", "exit_when_done:=true",
-            "-p", "fault_channel:=LF", "-p", "fault_frequency_hz:=3.0"])
+            "-p", "fault_channel:=F1", "-p", "fault_frequency_hz:=3.0"])
         assert sim_params.wait_for_services(timeout_sec=60), procs.output("sim")
         assert h.spin_until(lambda: clock["t"] >= FAULT_ON, 240), procs.output("supervisor")
         states_before = [s for s in log.json["supervisor/state"]]
-        res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=1e-3)]))
+        res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=3e-3)]))
         assert res.results[0].successful
         assert h.spin_until(lambda: clock["t"] >= FAULT_OFF, 120)
         res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=0.0)]))
@@ -67,7 +67,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
     assert states_before[-1] == "DAMPED"
     assert seq[3:] == ["TRIPPED", "DAMPING", "DAMPED"], (seq, brief)
     assert m["state"] == "DAMPED" and m["n_trips"] == 1
-    assert m["trips"][0]["reason"] == "osem_blrms" and m["trips"][0]["channel"] == "LF"
+    assert m["trips"][0]["reason"] == "osem_blrms" and m["trips"][0]["channel"] == "F1"
     assert FAULT_ON <= m["trips"][0]["t"] <= FAULT_ON + 2.0
     (kick,) = m["disturbances"]
     assert kick["t"] == 5.0 and 0 < kick["settle_time_s"] < FAULT_ON - 5.0

@@ -1,7 +1,7 @@
 """Runtime law switching in a running multi-process system, through the parameter service.
 
 Simulator and damping node run as separate processes in lockstep; this test process
-switches multimode (interrupted) -> modal -> hybrid -> off at set simulated times with
+switches multimode (simple) -> modal -> hybrid -> off at set simulated times with
 ``AsyncParameterClient``, and first tries invalid values (unknown law, negative ramp,
 non-finite gain), which must be rejected with a reason and leave the node as it was.
 
@@ -37,7 +37,7 @@ NS = "/sw"
 RAMP = 2.0
 SCHEDULE = [(12.0, "modal"), (24.0, "hybrid"), (36.0, "off")]
 DURATION = 44.0
-START_LAW = "interrupted"
+START_LAW = "simple"
 
 
 def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path):

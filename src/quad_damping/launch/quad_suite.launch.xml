@@ -17,7 +17,7 @@
   <arg name="namespace" default="quad"/>
   <arg name="params" default="$(find-pkg-share quad_damping)/config/suite_params.yaml"/>
   <arg name="mode" default="lockstep"/>
-  <arg name="law" default="interrupted"/>
+  <arg name="law" default="simple"/>
   <arg name="duration_s" default="0.0"/>
   <arg name="bag_path" default="quad_bag"/>
   <arg name="use_sim_time" default="true"/>

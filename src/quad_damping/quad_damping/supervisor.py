@@ -421,7 +421,9 @@ class Supervisor:
             if np.any(rms > c.redamp_rms_m):
                 self._goto(t, "DAMPING", "disturbed", out)
         elif self.state == "TRIPPED":
-            clear = bool(np.all(wrms < c.clear_fraction * c.trip_rms_m)) and \
+            # clear on the settling average: the watchdog's short one follows the envelope
+            # of a ringing low mode and would flicker across the threshold
+            clear = bool(np.all(rms < c.clear_fraction * c.trip_rms_m)) and \
                 self._sat < c.clear_fraction * c.trip_saturation_fraction
             if not clear:
                 self._clear_since = None
