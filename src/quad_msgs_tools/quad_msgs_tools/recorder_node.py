@@ -29,6 +29,7 @@ Parameters (read-only after start unless noted):
 
 import argparse
 import queue
+import signal
 import sys
 import threading
 import time
@@ -179,6 +180,7 @@ class RecorderNode(Node):
         self._write_error = None
         self._closed = False
         self._stop = threading.Event()
+        self._abort = threading.Event()
         self._thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True)
         self._thread.start()
         self._subs = []
@@ -268,7 +270,7 @@ class RecorderNode(Node):
                     if self._write_error is None:
                         self._write_error = f"flush failed: {exc}"
                 last_flush = now
-            if item is None and self._stop.is_set():
+            if (item is None and self._stop.is_set()) or self._abort.is_set():
                 return
 
     def _publish_diagnostics(self):
@@ -286,7 +288,12 @@ class RecorderNode(Node):
 
     # stopping -----------------------------------------------------------------
     def on_shutdown(self):
-        """Stop receiving, drain the queue into the bag and close it (idempotent)."""
+        """Stop receiving, drain the queue into the bag and close it (idempotent).
+
+        A SIGINT/SIGTERM arriving meanwhile (an impatient second Ctrl-C) does not
+        interrupt the close: the rest of the queue is dropped (counted) and the bag is
+        still finished, so it never needs a repair.
+        """
         if self._closed:
             return
         self._closed = True
@@ -296,11 +303,27 @@ class RecorderNode(Node):
             except Exception:
                 pass
         self._subs = []
-        self._stop.set()
-        self._thread.join(timeout=30.0)
-        self._writer.close()
-        self.get_logger().info(f"closed {self.bag_path}: {self.n_written} messages written, "
-                               f"{self.n_dropped} dropped")
+        old = {}
+        if threading.current_thread() is threading.main_thread():
+            def _hurry(_signum, _frame):
+                self._abort.set()
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                try:
+                    old[sig] = signal.signal(sig, _hurry)
+                except (ValueError, OSError):
+                    pass
+        try:
+            self._stop.set()
+            self._thread.join(timeout=30.0)
+            self._writer.close()
+        finally:
+            for sig, h in old.items():
+                signal.signal(sig, h)
+        left = self._q.qsize()
+        self.n_dropped += left
+        self.get_logger().info(
+            f"closed {self.bag_path}: {self.n_written} messages written, {self.n_dropped} "
+            f"dropped" + (f" ({left} queued ones left behind on a second signal)" if left else ""))
 
     def destroy_node(self):
         self.on_shutdown()

@@ -125,7 +125,7 @@ def test_bad_parameters_refused_at_start(tmp_path, ros_ctx):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, "twice"])
 def test_console_script_stops_cleanly_on_signal(tmp_path, ros_ctx, ros_domain, sig):
     bag = tmp_path / "cli"
     env = dict(os.environ, ROS_DOMAIN_ID=str(ros_domain))
@@ -145,7 +145,12 @@ def test_console_script_stops_cleanly_on_signal(tmp_path, ros_ctx, ros_domain, s
             talker.osem.publish(m)
             time.sleep(0.002)
         spin_until(ex, lambda: False, 0.5)
-        proc.send_signal(sig)
+        if sig == "twice":          # an impatient second Ctrl-C must not lose the bag
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.05)
+            proc.send_signal(signal.SIGINT)
+        else:
+            proc.send_signal(sig)
         out, _ = proc.communicate(timeout=20)
     finally:
         if proc.poll() is None:
