@@ -14,8 +14,9 @@
     suspension_config: quad_aligo.yaml   # config/ file of the plant (quad-parameters.md)
     osem_config: quad_osems.yaml         # config/ file of the OSEM geometry
     duration_s: 0.0               # s of simulated time; 0 = until stopped (bring-up sets it)
-    lockstep_timeout_s: 0.5       # s wall; a drive later than this counts as a miss (design
-                                  #   choice: 100x the measured p99 round trip of ~5 ms)
+    lockstep_timeout_s: 2.0       # s wall; a drive later than this counts as a miss (design
+                                  #   choice: 400x the measured p99 round trip of ~5 ms; a miss
+                                  #   breaks lockstep determinism, a loaded machine stalls)
     lockstep_peers: 1             # drive publishers (the damping node) to wait for
     wait_for_subscribers: 0       # osem subscribers to wait for (bring-up sets 1-3)
     start_wait_s: 20.0            # s wall; start anyway after this, with a warning
