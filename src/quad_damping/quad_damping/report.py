@@ -916,13 +916,20 @@ def _conclusion_rows(ref, st):
         pv = st["robustness"]["result"]["parameter_variation"]
         nm, nmm = pv["modal"]["unstable"], pv["multimode"]["unstable"]
         N = pv["modal"]["trials"]
-        yes = bool(nmm < nm)
+        # "better" only if the gap exceeds two standard deviations of the difference of
+        # two binomial counts (observed rates; at least 0.5 so 0 vs 1 is no proof)
+        sd = math.sqrt(sum(n * (1 - n / N) for n in (nm, nmm)))
+        gap = nm - nmm
+        yes = bool(gap > 2 * max(sd, 0.5))
+        verdict_txt = ("yes" if yes else ("no, worse" if -gap > 2 * max(sd, 0.5) else "no clear difference"))
         rows.append(_row(sec, q2, "Secs. V, VI.A, VII", _fmt(C["multimode_more_robust"]),
-                         f"{_fmt(yes)}: {nmm}/{N} multi-mode vs {nm}/{N} modal unstable",
+                         f"{verdict_txt}: {nmm}/{N} multi-mode vs {nm}/{N} modal unstable",
                          "same" if yes == C["multimode_more_robust"] else "differs",
-                         "from the robustness rows above" + ("" if yes == C["multimode_more_robust"] else
-                                                             "; the suite's multi-mode designs are the cause "
-                                                             "(see the multi-mode robustness row)") + ".",
+                         f"from the robustness rows above; 'yes' needs the gap ({gap}) to exceed two standard "
+                         f"deviations of the difference ({2 * sd:.1f})"
+                         + ("" if yes == C["multimode_more_robust"] else
+                            "; the suite's multi-mode designs are far less robust than the paper's (see the "
+                            "multi-mode robustness rows)") + ".",
                          C["multimode_more_robust"], yes, "conclusion.multimode_more_robust"))
     else:
         rows.append(_unavailable(sec, q2, "Secs. V, VI.A, VII", _fmt(C["multimode_more_robust"]),

@@ -203,8 +203,17 @@ def test_differences_are_computed_from_the_results():
     assert "10 trials here" in sm["reason"]
     c = rows["conclusion.x_modal_faster"]          # modal 4 x 5.7 s = 22.8 s < interrupted 24 s
     assert c["suite_value"] is True and c["verdict"] == "agrees" and "(interrupted)" in c["suite"]
-    c = rows["conclusion.multimode_more_robust"]   # 0/10 multi-mode vs 3/10 modal
+    c = rows["conclusion.multimode_more_robust"]   # 0/10 multi-mode vs 3/10 modal: gap 3 > 2 sd (2.9)
     assert c["suite"] == "yes: 0/10 multi-mode vs 3/10 modal unstable" and c["verdict"] == "agrees"
+    res = _results()
+    pv = res["robustness"]["result"]["parameter_variation"]
+    pv["modal"]["unstable"] = 2                     # gap 2 < 2 sd (2.5)
+    c = _by_key(report.comparison_rows(res))["conclusion.multimode_more_robust"]
+    assert c["suite"] == "no clear difference: 0/10 multi-mode vs 2/10 modal unstable"
+    assert c["verdict"] == "differs"
+    pv["modal"]["unstable"], pv["multimode"]["unstable"] = 0, 6
+    c = _by_key(report.comparison_rows(res))["conclusion.multimode_more_robust"]
+    assert c["suite"].startswith("no, worse: 6/10") and c["verdict"] == "differs"
     assert ("Unstable poles of the trials at 5.6 Hz; the worst trial's is nearest the nominal pole at "
             "5.55 Hz, Re(s) = -0.01 1/s (1/e time 100 s).") in sm["reason"]
     assert "at 3.3-3.5 Hz; the worst trial's is nearest the nominal pole at 3.4 Hz, Re(s) = -0.16 1/s" in pm["reason"]
