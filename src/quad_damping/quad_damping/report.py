@@ -678,17 +678,24 @@ def _multimode_rows(ref, st, velocity_st):
         e = y["laws"][law]
         sv = e["settling_time_s"]
         pm = e.get("phase_margin_deg")
+        settles = _finite(sv)
+        extra = "" if settles else (
+            " With all six loops closed this design does not settle to 2 % within the study's horizon "
+            f"({'the closed loop is unstable' if e.get('mimo_stable') is False else 'stable but too slow'}; "
+            f"single channel on its family plant: {_fmt(e.get('siso_settling_time_s'), 's')}).")
         rows.append(_row(sec, f"Table II: yaw settling to 2 %, {law} law", "Table II", _fmt(t2[law], "s"),
-                         _fmt(sv, "s"), _diff(sv, t2[law], "s"),
+                         _fmt(sv, "s"), _diff(sv, t2[law], "s") if settles else "does not settle",
                          f"{why}. This design: gain {_fmt(e.get('gain'))}, phase margin "
-                         f"{_fmt(pm, 'deg')}, all six loops closed on the full model.",
-                         t2[law], sv, f"multimode.table_II.{law}"))
+                         f"{_fmt(pm, 'deg')}, all six loops closed on the full model." + extra,
+                         t2[law], sv, f"multimode.table_II.{law}", verdict=None if settles else "differs"))
     q = y.get("interrupted_quicker_than_mean_pct")
     fin = {k: v["settling_time_s"] for k, v in y["laws"].items() if _finite(v["settling_time_s"])}
     ranking = " < ".join(f"{k} {v:.1f} s" for k, v in sorted(fin.items(), key=lambda kv: kv[1]))
+    unsettled = [k for k in MULTIMODE_LAWS if k not in fin]
     rows.append(_row(sec, "interrupted quicker than the mean of the others (yaw)", "Table II caption",
                      "~" + _fmt(M["interrupted_quicker_pct"], "%"), _fmt(q, "%"),
                      _diff(q, M["interrupted_quicker_pct"], "points", relative=False),
+                     (f"not computable: {', '.join(unsettled)} does not settle. " if unsettled else "") +
                      f"follows from the four settling times above (ranking here: {ranking}); each law's "
                      "low-pass and gain are optimised by the suite for the shortest settling under the "
                      "30 deg phase-margin and noise constraints, whereas the paper tuned its own by hand "
@@ -898,13 +905,13 @@ def _conclusion_rows(ref, st):
         lx = {r["dof"]: r for r in st["multimode"]["result"]["reports"]}.get("L")
         fin = {k: v["settling_time_s"] for k, v in (lx or {"laws": {}})["laws"].items()
                if _finite(v["settling_time_s"])}
-        if x is not None and fin:
-            best = min(fin, key=fin.get)
+        if x is not None and lx is not None:
+            best = min(fin, key=fin.get) if fin else None
             ts = x["settling_time_s"]
-            yes = bool(_finite(ts) and ts < fin[best])
+            yes = bool(_finite(ts) and (best is None or ts < fin[best]))
+            mm_txt = f"best multi-mode {_fmt(fin[best], 's')} ({best})" if best else "no multi-mode law settles"
             rows.append(_row(sec, q1, "Secs. VI, VII", _fmt(C["x_modal_faster"]),
-                             f"{_fmt(yes)}: modal {_fmt(ts, 's')}, best multi-mode {_fmt(fin[best], 's')} "
-                             f"({best}), 2 % settling at the test mass", "same" if yes == C["x_modal_faster"]
+                             f"{_fmt(yes)}: modal {_fmt(ts, 's')}, {mm_txt}, 2 % settling at the test mass", "same" if yes == C["x_modal_faster"]
                              else "differs", "from the modal x family and the multi-mode L rows above.",
                              C["x_modal_faster"], yes, "conclusion.x_modal_faster"))
     if not rows:

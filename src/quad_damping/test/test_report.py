@@ -248,6 +248,20 @@ def test_verdicts():
                      r"1 suite only\.", md)
 
 
+def test_a_law_that_does_not_settle_differs():
+    res = _results()
+    y = res["multimode"]["result"]["reports"][0]["laws"]
+    y["truncated"]["settling_time_s"] = float("inf")
+    y["truncated"]["mimo_stable"] = False
+    res["multimode"]["result"]["reports"][0]["interrupted_quicker_than_mean_pct"] = None
+    rows = _by_key(report.comparison_rows(res))
+    t = rows["multimode.table_II.truncated"]
+    assert (t["suite"], t["difference"], t["verdict"]) == ("does not settle", "does not settle", "differs")
+    assert "the closed loop is unstable" in t["reason"]
+    q = rows["multimode.interrupted_quicker"]
+    assert q["verdict"] == "n/a" and q["reason"].startswith("not computable: truncated does not settle")
+
+
 def test_failed_study_rows_say_so_and_keep_the_paper_numbers():
     res = _results()
     res["multimode"] = {"ok": False, "elapsed_s": 0.1, "result": None, "error": "ValueError: boom",
