@@ -21,6 +21,9 @@ design_inputs:
       P: 1.0e-17                  # rad/sqrt(Hz), Table I (pitch)
       Y: 1.0e-17                  # rad/sqrt(Hz), Table I (yaw)
     settle_level: 0.02            # fraction of the peak: Table II settles "to 2 %"
+    loop_delay_s: 0.0039          # s, one sample at 256 Hz (first-order Pade) in every design
+                                  #   loop: the ZOH's half sample plus margin for the discrete
+                                  #   filters, so designs stay stable when sampled (design choice)
     noise_margin: 0.9             # design to 0.9 x the limit, so rounding in the saved design
                                   #   and discretisation keep it met (design choice)
 
@@ -98,7 +101,7 @@ generated_utc: '2026-12-12'
 designs:
   simple:
     L:
-      gain: 20.078
+      gain: 21.596
       modules:
       - name: simple
         zeros: [0.04]
@@ -107,26 +110,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.2954, 3.0]
-        - [9.5889, 3.0]
-        - [9.5889, 3.0]
-        - [9.5889, 3.0]
-        - [9.5889, 3.0]
+        - [9.6646, 3.0]
+        - [9.9698, 3.0]
+        - [9.9698, 3.0]
+        - [9.9698, 3.0]
+        - [9.9698, 3.0]
         poles:
-        - [5.159, 1.5994]
-        - [6.0188, 2.3992]
-        - [6.6207, 3.732]
-        - [7.0506, 4.7983]
-        - [7.3945, 5.8646]
+        - [5.3331, 1.563]
+        - [6.222, 2.3445]
+        - [6.8442, 3.6469]
+        - [7.2886, 4.6889]
+        - [7.6441, 5.7309]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.85983, 0.97846, 0.53314]
-      metrics: {phase_margin_deg: 167.171, top_ugf_hz: 6.22703, gain_margin_db: 14.0367, noise_at_10hz: 6.68282e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.48441e-05, stable: true, settling_time_s: 131.435,
-        decay_time_s: 38.7511}
+      scales: [0.88885, 1.0173, 0.52099]
+      metrics: {phase_margin_deg: 171.395, top_ugf_hz: 6.38385, gain_margin_db: 12.3693, noise_at_10hz: 8.45126e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.4538e-05, stable: true, settling_time_s: 122.237,
+        decay_time_s: 36.2405}
     T:
-      gain: 202.37
+      gain: 172.75
       modules:
       - name: simple
         zeros: [0.04]
@@ -135,22 +138,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.9386, 3.0]
-        - [10.252, 3.0]
-        - [10.252, 3.0]
+        - [10.372, 3.0]
+        - [10.699, 3.0]
+        - [10.699, 3.0]
         poles:
-        - [14.588, 0.6]
-        - [17.02, 0.9]
-        - [18.722, 1.4]
+        - [14.593, 0.6]
+        - [17.026, 0.9]
+        - [18.728, 1.4]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [2.4314, 1.0462, 0.2]
-      metrics: {phase_margin_deg: 77.2229, top_ugf_hz: 62.0807, gain_margin_db: null, noise_at_10hz: 8.71126e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91365e-05, stable: true, settling_time_s: 46.0641,
-        decay_time_s: 44.4578}
+      scales: [2.4322, 1.0918, 0.2]
+      metrics: {phase_margin_deg: 31.2938, top_ugf_hz: 47.8367, gain_margin_db: 2.60653, noise_at_10hz: 7.68665e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91475e-05, stable: true, settling_time_s: 49.2002,
+        decay_time_s: 45.6504}
     V:
-      gain: 10.187
+      gain: 9.4906
       modules:
       - name: simple
         zeros: [0.04]
@@ -159,26 +162,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.9383, 3.0]
-        - [10.252, 3.0]
-        - [10.252, 3.0]
-        - [10.252, 3.0]
-        - [10.252, 3.0]
+        - [9.5884, 3.0]
+        - [9.8912, 3.0]
+        - [9.8912, 3.0]
+        - [9.8912, 3.0]
+        - [9.8912, 3.0]
         poles:
-        - [5.4439, 1.9375]
-        - [6.3513, 2.9063]
-        - [6.9864, 4.5209]
-        - [7.44, 5.8126]
-        - [7.803, 7.1042]
+        - [5.3841, 2.0961]
+        - [6.2814, 3.1442]
+        - [6.9095, 4.8909]
+        - [7.3582, 6.2883]
+        - [7.7172, 7.6857]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.90732, 1.0461, 0.64584]
-      metrics: {phase_margin_deg: 177.339, top_ugf_hz: 6.69288, gain_margin_db: 9.74638, noise_at_10hz: 9.02684e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.65495e-05, stable: true, settling_time_s: 65.4485,
-        decay_time_s: 29.7486}
+      scales: [0.89734, 1.0093, 0.6987]
+      metrics: {phase_margin_deg: 164.989, top_ugf_hz: 6.68729, gain_margin_db: 9.59144, noise_at_10hz: 8.46498e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.70132e-05, stable: true, settling_time_s: 68.4066,
+        decay_time_s: 31.9328}
     R:
-      gain: 0.020376
+      gain: 1.1079e-05
       modules:
       - name: simple
         zeros: [0.04]
@@ -187,22 +190,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [14.235, 3.0]
-        - [14.684, 3.0]
-        - [14.684, 3.0]
+        - [15.087, 3.0]
+        - [15.563, 3.0]
+        - [15.563, 3.0]
+        - [15.563, 3.0]
+        - [15.563, 3.0]
         poles:
-        - [2.7268, 5.1331]
-        - [3.1812, 7.6996]
-        - [3.4994, 11.977]
+        - [5.2621, 12.0]
+        - [6.1391, 18.0]
+        - [6.753, 28.0]
+        - [7.1915, 36.0]
+        - [7.5423, 44.0]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.45446, 1.4984, 1.711]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 7.97503e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91365e-05, stable: true, settling_time_s: 7.13076,
-        decay_time_s: 1.56417}
+      stages: 5
+      scales: [0.87701, 1.5881, 4.0]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.56955e-20,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91484e-05, stable: true, settling_time_s: 5.67845,
+        decay_time_s: 2.8702}
     P:
-      gain: 0.28623
+      gain: 0.28203
       modules:
       - name: simple
         zeros: [0.04]
@@ -211,22 +218,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7859, 3.0]
-        - [10.095, 3.0]
-        - [10.095, 3.0]
+        - [9.4158, 3.0]
+        - [9.7132, 3.0]
+        - [9.7132, 3.0]
         poles:
-        - [6.4863, 1.3548]
-        - [7.5673, 2.0322]
-        - [8.324, 3.1613]
+        - [6.4819, 1.2158]
+        - [7.5623, 1.8236]
+        - [8.3185, 2.8368]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.081, 1.0301, 0.45161]
-      metrics: {phase_margin_deg: 31.5023, top_ugf_hz: 4.54085, gain_margin_db: 1.98113, noise_at_10hz: 8.66748e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0259535, stable: true, settling_time_s: 27.3247,
-        decay_time_s: 6.85104}
+      scales: [1.0803, 0.99114, 0.40525]
+      metrics: {phase_margin_deg: 30.2101, top_ugf_hz: 4.12236, gain_margin_db: 3.1033, noise_at_10hz: 8.96873e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0278171, stable: true, settling_time_s: 27.4472,
+        decay_time_s: 7.00554}
     Y:
-      gain: 1.2061
+      gain: 1.0686
       modules:
       - name: simple
         zeros: [0.04]
@@ -235,25 +242,23 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7456, 3.0]
-        - [10.053, 3.0]
-        - [10.053, 3.0]
-        - [10.053, 3.0]
+        - [9.6957, 3.0]
+        - [10.002, 3.0]
+        - [10.002, 3.0]
         poles:
-        - [6.275, 1.1574]
-        - [7.3208, 1.7361]
-        - [8.0529, 2.7006]
-        - [8.5758, 3.4722]
+        - [5.9435, 1.4568]
+        - [6.9341, 2.1853]
+        - [7.6276, 3.3993]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [1.0458, 1.0258, 0.3858]
-      metrics: {phase_margin_deg: 30.3023, top_ugf_hz: 3.96531, gain_margin_db: 3.2432, noise_at_10hz: 8.78757e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.143743, stable: true, settling_time_s: 22.9315,
-        decay_time_s: 6.95686}
+      stages: 3
+      scales: [0.99059, 1.0206, 0.48561]
+      metrics: {phase_margin_deg: 30.432, top_ugf_hz: 4.04879, gain_margin_db: 2.02651, noise_at_10hz: 9.05467e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.130006, stable: true, settling_time_s: 25.0677,
+        decay_time_s: 7.69194}
   truncated:
     L:
-      gain: 30.52
+      gain: 25.807
       modules:
       - name: truncated
         zeros: [0.04]
@@ -262,26 +267,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7677, 3.0]
-        - [10.076, 3.0]
-        - [10.076, 3.0]
-        - [10.076, 3.0]
-        - [10.076, 3.0]
+        - [9.5766, 3.0]
+        - [9.8791, 3.0]
+        - [9.8791, 3.0]
+        - [9.8791, 3.0]
         poles:
-        - [5.5568, 2.0524]
-        - [6.483, 3.0786]
-        - [7.1313, 4.789]
-        - [7.5943, 6.1573]
-        - [7.9648, 7.5256]
+        - [5.3047, 2.659]
+        - [6.1888, 3.9886]
+        - [6.8077, 6.2044]
+        - [7.2497, 7.9771]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 5
-      scales: [0.92614, 1.0282, 0.68414]
-      metrics: {phase_margin_deg: 102.178, top_ugf_hz: 6.97464, gain_margin_db: 5.0432, noise_at_10hz: 9.13897e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.25827e-05, stable: true, settling_time_s: 94.2445,
-        decay_time_s: 26.9483}
+      stages: 4
+      scales: [0.88411, 1.0081, 0.88635]
+      metrics: {phase_margin_deg: 92.5458, top_ugf_hz: 6.63392, gain_margin_db: 5.37895, noise_at_10hz: 8.87155e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.24131e-05, stable: true, settling_time_s: 104.996,
+        decay_time_s: 31.6021}
     T:
-      gain: 162.2
+      gain: 30.351
       modules:
       - name: truncated
         zeros: [0.04]
@@ -290,22 +293,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5274, 3.0]
-        - [9.8282, 3.0]
-        - [9.8282, 3.0]
+        - [7.0692, 3.0]
+        - [7.2924, 3.0]
+        - [7.2924, 3.0]
         poles:
-        - [13.457, 1.5147]
-        - [15.7, 2.272]
-        - [17.27, 3.5342]
+        - [4.5036, 2.7024]
+        - [5.2542, 4.0536]
+        - [5.7796, 6.3056]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [2.2429, 1.0029, 0.50489]
-      metrics: {phase_margin_deg: 32.0662, top_ugf_hz: 23.3911, gain_margin_db: 8.45314, noise_at_10hz: 8.54415e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90887e-05, stable: true, settling_time_s: 52.7142,
-        decay_time_s: 50.8623}
+      scales: [0.7506, 0.74412, 0.9008]
+      metrics: {phase_margin_deg: 134.645, top_ugf_hz: 5.69933, gain_margin_db: null, noise_at_10hz: 5.82112e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91642e-05, stable: true, settling_time_s: 175.019,
+        decay_time_s: 49.9937}
     V:
-      gain: 10.878
+      gain: 7.966
       modules:
       - name: truncated
         zeros: [0.04]
@@ -314,26 +317,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5887, 3.0]
-        - [9.8915, 3.0]
-        - [9.8915, 3.0]
-        - [9.8915, 3.0]
-        - [9.8915, 3.0]
+        - [6.9826, 3.0]
+        - [7.2031, 3.0]
+        - [7.2031, 3.0]
         poles:
-        - [5.4619, 2.8953]
-        - [6.3722, 4.343]
-        - [7.0095, 6.7557]
-        - [7.4646, 8.6859]
-        - [7.8288, 10.616]
+        - [3.3278, 2.9598]
+        - [3.8824, 4.4397]
+        - [4.2706, 6.9063]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 5
-      scales: [0.91032, 1.0093, 0.9651]
-      metrics: {phase_margin_deg: 85.9566, top_ugf_hz: 6.95614, gain_margin_db: 3.23005, noise_at_10hz: 4.63542e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.73453e-05, stable: true, settling_time_s: 65.6936,
-        decay_time_s: 29.2265}
+      stages: 3
+      scales: [0.55463, 0.73501, 0.98661]
+      metrics: {phase_margin_deg: 37.727, top_ugf_hz: 4.41638, gain_margin_db: 17.5128, noise_at_10hz: 8.83755e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75092e-05, stable: true, settling_time_s: 60.8768,
+        decay_time_s: 39.0892}
     R:
-      gain: 0.00041976
+      gain: 0.41117
       modules:
       - name: truncated
         zeros: [0.04]
@@ -342,26 +341,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [13.96, 3.0]
-        - [14.401, 3.0]
-        - [14.401, 3.0]
-        - [14.401, 3.0]
-        - [14.401, 3.0]
+        - [10.356, 3.0]
+        - [10.683, 3.0]
+        - [10.683, 3.0]
         poles:
-        - [3.374, 5.9311]
-        - [3.9363, 8.8967]
-        - [4.3299, 13.839]
-        - [4.6111, 17.793]
-        - [4.836, 21.747]
+        - [3.9089, 0.71047]
+        - [4.5603, 1.0657]
+        - [5.0164, 1.6578]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 5
-      scales: [0.56233, 1.4695, 1.977]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 5.70429e-22,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90887e-05, stable: true, settling_time_s: 3.9062,
-        decay_time_s: 2.2534}
+      stages: 3
+      scales: [0.65148, 1.0901, 0.23682]
+      metrics: {phase_margin_deg: 78.6421, top_ugf_hz: 5.44227, gain_margin_db: null, noise_at_10hz: 9.01968e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91642e-05, stable: true, settling_time_s: 85.6757,
+        decay_time_s: 31.4705}
     P:
-      gain: 0.27977
+      gain: 0.26567
       modules:
       - name: truncated
         zeros: [0.04]
@@ -370,22 +365,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.0661, 3.0]
-        - [9.3524, 3.0]
-        - [9.3524, 3.0]
+        - [8.9989, 3.0]
+        - [9.2831, 3.0]
+        - [9.2831, 3.0]
         poles:
-        - [6.441, 3.8]
-        - [7.5145, 5.7]
-        - [8.2659, 8.8667]
+        - [6.4544, 4.2357]
+        - [7.5301, 6.3535]
+        - [8.2831, 9.8832]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0735, 0.95433, 1.2667]
-      metrics: {phase_margin_deg: 79.1594, top_ugf_hz: 6.93885, gain_margin_db: null, noise_at_10hz: 8.38785e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0353267, stable: true, settling_time_s: 27.602,
-        decay_time_s: 7.23296}
+      scales: [1.0757, 0.94725, 1.4119]
+      metrics: {phase_margin_deg: 94.0434, top_ugf_hz: 7.07144, gain_margin_db: null, noise_at_10hz: 9.02363e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0318982, stable: true, settling_time_s: 28.5148,
+        decay_time_s: 7.53088}
     Y:
-      gain: 1.5799
+      gain: 1.5503
       modules:
       - name: truncated
         zeros: [0.04]
@@ -394,23 +389,23 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5825, 3.0]
-        - [9.8851, 3.0]
-        - [9.8851, 3.0]
+        - [9.4723, 3.0]
+        - [9.7715, 3.0]
+        - [9.7715, 3.0]
         poles:
-        - [6.1262, 2.6725]
-        - [7.1472, 4.0087]
-        - [7.8619, 6.2358]
+        - [6.0935, 2.743]
+        - [7.1091, 4.1145]
+        - [7.82, 6.4003]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.021, 1.0087, 0.89083]
-      metrics: {phase_margin_deg: 96.5633, top_ugf_hz: 6.46746, gain_margin_db: null, noise_at_10hz: 8.86177e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0941606, stable: true, settling_time_s: 19.7695,
-        decay_time_s: 5.88268}
+      scales: [1.0156, 0.99709, 0.91433]
+      metrics: {phase_margin_deg: 107.481, top_ugf_hz: 6.47659, gain_margin_db: null, noise_at_10hz: 8.82463e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.153707, stable: true, settling_time_s: 20.1224,
+        decay_time_s: 6.02296}
   interrupted:
     L:
-      gain: 55.648
+      gain: 54.069
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -419,24 +414,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.7076, 3.0]
-        - [10.014, 3.0]
-        - [10.014, 3.0]
-        - [10.014, 3.0]
+        - [9.6837, 3.0]
+        - [9.9895, 3.0]
+        - [9.9895, 3.0]
+        - [9.9895, 3.0]
         poles:
-        - [5.3145, 2.6485]
-        - [6.2003, 3.9727]
-        - [6.8203, 6.1797]
-        - [7.2632, 7.9454]
+        - [5.3241, 2.8132]
+        - [6.2114, 4.2198]
+        - [6.8326, 6.5641]
+        - [7.2763, 8.4395]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.88575, 1.0219, 0.88282]
-      metrics: {phase_margin_deg: 92.1193, top_ugf_hz: 6.71342, gain_margin_db: 6.23622, noise_at_10hz: 8.84158e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.1999e-05, stable: true, settling_time_s: 75.8926,
-        decay_time_s: 20.6321}
+      scales: [0.88735, 1.0193, 0.93773]
+      metrics: {phase_margin_deg: 67.8563, top_ugf_hz: 6.79933, gain_margin_db: 5.19463, noise_at_10hz: 9.02078e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.17598e-05, stable: true, settling_time_s: 76.0734,
+        decay_time_s: 21.2455}
     T:
-      gain: 221.75
+      gain: 42.907
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -445,104 +440,102 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6856, 3.0]
-        - [9.9915, 3.0]
-        - [9.9915, 3.0]
-        - [9.9915, 3.0]
+        - [7.4891, 3.0]
+        - [7.7256, 3.0]
+        - [7.7256, 3.0]
         poles:
-        - [11.345, 2.1167]
-        - [13.235, 3.1751]
-        - [14.559, 4.9391]
-        - [15.504, 6.3502]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 4
-      scales: [1.8908, 1.0195, 0.70558]
-      metrics: {phase_margin_deg: 30.5256, top_ugf_hz: 20.9522, gain_margin_db: null, noise_at_10hz: 7.11886e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.84211e-05, stable: true, settling_time_s: 67.4314,
-        decay_time_s: 73.7909}
-    V:
-      gain: 6.8856
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.9961, 3.0]
-        - [10.312, 3.0]
-        - [10.312, 3.0]
-        - [10.312, 3.0]
-        - [10.312, 3.0]
-        poles:
-        - [5.1347, 3.5219]
-        - [5.9905, 5.2829]
-        - [6.5896, 8.2178]
-        - [7.0175, 10.566]
-        - [7.3598, 12.914]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 5
-      scales: [0.85579, 1.0522, 1.174]
-      metrics: {phase_margin_deg: 30.0828, top_ugf_hz: 6.67111, gain_margin_db: 0.827418, noise_at_10hz: 4.00606e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75572e-05, stable: true, settling_time_s: 150.605,
-        decay_time_s: 67.6793}
-    R:
-      gain: 0.00038898
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [16.677, 3.0]
-        - [17.204, 3.0]
-        - [17.204, 3.0]
-        - [17.204, 3.0]
-        - [17.204, 3.0]
-        poles:
-        - [2.5792, 2.6363]
-        - [3.0091, 3.9544]
-        - [3.31, 6.1513]
-        - [3.525, 7.9088]
-        - [3.6969, 9.6663]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 5
-      scales: [0.42987, 1.7555, 0.87875]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 3.03639e-23,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.84211e-05, stable: true, settling_time_s: 5.12207,
-        decay_time_s: 1.55056}
-    P:
-      gain: 0.38665
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.7331, 3.0]
-        - [10.04, 3.0]
-        - [10.04, 3.0]
-        poles:
-        - [6.831, 5.5443]
-        - [7.9695, 8.3164]
-        - [8.7665, 12.937]
+        - [4.4734, 5.4156]
+        - [5.219, 8.1235]
+        - [5.7409, 12.636]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.1385, 1.0245, 1.8481]
-      metrics: {phase_margin_deg: 65.4054, top_ugf_hz: 7.28478, gain_margin_db: null, noise_at_10hz: 8.97344e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0485505, stable: true, settling_time_s: 31.128,
-        decay_time_s: 7.82242}
+      scales: [0.74557, 0.78833, 1.8052]
+      metrics: {phase_margin_deg: 46.9838, top_ugf_hz: 5.83678, gain_margin_db: null, noise_at_10hz: 2.09041e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91643e-05, stable: true, settling_time_s: 175.486,
+        decay_time_s: 47.3338}
+    V:
+      gain: 7.5966
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [7.7712, 3.0]
+        - [8.0166, 3.0]
+        - [8.0166, 3.0]
+        - [8.0166, 3.0]
+        - [8.0166, 3.0]
+        poles:
+        - [4.8753, 6.6252]
+        - [5.6878, 9.9378]
+        - [6.2566, 15.459]
+        - [6.6629, 19.876]
+        - [6.9879, 24.292]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 5
+      scales: [0.81255, 0.81803, 2.2084]
+      metrics: {phase_margin_deg: 165.466, top_ugf_hz: 5.86668, gain_margin_db: 5.87101, noise_at_10hz: 8.97866e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75519e-05, stable: true, settling_time_s: 131.836,
+        decay_time_s: 59.6587}
+    R:
+      gain: 0.0010616
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.6822, 3.0]
+        - [9.9879, 3.0]
+        - [9.9879, 3.0]
+        - [9.9879, 3.0]
+        - [9.9879, 3.0]
+        poles:
+        - [3.6537, 5.9708]
+        - [4.2627, 8.9563]
+        - [4.6889, 13.932]
+        - [4.9934, 17.913]
+        - [5.237, 21.893]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 5
+      scales: [0.60895, 1.0192, 1.9903]
+      metrics: {phase_margin_deg: 43.5824, top_ugf_hz: 5.25519, gain_margin_db: 62.7022, noise_at_10hz: 1.4739e-22,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 23.6662,
+        decay_time_s: 7.94549}
+    P:
+      gain: 0.38487
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [8.831, 3.0]
+        - [9.1099, 3.0]
+        - [9.1099, 3.0]
+        poles:
+        - [6.4963, 5.9501]
+        - [7.579, 8.9251]
+        - [8.3369, 13.883]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [1.0827, 0.92958, 1.9834]
+      metrics: {phase_margin_deg: 46.9915, top_ugf_hz: 6.74739, gain_margin_db: null, noise_at_10hz: 9.00195e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0475566, stable: true, settling_time_s: 31.2084,
+        decay_time_s: 7.87552}
     Y:
-      gain: 2.879
+      gain: 1.2061
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -562,12 +555,12 @@ designs:
         gain_at_hz: 0.0
       stages: 3
       scales: [1.0, 1.0, 1.0]
-      metrics: {phase_margin_deg: 126.283, top_ugf_hz: 6.71743, gain_margin_db: null, noise_at_10hz: 6.76141e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.123036, stable: true, settling_time_s: 22.5604,
-        decay_time_s: 6.30557}
+      metrics: {phase_margin_deg: 25.9124, top_ugf_hz: 3.23695, gain_margin_db: 7.93298, noise_at_10hz: 2.83582e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0889417, stable: true, settling_time_s: 37.5181,
+        decay_time_s: 11.2433}
   resonant:
     L:
-      gain: 41.18
+      gain: 35.597
       modules:
       - name: resonant
         zeros:
@@ -578,80 +571,76 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6077, 3.0]
-        - [9.9111, 3.0]
-        - [9.9111, 3.0]
-        - [9.9111, 3.0]
-        - [9.9111, 3.0]
+        - [9.5293, 3.0]
+        - [9.8302, 3.0]
+        - [9.8302, 3.0]
+        - [9.8302, 3.0]
         poles:
-        - [5.5343, 2.0787]
-        - [6.4567, 3.1181]
-        - [7.1024, 4.8504]
-        - [7.5636, 6.2362]
-        - [7.9325, 7.622]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 5
-      scales: [0.92238, 1.0113, 0.69291]
-      metrics: {phase_margin_deg: 140.943, top_ugf_hz: 6.75811, gain_margin_db: 6.60175, noise_at_10hz: 8.73468e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.29139e-05, stable: true, settling_time_s: 115.315,
-        decay_time_s: 37.593}
-    T:
-      gain: 330.8
-      modules:
-      - name: resonant
-        zeros:
-        - [0.2, 0.5]
-        poles:
-        - [1.5, 0.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.3923, 3.0]
-        - [9.6889, 3.0]
-        - [9.6889, 3.0]
-        poles:
-        - [16.431, 1.324]
-        - [19.169, 1.986]
-        - [21.086, 3.0894]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [2.7385, 0.98867, 0.44134]
-      metrics: {phase_margin_deg: 36.5798, top_ugf_hz: 42.6713, gain_margin_db: null, noise_at_10hz: 8.36047e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91568e-05, stable: true, settling_time_s: 38.3266,
-        decay_time_s: 33.1425}
-    V:
-      gain: 0.39986
-      modules:
-      - name: resonant
-        zeros:
-        - [0.2, 0.5]
-        poles:
-        - [1.5, 0.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [10.538, 3.0]
-        - [10.87, 3.0]
-        - [10.87, 3.0]
-        - [10.87, 3.0]
-        poles:
-        - [3.5486, 4.3296]
-        - [4.1401, 6.4943]
-        - [4.5541, 10.102]
-        - [4.8498, 12.989]
+        - [5.3196, 2.6353]
+        - [6.2062, 3.953]
+        - [6.8268, 6.1491]
+        - [7.2701, 7.906]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.59144, 1.1092, 1.4432]
-      metrics: {phase_margin_deg: 30.6801, top_ugf_hz: 4.50972, gain_margin_db: 2.24237, noise_at_10hz: 1.6091e-21,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75269e-05, stable: true, settling_time_s: 81.2066,
-        decay_time_s: 28.9237}
+      scales: [0.88659, 1.0031, 0.87845]
+      metrics: {phase_margin_deg: 119.305, top_ugf_hz: 6.53517, gain_margin_db: 7.81653, noise_at_10hz: 9.02576e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.2671e-05, stable: true, settling_time_s: 133.644,
+        decay_time_s: 43.5109}
+    T:
+      gain: 351.56
+      modules:
+      - name: resonant
+        zeros:
+        - [0.2, 0.5]
+        poles:
+        - [1.5, 0.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [10.17, 3.0]
+        - [10.491, 3.0]
+        - [10.491, 3.0]
+        poles:
+        - [14.081, 1.2679]
+        - [16.428, 1.9018]
+        - [18.071, 2.9584]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [2.3469, 1.0705, 0.42263]
+      metrics: {phase_margin_deg: 31.6147, top_ugf_hz: 25.2952, gain_margin_db: 6.13268, noise_at_10hz: 8.51677e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91324e-05, stable: true, settling_time_s: 38.4713,
+        decay_time_s: 34.8804}
+    V:
+      gain: 7.3119
+      modules:
+      - name: resonant
+        zeros:
+        - [0.2, 0.5]
+        poles:
+        - [1.5, 0.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.4042, 3.0]
+        - [9.7012, 3.0]
+        - [9.7012, 3.0]
+        poles:
+        - [3.4117, 2.7834]
+        - [3.9803, 4.1751]
+        - [4.3783, 6.4947]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [0.56861, 0.98992, 0.92781]
+      metrics: {phase_margin_deg: 30.6876, top_ugf_hz: 4.48234, gain_margin_db: 8.66587, noise_at_10hz: 2.46189e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.7528e-05, stable: true, settling_time_s: 84.034,
+        decay_time_s: 64.3594}
     R:
-      gain: 0.042794
+      gain: 0.038456
       modules:
       - name: resonant
         zeros:
@@ -662,22 +651,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [14.431, 3.0]
-        - [14.886, 3.0]
-        - [14.886, 3.0]
+        - [16.191, 3.0]
+        - [16.702, 3.0]
+        - [16.702, 3.0]
         poles:
-        - [2.8199, 5.9214]
-        - [3.2898, 8.8821]
-        - [3.6188, 13.817]
+        - [2.7811, 7.8522]
+        - [3.2446, 11.778]
+        - [3.5691, 18.322]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.46998, 1.519, 1.9738]
-      metrics: {phase_margin_deg: 87.1298, top_ugf_hz: 2.5114, gain_margin_db: 8.1871, noise_at_10hz: 5.02829e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91568e-05, stable: true, settling_time_s: 9.45058,
-        decay_time_s: 2.19488}
+      scales: [0.46352, 1.7043, 2.6174]
+      metrics: {phase_margin_deg: 62.5777, top_ugf_hz: 2.53245, gain_margin_db: 7.08622, noise_at_10hz: 6.07075e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91308e-05, stable: true, settling_time_s: 8.35291,
+        decay_time_s: 2.1517}
     P:
-      gain: 0.42985
+      gain: 0.4246
       modules:
       - name: resonant
         zeros:
@@ -688,22 +677,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [8.6328, 3.0]
-        - [8.9055, 3.0]
-        - [8.9055, 3.0]
+        - [9.225, 3.0]
+        - [9.5164, 3.0]
+        - [9.5164, 3.0]
         poles:
-        - [6.1948, 3.1749]
-        - [7.2272, 4.7624]
-        - [7.95, 7.4081]
+        - [6.5014, 3.4099]
+        - [7.585, 5.1148]
+        - [8.3435, 7.9564]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0325, 0.90872, 1.0583]
-      metrics: {phase_margin_deg: 38.512, top_ugf_hz: 6.15833, gain_margin_db: null, noise_at_10hz: 8.8586e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0267402, stable: true, settling_time_s: 31.1348,
-        decay_time_s: 8.86241}
+      scales: [1.0836, 0.97106, 1.1366]
+      metrics: {phase_margin_deg: 71.2117, top_ugf_hz: 6.76781, gain_margin_db: null, noise_at_10hz: 8.18864e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.023108, stable: true, settling_time_s: 31.204,
+        decay_time_s: 8.9866}
     Y:
-      gain: 2.104
+      gain: 2.1924
       modules:
       - name: resonant
         zeros:
@@ -714,20 +703,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.8314, 3.0]
-        - [10.142, 3.0]
-        - [10.142, 3.0]
+        - [9.6269, 3.0]
+        - [9.931, 3.0]
+        - [9.931, 3.0]
         poles:
-        - [6.2159, 2.8751]
-        - [7.2519, 4.3126]
-        - [7.9771, 6.7086]
+        - [6.1798, 2.6306]
+        - [7.2098, 3.9459]
+        - [7.9308, 6.1381]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.036, 1.0349, 0.95837]
-      metrics: {phase_margin_deg: 110.659, top_ugf_hz: 6.76733, gain_margin_db: null, noise_at_10hz: 8.89711e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.124252, stable: true, settling_time_s: 19.631,
-        decay_time_s: 6.07711}
+      scales: [1.03, 1.0134, 0.87687]
+      metrics: {phase_margin_deg: 70.3637, top_ugf_hz: 6.11796, gain_margin_db: null, noise_at_10hz: 9.07729e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.171192, stable: true, settling_time_s: 19.141,
+        decay_time_s: 5.8414}
   velocity:
     L:
       gain: 794.33

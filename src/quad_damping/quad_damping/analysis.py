@@ -40,7 +40,7 @@ __all__ = [
     "FAMILY_OF", "DofPlant", "dof_plant", "coupled_dofs", "chain_plant", "loop_response", "loop_margins",
     "siso_closed_loop", "mimo_closed_loop", "modal_impulse", "impulse_zoh",
     "settling_time", "decay_time", "impulse_metrics", "envelope_metrics", "euler_sensor_noise_asd",
-    "stability", "ClosedLoop",
+    "stability", "ClosedLoop", "discrete_closed_loop_poles",
 ]
 
 #: Coordinates coupled with each DOF in a balanced suspension (paper Sec. II).
@@ -286,19 +286,34 @@ class ClosedLoop:
         return out
 
 
-def _controller_ss(cascade, gain):
+def _controller_ss(cascade, gain, delay_s=0.0):
+    """Controller state space, optionally followed by a first-order Pade delay.
+
+    The delay stands for what the sampled loop adds to the continuous one: the
+    zero-order hold (half a sample) and the discretisation of the filters; a design
+    that is stable with it keeps its margin when run at ``fs``.
+    """
     A, B, C, D = cascade.state_space()
-    return A, B, C * gain, D * gain
+    C, D = C * gain, D * gain
+    if delay_s and delay_s > 0:
+        # (1 - s tau/2) / (1 + s tau/2) = -1 + (4/tau) / (s + 2/tau)
+        a, b, c, d = -2.0 / delay_s, 1.0, 4.0 / delay_s, -1.0
+        n = A.shape[0]
+        A = np.block([[A, np.zeros((n, 1))], [b * C, np.array([[a]])]])
+        B = np.vstack([B, b * D])
+        C = np.hstack([d * C, np.array([[c]])])
+        D = d * D
+    return A, B, C, D
 
 
-def siso_closed_loop(plant, cascade, gain):
+def siso_closed_loop(plant, cascade, gain, delay_s=0.0):
     """Closed loop of one channel: input n_d (sensor), outputs [M0.d, L3.d].
 
     Returns
     -------
     ClosedLoop
     """
-    Ak, Bk, Ck, Dk = _controller_ss(cascade, gain)
+    Ak, Bk, Ck, Dk = _controller_ss(cascade, gain, delay_s)
     Ap, Bp, Cp = plant.A, plant.B, plant.C
     cm = Cp[0:1]
     # F = -(Ck xk + Dk (cm xp + n)); xk' = Ak xk + Bk (cm xp + n)
@@ -308,7 +323,7 @@ def siso_closed_loop(plant, cascade, gain):
     return ClosedLoop(A, B, C, [f"n.{plant.dof}"], [f"M0.{plant.dof}", f"L3.{plant.dof}"])
 
 
-def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=None):
+def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=None, delay_s=0.0):
     """Full-model closed loop with all six channels closed at once.
 
     Parameters
@@ -320,6 +335,8 @@ def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=Non
         True OSEM geometry (default: identity matrices, i.e. perfect Euler sensing).
     sensing, actuation : (6, 6), optional
         The controller's matrices (default: the geometry's nominal ones).
+    delay_s : float
+        Pade delay after each controller (see :func:`siso_closed_loop`).
 
     Returns
     -------
@@ -352,7 +369,7 @@ def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=Non
         ch = channels.get(d) if channels else None
         if ch is None or ch[0] is None or ch[1] == 0:
             continue
-        blocks.append((i, _controller_ss(ch[0], ch[1])))
+        blocks.append((i, _controller_ss(ch[0], ch[1], delay_s)))
     nk = sum(b[1][0].shape[0] for b in blocks)
     Ak = np.zeros((nk, nk))
     Bk = np.zeros((nk, 6))
@@ -542,3 +559,33 @@ def euler_sensor_noise_asd(f, sensing=None, osem_asd=None):
         from quad_plant_sim.noise import osem_noise_asd as osem_asd
     S = np.asarray(sensing, dtype=float)
     return np.sqrt(np.sum(S ** 2, axis=1))[:, None] * np.asarray(osem_asd(f), float)[None, :]
+
+
+def discrete_closed_loop_poles(model, controller, geometry=None):
+    """Poles (z-plane) of the sampled loop: ZOH plant at the controller's rate + its bank.
+
+    The plant is ``model.discretize(fs)`` driven by the coil forces through the true
+    OSEM geometry and read through it; the controller is the bank's own state space
+    (the exact arithmetic of :meth:`quad_damping.bank.FilterBank.step`, no limits).
+    Sample k is read, the drive computed from it is held over [k, k+1).
+
+    Returns
+    -------
+    numpy.ndarray of complex; the loop is stable iff every ``|z| < 1``.
+    """
+    if geometry is None:
+        from quad_plant_sim.osem import load_osem_geometry
+        geometry = load_osem_geometry()
+    T = geometry.euler_to_osem()
+    bank = controller.bank
+    forces = [f"{model.stages[0]}.{d}" for d in DOFS]
+    dss = model.discretize(bank.fs, inputs=forces, outputs=forces)
+    Ad, Bd, Cd = dss.A, dss.B @ T.T, T @ dss.C
+    core = bank._core
+    N = core.N
+    M = core.M
+    Ac, Bc, Cc, Dc = M[:N, :N], M[:N, N:], M[N:, :N], M[N:, N:]
+    S, Act = bank.sensing, bank.actuation
+    G = np.diag(bank.applied_gains)
+    A = np.block([[Ad + Bd @ Act @ G @ Dc @ S @ Cd, Bd @ Act @ G @ Cc], [Bc @ S @ Cd, Ac]])
+    return np.linalg.eigvals(A)

@@ -204,18 +204,21 @@ class _Channel:
         self.t = np.arange(0.0, float(o["t_end_s"]) + 1e-9, float(o["dt_s"]))
         self.pm_w = float(o["pm_weight"])
         self.noise_w = float(o["noise_weight"])
+        self.delay = float(inputs["targets"].get("loop_delay_s", 0.0))
+        self._delay_f = np.exp(-2j * np.pi * FREQS * self.delay)
+        self._delay_10 = np.exp(-2j * np.pi * self.fn * self.delay)
 
     def evaluate(self, cascade, gain):
         """Metrics of the SISO closed loop (dict)."""
-        K = cascade.freqresp(FREQS)
+        K = cascade.freqresp(FREQS) * self._delay_f
         L = gain * K * self.P[0]
         mg = an.loop_margins(FREQS, L)
-        K10 = cascade.freqresp([self.fn])[0]
+        K10 = cascade.freqresp([self.fn])[0] * self._delay_10
         T10 = abs(self.P10[1] * gain * K10 / (1.0 + gain * K10 * self.P10[0]))
         out = {"phase_margin_deg": mg["phase_margin_deg"], "top_ugf_hz": mg["top_ugf_hz"],
                "gain_margin_db": mg["gain_margin_db"], "noise_at_10hz": T10 * self.noise,
                "noise_limit_at_10hz": self.limit}
-        cl = an.siso_closed_loop(self.plant, cascade, gain)
+        cl = an.siso_closed_loop(self.plant, cascade, gain, self.delay)
         p = cl.poles()
         mr = float(np.max(p.real))
         out["max_real_pole"] = mr
@@ -452,7 +455,8 @@ def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, d
         e = law_designs.get(d)
         if e:
             chans[d] = (Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"]))
-    cl = an.mimo_closed_loop(model, chans, geometry=geometry)
+    cl = an.mimo_closed_loop(model, chans, geometry=geometry,
+                             delay_s=float(inputs["targets"].get("loop_delay_s", 0.0)))
     st, mr = an.stability(cl)
     fn = float(inputs["targets"]["noise_frequency_hz"])
     noise = an.euler_sensor_noise_asd([fn], sensing=geometry.sensing_matrix())[:, 0]
