@@ -442,8 +442,9 @@ def test_quick_report_end_to_end(tmp_path):
     # the table: every number the paper reports, with both values where the study gives one
     rows = _by_key(doc["comparison"])
     assert EXPECTED_KEYS <= set(rows)
-    for k in EXPECTED_KEYS:
-        assert rows[k]["suite"] != "n/a", k
+    for k in EXPECTED_KEYS:         # every study ran: a value, or why it cannot be computed
+        assert not rows[k]["reason"].startswith("not available"), k
+        assert rows[k]["suite"] != "n/a" or rows[k]["reason"].startswith("not computable"), k
     assert rows["plant.n_modes"]["suite_value"] == 24
     assert abs(rows["plant.lowest_x_mode"]["suite_value"] - 0.4398) < 1e-3
     assert rows["robustness.parameter_variation.modal"]["suite"].endswith("/4")
