@@ -1448,7 +1448,10 @@ def run_report(args):
             return 2
         print(f"updated {len(written)} files under {Path(written[-1]).parent}")
     if failed:
-        print(f"error: studies failed: {', '.join(failed)} (see {out / 'report.html'})", file=sys.stderr)
+        for name in failed:
+            print(f"error: the {name} study failed: {doc['studies'][name]['error']}", file=sys.stderr)
+        print(f"error: studies failed: {', '.join(failed)}; everything else was written "
+              f"(see {out / 'report.html'})", file=sys.stderr)
         return 1
     return 0
 

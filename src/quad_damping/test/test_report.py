@@ -394,6 +394,37 @@ def test_cli_rejects_bad_input_before_running(tmp_path, capsys):
         report.run_studies(tmp_path, studies=("plant", "bogus"))
 
 
+def test_cli_writes_everything_and_exits_1_when_a_study_fails(tmp_path, monkeypatch, capsys):
+    fixture = _results()
+
+    def fake(name):
+        def run(ctx):
+            if name == "modal":
+                raise RuntimeError("boom")
+            res = copy.deepcopy(fixture[name]["result"])
+            for f in res.get("figures", []):
+                _png(ctx["outdir"] / f["file"])
+            return res
+        return run
+    for name in report.STUDIES:
+        monkeypatch.setitem(report._RUNNERS, name, fake(name))
+    out, docs = tmp_path / "r", tmp_path / "docs"
+    docs.mkdir()
+    rc = report.run_report(_args(dir=str(out), trials=3, update_docs=True, docs_dir=str(docs)))
+    err = capsys.readouterr().err
+    assert rc == 1 and "studies failed: modal" in err and "RuntimeError: boom" in err
+    doc = json.loads((out / "report.json").read_text())
+    assert doc["meta"]["studies_failed"] == ["modal"] and doc["meta"]["trials"] == 3
+    assert doc["studies"]["modal"]["error"] == "RuntimeError: boom"
+    rows = _by_key(doc["comparison"])
+    assert "the modal study failed (RuntimeError: boom)" in rows["modal.J_x"]["reason"]
+    assert rows["velocity.settling"]["suite_value"] == 19.8
+    # the docs get this run's key figures only (no modal figure: that study failed)
+    assert sorted(p.name for p in (docs / "figures").iterdir()) == ["comparison_ratio.png",
+                                                                    "fig7_velocity_sweep.png"]
+    assert (docs / "paper_comparison.md").read_text() == (out / "paper_comparison.md").read_text()
+
+
 def test_subcommand_is_registered_in_quad_design():
     from quad_damping import design_cli
     parser = design_cli.build_parser()
