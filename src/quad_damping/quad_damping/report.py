@@ -1128,8 +1128,11 @@ def render_html(results, rows, outdir, meta):
              f"trials, seed {meta['seed']}, total {meta['elapsed_s']:.1f} s.</p>"]
     body = [(name, ("ok" if st["ok"] else "FAILED"), f"{st['elapsed_s']:.1f} s", st["error"] or "")
             for name, st in results.items()]
+    nav = " | ".join([f"<a href=\"#comparison\">paper vs this suite</a>"]
+                     + [f"<a href=\"#study-{n}\">{_esc(_TITLES[n])}</a>" for n in results])
+    parts.append(f"<p class=\"meta\">{nav}</p>")
     parts.append("<h2>Studies</h2>" + _table(["study", "status", "time", "error"], body, (2,)))
-    parts.append("<h2>Paper vs this suite</h2><p>Difference = suite - paper. Paper numbers from "
+    parts.append("<h2 id=\"comparison\">Paper vs this suite</h2><p>Difference = suite - paper. Paper numbers from "
                  "<code>config/paper_reference.yaml</code>. Verdicts (within "
                  f"{int(100 * AGREE_REL)} % for numbers, two binomial standard deviations for the "
                  f"robustness counts; green agrees, red differs): {_esc(_tally_text(rows))}.</p>")
@@ -1152,7 +1155,7 @@ def render_html(results, rows, outdir, meta):
         parts.append(f"<h3>{_esc(sec)}</h3><table class=\"cmp\"><colgroup>{cols}</colgroup>"
                      f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
     for name, st in results.items():
-        parts.append(f"<h2>{_esc(_TITLES[name][0].upper() + _TITLES[name][1:])}</h2>")
+        parts.append(f"<h2 id=\"study-{name}\">{_esc(_TITLES[name][0].upper() + _TITLES[name][1:])}</h2>")
         if not st["ok"]:
             parts.append(f"<p class=\"fail\">This study failed: {_esc(st['error'])}</p>"
                          f"<pre>{_esc(st.get('traceback') or '')}</pre>")
