@@ -40,8 +40,9 @@
 
     gain_state: damping           # named gains of config/gain_states.yaml (fast damping)
     damping_enabled: true         # the supervisor turns it off in SAFE and TRIPPED
-    ramp_time_s: 2.0              # s; design choice: > 1 period of the lowest mode (0.33 Hz)
-                                  #   so a law switch is bumpless
+    ramp_time_s: 5.0              # s; design choice: > 1.5 periods of the lowest mode (0.33 Hz)
+                                  #   so a law switch is bumpless (the switcher also pre-rolls
+                                  #   the incoming law for one ramp time)
     disable_ramp_time_s: 0.02     # s; ramp to zero on damping_enabled=false (SAFE, TRIPPED):
                                   #   near-immediate like LIGO's watchdog cut; a sensor fault
                                   #   must not drive the coils for long

@@ -34,9 +34,9 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 FS = 256.0
 NS = "/sw"
-RAMP = 2.0
-SCHEDULE = [(12.0, "modal"), (24.0, "hybrid"), (36.0, "off")]
-DURATION = 44.0
+RAMP = 8.0
+SCHEDULE = [(12.0, "modal"), (30.0, "hybrid"), (48.0, "off")]
+DURATION = 66.0
 START_LAW = "simple"
 
 
