@@ -101,7 +101,7 @@ generated_utc: '2026-12-12'
 designs:
   simple:
     L:
-      gain: 21.596
+      gain: 21.533
       modules:
       - name: simple
         zeros: [0.04]
@@ -110,24 +110,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6646, 3.0]
-        - [9.9698, 3.0]
-        - [9.9698, 3.0]
-        - [9.9698, 3.0]
-        - [9.9698, 3.0]
+        - [9.5021, 3.0]
+        - [9.8021, 3.0]
+        - [9.8021, 3.0]
+        - [9.8021, 3.0]
+        - [9.8021, 3.0]
         poles:
-        - [5.3331, 1.563]
-        - [6.222, 2.3445]
-        - [6.8442, 3.6469]
-        - [7.2886, 4.6889]
-        - [7.6441, 5.7309]
+        - [5.2482, 1.5353]
+        - [6.1229, 2.303]
+        - [6.7352, 3.5824]
+        - [7.1726, 4.606]
+        - [7.5225, 5.6295]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.88885, 1.0173, 0.52099]
-      metrics: {phase_margin_deg: 171.395, top_ugf_hz: 6.38385, gain_margin_db: 12.3693, noise_at_10hz: 8.45126e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.4538e-05, stable: true, settling_time_s: 122.237,
-        decay_time_s: 36.2405}
+      scales: [0.8747, 1.0002, 0.51177]
+      metrics: {phase_margin_deg: 153.45, top_ugf_hz: 6.14461, gain_margin_db: 13.5608, noise_at_10hz: 7.27321e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.43652e-05, stable: true, settling_time_s: 122.254,
+        decay_time_s: 36.3646}
     T:
       gain: 172.75
       modules:
@@ -153,7 +153,7 @@ designs:
         noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91475e-05, stable: true, settling_time_s: 49.2002,
         decay_time_s: 45.6504}
     V:
-      gain: 9.4906
+      gain: 9.3147
       modules:
       - name: simple
         zeros: [0.04]
@@ -162,26 +162,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5884, 3.0]
-        - [9.8912, 3.0]
-        - [9.8912, 3.0]
-        - [9.8912, 3.0]
-        - [9.8912, 3.0]
+        - [9.3011, 3.0]
+        - [9.5948, 3.0]
+        - [9.5948, 3.0]
+        - [9.5948, 3.0]
+        - [9.5948, 3.0]
         poles:
-        - [5.3841, 2.0961]
-        - [6.2814, 3.1442]
-        - [6.9095, 4.8909]
-        - [7.3582, 6.2883]
-        - [7.7172, 7.6857]
+        - [5.3127, 2.105]
+        - [6.1982, 3.1575]
+        - [6.818, 4.9117]
+        - [7.2607, 6.315]
+        - [7.6149, 7.7184]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.89734, 1.0093, 0.6987]
-      metrics: {phase_margin_deg: 164.989, top_ugf_hz: 6.68729, gain_margin_db: 9.59144, noise_at_10hz: 8.46498e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.70132e-05, stable: true, settling_time_s: 68.4066,
-        decay_time_s: 31.9328}
+      scales: [0.88545, 0.97906, 0.70167]
+      metrics: {phase_margin_deg: 131.249, top_ugf_hz: 6.21645, gain_margin_db: 13.4918, noise_at_10hz: 9.00451e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.73287e-05, stable: true, settling_time_s: 69.5984,
+        decay_time_s: 32.5231}
     R:
-      gain: 1.1079e-05
+      gain: 1.3286e-06
       modules:
       - name: simple
         zeros: [0.04]
@@ -190,26 +190,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [15.087, 3.0]
-        - [15.563, 3.0]
-        - [15.563, 3.0]
-        - [15.563, 3.0]
-        - [15.563, 3.0]
+        - [27.893, 3.0]
+        - [28.774, 3.0]
+        - [28.774, 3.0]
+        - [28.774, 3.0]
+        - [28.774, 3.0]
         poles:
-        - [5.2621, 12.0]
-        - [6.1391, 18.0]
-        - [6.753, 28.0]
-        - [7.1915, 36.0]
-        - [7.5423, 44.0]
+        - [5.6054, 12.0]
+        - [6.5396, 18.0]
+        - [7.1936, 28.0]
+        - [7.6607, 36.0]
+        - [8.0344, 44.0]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.87701, 1.5881, 4.0]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 4.56955e-20,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91484e-05, stable: true, settling_time_s: 5.67845,
-        decay_time_s: 2.8702}
+      scales: [0.93423, 2.9361, 4.0]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 1.11949e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91484e-05, stable: true, settling_time_s: 5.95573,
+        decay_time_s: 2.87031}
     P:
-      gain: 0.28203
+      gain: 0.2661
       modules:
       - name: simple
         zeros: [0.04]
@@ -218,22 +218,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.4158, 3.0]
-        - [9.7132, 3.0]
-        - [9.7132, 3.0]
+        - [9.4735, 3.0]
+        - [9.7726, 3.0]
+        - [9.7726, 3.0]
         poles:
-        - [6.4819, 1.2158]
-        - [7.5623, 1.8236]
-        - [8.3185, 2.8368]
+        - [6.4835, 1.2781]
+        - [7.5641, 1.9171]
+        - [8.3205, 2.9822]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0803, 0.99114, 0.40525]
-      metrics: {phase_margin_deg: 30.2101, top_ugf_hz: 4.12236, gain_margin_db: 3.1033, noise_at_10hz: 8.96873e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0278171, stable: true, settling_time_s: 27.4472,
-        decay_time_s: 7.00554}
+      scales: [1.0806, 0.99721, 0.42602]
+      metrics: {phase_margin_deg: 34.1185, top_ugf_hz: 4.07316, gain_margin_db: 3.30011, noise_at_10hz: 8.71261e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0277177, stable: true, settling_time_s: 27.438,
+        decay_time_s: 7.28119}
     Y:
-      gain: 1.0686
+      gain: 1.0343
       modules:
       - name: simple
         zeros: [0.04]
@@ -242,20 +242,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6957, 3.0]
-        - [10.002, 3.0]
-        - [10.002, 3.0]
+        - [9.9091, 3.0]
+        - [10.222, 3.0]
+        - [10.222, 3.0]
         poles:
-        - [5.9435, 1.4568]
-        - [6.9341, 2.1853]
-        - [7.6276, 3.3993]
+        - [5.9674, 1.585]
+        - [6.962, 2.3775]
+        - [7.6582, 3.6983]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.99059, 1.0206, 0.48561]
-      metrics: {phase_margin_deg: 30.432, top_ugf_hz: 4.04879, gain_margin_db: 2.02651, noise_at_10hz: 9.05467e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.130006, stable: true, settling_time_s: 25.0677,
-        decay_time_s: 7.69194}
+      scales: [0.99457, 1.0431, 0.52833]
+      metrics: {phase_margin_deg: 32.6021, top_ugf_hz: 4.14206, gain_margin_db: 1.38205, noise_at_10hz: 9.08966e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.126871, stable: true, settling_time_s: 25.5896,
+        decay_time_s: 7.88203}
   truncated:
     L:
       gain: 25.807
@@ -284,7 +284,7 @@ designs:
         noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.24131e-05, stable: true, settling_time_s: 104.996,
         decay_time_s: 31.6021}
     T:
-      gain: 30.351
+      gain: 168.77
       modules:
       - name: truncated
         zeros: [0.04]
@@ -293,22 +293,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [7.0692, 3.0]
-        - [7.2924, 3.0]
-        - [7.2924, 3.0]
+        - [10.945, 3.0]
+        - [11.29, 3.0]
+        - [11.29, 3.0]
         poles:
-        - [4.5036, 2.7024]
-        - [5.2542, 4.0536]
-        - [5.7796, 6.3056]
+        - [14.815, 1.3716]
+        - [17.285, 2.0574]
+        - [19.013, 3.2004]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.7506, 0.74412, 0.9008]
-      metrics: {phase_margin_deg: 134.645, top_ugf_hz: 5.69933, gain_margin_db: null, noise_at_10hz: 5.82112e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91642e-05, stable: true, settling_time_s: 175.019,
-        decay_time_s: 49.9937}
+      scales: [2.4692, 1.1521, 0.45721]
+      metrics: {phase_margin_deg: 33.7684, top_ugf_hz: 22.6387, gain_margin_db: 4.09452, noise_at_10hz: 7.54613e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91559e-05, stable: true, settling_time_s: 52.8237,
+        decay_time_s: 52.1316}
     V:
-      gain: 7.966
+      gain: 6.5279
       modules:
       - name: truncated
         zeros: [0.04]
@@ -317,22 +317,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [6.9826, 3.0]
-        - [7.2031, 3.0]
-        - [7.2031, 3.0]
+        - [6.9711, 3.0]
+        - [7.1912, 3.0]
+        - [7.1912, 3.0]
         poles:
-        - [3.3278, 2.9598]
-        - [3.8824, 4.4397]
-        - [4.2706, 6.9063]
+        - [3.333, 2.9608]
+        - [3.8885, 4.4412]
+        - [4.2773, 6.9085]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.55463, 0.73501, 0.98661]
-      metrics: {phase_margin_deg: 37.727, top_ugf_hz: 4.41638, gain_margin_db: 17.5128, noise_at_10hz: 8.83755e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75092e-05, stable: true, settling_time_s: 60.8768,
-        decay_time_s: 39.0892}
+      scales: [0.5555, 0.7338, 0.98693]
+      metrics: {phase_margin_deg: 43.3988, top_ugf_hz: 4.39796, gain_margin_db: 19.0724, noise_at_10hz: 7.44963e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75118e-05, stable: true, settling_time_s: 76.4038,
+        decay_time_s: 47.6409}
     R:
-      gain: 0.41117
+      gain: 0.042464
       modules:
       - name: truncated
         zeros: [0.04]
@@ -341,22 +341,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.356, 3.0]
-        - [10.683, 3.0]
-        - [10.683, 3.0]
+        - [11.873, 3.0]
+        - [12.248, 3.0]
+        - [12.248, 3.0]
         poles:
-        - [3.9089, 0.71047]
-        - [4.5603, 1.0657]
-        - [5.0164, 1.6578]
+        - [2.6849, 5.0455]
+        - [3.1324, 7.5682]
+        - [3.4457, 11.773]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.65148, 1.0901, 0.23682]
-      metrics: {phase_margin_deg: 78.6421, top_ugf_hz: 5.44227, gain_margin_db: null, noise_at_10hz: 9.01968e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91642e-05, stable: true, settling_time_s: 85.6757,
-        decay_time_s: 31.4705}
+      scales: [0.44749, 1.2498, 1.6818]
+      metrics: {phase_margin_deg: 56.6969, top_ugf_hz: 2.5261, gain_margin_db: 3.47309, noise_at_10hz: 1.9601e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91559e-05, stable: true, settling_time_s: 9.8447,
+        decay_time_s: 2.28242}
     P:
-      gain: 0.26567
+      gain: 0.27225
       modules:
       - name: truncated
         zeros: [0.04]
@@ -365,22 +365,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [8.9989, 3.0]
-        - [9.2831, 3.0]
-        - [9.2831, 3.0]
+        - [8.6167, 3.0]
+        - [8.8888, 3.0]
+        - [8.8888, 3.0]
         poles:
-        - [6.4544, 4.2357]
-        - [7.5301, 6.3535]
-        - [8.2831, 9.8832]
+        - [6.2008, 3.4971]
+        - [7.2343, 5.2457]
+        - [7.9577, 8.16]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0757, 0.94725, 1.4119]
-      metrics: {phase_margin_deg: 94.0434, top_ugf_hz: 7.07144, gain_margin_db: null, noise_at_10hz: 9.02363e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0318982, stable: true, settling_time_s: 28.5148,
-        decay_time_s: 7.53088}
+      scales: [1.0335, 0.90702, 1.1657]
+      metrics: {phase_margin_deg: 49.5061, top_ugf_hz: 6.2135, gain_margin_db: null, noise_at_10hz: 8.61077e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0318999, stable: true, settling_time_s: 28.603,
+        decay_time_s: 7.42756}
     Y:
-      gain: 1.5503
+      gain: 1.5239
       modules:
       - name: truncated
         zeros: [0.04]
@@ -389,20 +389,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.4723, 3.0]
-        - [9.7715, 3.0]
-        - [9.7715, 3.0]
+        - [9.6098, 3.0]
+        - [9.9132, 3.0]
+        - [9.9132, 3.0]
         poles:
-        - [6.0935, 2.743]
-        - [7.1091, 4.1145]
-        - [7.82, 6.4003]
+        - [6.0755, 2.6001]
+        - [7.088, 3.9002]
+        - [7.7968, 6.0669]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0156, 0.99709, 0.91433]
-      metrics: {phase_margin_deg: 107.481, top_ugf_hz: 6.47659, gain_margin_db: null, noise_at_10hz: 8.82463e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.153707, stable: true, settling_time_s: 20.1224,
-        decay_time_s: 6.02296}
+      scales: [1.0126, 1.0116, 0.8667]
+      metrics: {phase_margin_deg: 99.8876, top_ugf_hz: 6.32162, gain_margin_db: null, noise_at_10hz: 7.59731e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.132355, stable: true, settling_time_s: 20.4541,
+        decay_time_s: 6.12411}
   interrupted:
     L:
       gain: 54.069
@@ -431,7 +431,7 @@ designs:
         noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.17598e-05, stable: true, settling_time_s: 76.0734,
         decay_time_s: 21.2455}
     T:
-      gain: 42.907
+      gain: 194.86
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -440,22 +440,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [7.4891, 3.0]
-        - [7.7256, 3.0]
-        - [7.7256, 3.0]
+        - [10.553, 3.0]
+        - [10.886, 3.0]
+        - [10.886, 3.0]
+        - [10.886, 3.0]
         poles:
-        - [4.4734, 5.4156]
-        - [5.219, 8.1235]
-        - [5.7409, 12.636]
+        - [10.823, 2.1651]
+        - [12.627, 3.2476]
+        - [13.89, 5.0518]
+        - [14.792, 6.4952]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.74557, 0.78833, 1.8052]
-      metrics: {phase_margin_deg: 46.9838, top_ugf_hz: 5.83678, gain_margin_db: null, noise_at_10hz: 2.09041e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91643e-05, stable: true, settling_time_s: 175.486,
-        decay_time_s: 47.3338}
+      stages: 4
+      scales: [1.8039, 1.1109, 0.72169]
+      metrics: {phase_margin_deg: 34.8342, top_ugf_hz: 16.1882, gain_margin_db: 8.35659, noise_at_10hz: 8.56512e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91081e-05, stable: true, settling_time_s: 70.6945,
+        decay_time_s: 77.8035}
     V:
-      gain: 7.5966
+      gain: 13.049
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -464,76 +466,70 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [7.7712, 3.0]
-        - [8.0166, 3.0]
-        - [8.0166, 3.0]
-        - [8.0166, 3.0]
-        - [8.0166, 3.0]
+        - [6.8958, 3.0]
+        - [7.1136, 3.0]
+        - [7.1136, 3.0]
         poles:
-        - [4.8753, 6.6252]
-        - [5.6878, 9.9378]
-        - [6.2566, 15.459]
-        - [6.6629, 19.876]
-        - [6.9879, 24.292]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 5
-      scales: [0.81255, 0.81803, 2.2084]
-      metrics: {phase_margin_deg: 165.466, top_ugf_hz: 5.86668, gain_margin_db: 5.87101, noise_at_10hz: 8.97866e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75519e-05, stable: true, settling_time_s: 131.836,
-        decay_time_s: 59.6587}
-    R:
-      gain: 0.0010616
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [9.6822, 3.0]
-        - [9.9879, 3.0]
-        - [9.9879, 3.0]
-        - [9.9879, 3.0]
-        - [9.9879, 3.0]
-        poles:
-        - [3.6537, 5.9708]
-        - [4.2627, 8.9563]
-        - [4.6889, 13.932]
-        - [4.9934, 17.913]
-        - [5.237, 21.893]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 5
-      scales: [0.60895, 1.0192, 1.9903]
-      metrics: {phase_margin_deg: 43.5824, top_ugf_hz: 5.25519, gain_margin_db: 62.7022, noise_at_10hz: 1.4739e-22,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91644e-05, stable: true, settling_time_s: 23.6662,
-        decay_time_s: 7.94549}
-    P:
-      gain: 0.38487
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [8.831, 3.0]
-        - [9.1099, 3.0]
-        - [9.1099, 3.0]
-        poles:
-        - [6.4963, 5.9501]
-        - [7.579, 8.9251]
-        - [8.3369, 13.883]
+        - [3.3484, 3.401]
+        - [3.9065, 5.1015]
+        - [4.2972, 7.9357]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0827, 0.92958, 1.9834]
-      metrics: {phase_margin_deg: 46.9915, top_ugf_hz: 6.74739, gain_margin_db: null, noise_at_10hz: 9.00195e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0475566, stable: true, settling_time_s: 31.2084,
-        decay_time_s: 7.87552}
+      scales: [0.55807, 0.72588, 1.1337]
+      metrics: {phase_margin_deg: 33.9363, top_ugf_hz: 4.41663, gain_margin_db: 11.7756, noise_at_10hz: 8.44014e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75097e-05, stable: true, settling_time_s: 70.8506,
+        decay_time_s: 36.5848}
+    R:
+      gain: 0.0028995
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [12.272, 3.0]
+        - [12.66, 3.0]
+        - [12.66, 3.0]
+        - [12.66, 3.0]
+        poles:
+        - [3.092, 7.7912]
+        - [3.6073, 11.687]
+        - [3.968, 18.179]
+        - [4.2257, 23.374]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 4
+      scales: [0.51533, 1.2918, 2.5971]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 2.06104e-21,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91081e-05, stable: true, settling_time_s: 5.92291,
+        decay_time_s: 1.86445}
+    P:
+      gain: 0.3814
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [8.2869, 3.0]
+        - [8.5486, 3.0]
+        - [8.5486, 3.0]
+        poles:
+        - [6.129, 4.605]
+        - [7.1505, 6.9075]
+        - [7.8655, 10.745]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [1.0215, 0.87231, 1.535]
+      metrics: {phase_margin_deg: 39.1111, top_ugf_hz: 3.34077, gain_margin_db: 2.31774, noise_at_10hz: 8.56243e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0475556, stable: true, settling_time_s: 31.2296,
+        decay_time_s: 7.93552}
     Y:
       gain: 1.2061
       modules:
@@ -560,7 +556,7 @@ designs:
         decay_time_s: 11.2433}
   resonant:
     L:
-      gain: 35.597
+      gain: 35.684
       modules:
       - name: resonant
         zeros:
@@ -571,22 +567,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5293, 3.0]
-        - [9.8302, 3.0]
-        - [9.8302, 3.0]
-        - [9.8302, 3.0]
+        - [9.6414, 3.0]
+        - [9.9459, 3.0]
+        - [9.9459, 3.0]
+        - [9.9459, 3.0]
         poles:
-        - [5.3196, 2.6353]
-        - [6.2062, 3.953]
-        - [6.8268, 6.1491]
-        - [7.2701, 7.906]
+        - [5.342, 2.6899]
+        - [6.2323, 4.0349]
+        - [6.8555, 6.2765]
+        - [7.3007, 8.0698]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.88659, 1.0031, 0.87845]
-      metrics: {phase_margin_deg: 119.305, top_ugf_hz: 6.53517, gain_margin_db: 7.81653, noise_at_10hz: 9.02576e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.2671e-05, stable: true, settling_time_s: 133.644,
-        decay_time_s: 43.5109}
+      scales: [0.89033, 1.0149, 0.89664]
+      metrics: {phase_margin_deg: 100.309, top_ugf_hz: 6.6587, gain_margin_db: 6.37021, noise_at_10hz: 8.90085e-21,
+        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.27373e-05, stable: true, settling_time_s: 132.665,
+        decay_time_s: 43.4037}
     T:
       gain: 351.56
       modules:
@@ -611,10 +607,10 @@ designs:
       stages: 3
       scales: [2.3469, 1.0705, 0.42263]
       metrics: {phase_margin_deg: 31.6147, top_ugf_hz: 25.2952, gain_margin_db: 6.13268, noise_at_10hz: 8.51677e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91324e-05, stable: true, settling_time_s: 38.4713,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91308e-05, stable: true, settling_time_s: 38.4713,
         decay_time_s: 34.8804}
     V:
-      gain: 7.3119
+      gain: 7.0085
       modules:
       - name: resonant
         zeros:
@@ -625,20 +621,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.4042, 3.0]
-        - [9.7012, 3.0]
-        - [9.7012, 3.0]
+        - [9.2639, 3.0]
+        - [9.5564, 3.0]
+        - [9.5564, 3.0]
         poles:
-        - [3.4117, 2.7834]
-        - [3.9803, 4.1751]
-        - [4.3783, 6.4947]
+        - [3.4277, 2.7132]
+        - [3.999, 4.0698]
+        - [4.3989, 6.3308]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.56861, 0.98992, 0.92781]
-      metrics: {phase_margin_deg: 30.6876, top_ugf_hz: 4.48234, gain_margin_db: 8.66587, noise_at_10hz: 2.46189e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.7528e-05, stable: true, settling_time_s: 84.034,
-        decay_time_s: 64.3594}
+      scales: [0.57128, 0.97515, 0.9044]
+      metrics: {phase_margin_deg: 39.7356, top_ugf_hz: 4.47486, gain_margin_db: 8.90355, noise_at_10hz: 2.73634e-19,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75282e-05, stable: true, settling_time_s: 86.628,
+        decay_time_s: 67.2418}
     R:
       gain: 0.038456
       modules:
@@ -666,7 +662,7 @@ designs:
         noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91308e-05, stable: true, settling_time_s: 8.35291,
         decay_time_s: 2.1517}
     P:
-      gain: 0.4246
+      gain: 0.42844
       modules:
       - name: resonant
         zeros:
@@ -677,22 +673,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.225, 3.0]
-        - [9.5164, 3.0]
-        - [9.5164, 3.0]
+        - [9.338, 3.0]
+        - [9.6329, 3.0]
+        - [9.6329, 3.0]
         poles:
-        - [6.5014, 3.4099]
-        - [7.585, 5.1148]
-        - [8.3435, 7.9564]
+        - [6.5315, 3.4184]
+        - [7.6201, 5.1276]
+        - [8.3821, 7.9763]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0836, 0.97106, 1.1366]
-      metrics: {phase_margin_deg: 71.2117, top_ugf_hz: 6.76781, gain_margin_db: null, noise_at_10hz: 8.18864e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.023108, stable: true, settling_time_s: 31.204,
-        decay_time_s: 8.9866}
+      scales: [1.0886, 0.98295, 1.1395]
+      metrics: {phase_margin_deg: 82.5323, top_ugf_hz: 6.92607, gain_margin_db: null, noise_at_10hz: 7.96839e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0231657, stable: true, settling_time_s: 31.2038,
+        decay_time_s: 8.90952}
     Y:
-      gain: 2.1924
+      gain: 2.1546
       modules:
       - name: resonant
         zeros:
@@ -703,20 +699,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6269, 3.0]
-        - [9.931, 3.0]
-        - [9.931, 3.0]
+        - [9.6511, 3.0]
+        - [9.9558, 3.0]
+        - [9.9558, 3.0]
         poles:
-        - [6.1798, 2.6306]
-        - [7.2098, 3.9459]
-        - [7.9308, 6.1381]
+        - [6.1524, 2.6645]
+        - [7.1778, 3.9967]
+        - [7.8956, 6.2171]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.03, 1.0134, 0.87687]
-      metrics: {phase_margin_deg: 70.3637, top_ugf_hz: 6.11796, gain_margin_db: null, noise_at_10hz: 9.07729e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.171192, stable: true, settling_time_s: 19.141,
-        decay_time_s: 5.8414}
+      scales: [1.0254, 1.0159, 0.88815]
+      metrics: {phase_margin_deg: 87.5013, top_ugf_hz: 6.3117, gain_margin_db: null, noise_at_10hz: 8.41356e-18,
+        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.168198, stable: true, settling_time_s: 19.3368,
+        decay_time_s: 5.94537}
   velocity:
     L:
       gain: 794.33

@@ -221,6 +221,10 @@ class _Channel:
         cl = an.siso_closed_loop(self.plant, cascade, gain, self.delay)
         p = cl.poles()
         mr = float(np.max(p.real))
+        if self.delay > 0:
+            # stable with and without the delay: a design must not depend on the lag
+            p0 = an.siso_closed_loop(self.plant, cascade, gain).poles()
+            mr = max(mr, float(np.max(p0.real)))
         out["max_real_pole"] = mr
         if mr >= 0:
             out.update(stable=False, settling_time_s=math.inf, decay_time_s=math.inf)
@@ -458,6 +462,9 @@ def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, d
     cl = an.mimo_closed_loop(model, chans, geometry=geometry,
                              delay_s=float(inputs["targets"].get("loop_delay_s", 0.0)))
     st, mr = an.stability(cl)
+    # also without the delay (the continuous model as other studies use it)
+    st0, mr0 = an.stability(an.mimo_closed_loop(model, chans, geometry=geometry))
+    st, mr = st and st0, max(mr, mr0)
     fn = float(inputs["targets"]["noise_frequency_hz"])
     noise = an.euler_sensor_noise_asd([fn], sensing=geometry.sensing_matrix())[:, 0]
     out = {"stable": st, "max_real_pole": mr, "dofs": {}}

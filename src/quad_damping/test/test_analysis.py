@@ -109,22 +109,19 @@ def test_euler_noise_through_the_sensing_matrix():
     np.testing.assert_allclose(asd[:, 0], 7e-11 * np.array([0.5, 1, 1, 2, 1, 1]))
 
 
-# truncated is not: its P channel destabilises the 5.6 Hz roll mode through the model's
-# pitch-roll product of inertia, which the per-family design leaves out (docs/multimode.md)
-@pytest.mark.parametrize("law", ["simple", "interrupted", "resonant", "velocity"])
+@pytest.mark.parametrize("law", ["simple", "truncated", "interrupted", "resonant", "velocity"])
 def test_nominal_designs_are_stable_with_all_six_loops_closed(model, law):
     res = evaluate_mimo(model, load_design()["designs"][law], t_end=10.0, dt=0.1)
     assert res["stable"], f"{law}: max real part {res['max_real_pole']}"
 
 
-# truncated and interrupted are not (interrupted marginally: |z| = 1 + 8e-6 at 6.3 Hz,
-# a 480 s growth time); see docs/multimode.md
-@pytest.mark.parametrize("law", ["simple", "resonant", "velocity"])
-def test_nominal_designs_are_stable_when_sampled_at_256_hz(model, law):
+@pytest.mark.parametrize("law", ["simple", "truncated", "interrupted", "resonant", "velocity"])
+@pytest.mark.parametrize("gain_state", ["damping", "damped"])
+def test_nominal_designs_are_stable_when_sampled_at_256_hz(model, law, gain_state):
     # the loop the node and closedloop.simulate run: ZOH plant + the discrete bank;
     # the undamped plant modes (Q ~ 1e6, e.g. the 8.8 Hz bounce) sit at |z| = 1 - 1e-7
     from quad_damping.laws import make_controller
-    p = an.discrete_closed_loop_poles(model, make_controller(law, 256.0))
+    p = an.discrete_closed_loop_poles(model, make_controller(law, 256.0, gain_state=gain_state))
     assert np.max(np.abs(p)) < 1.0
 
 

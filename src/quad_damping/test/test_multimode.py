@@ -86,7 +86,7 @@ def test_cli_multimode_yaw_json_schema(capsys, tmp_path):
         # an unstable six-loop closed loop reports "inf" (JSON) and says so
         assert (e["mimo_stable"] and math.isfinite(e["settling_time_s"])) or \
             (not e["mimo_stable"] and e["settling_time_s"] == "inf")
-    assert all(out["laws"][k]["mimo_stable"] for k in ("simple", "interrupted", "resonant"))
+    assert all(e["mimo_stable"] for e in out["laws"].values())
     assert "paper" in out and "difference" in out
     assert (tmp_path / "fig8_open_loop_Y.png").stat().st_size > 1000
     assert (tmp_path / "fig9_noise_Y.png").stat().st_size > 1000
