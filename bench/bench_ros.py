@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+PARAMS = HERE.parent / "config" / "suite_params.yaml"
 RATES = (256, 512, 1024, 2048)
 
 
@@ -214,7 +215,6 @@ def bare(setup, domain, n_lockstep, rt_seconds, rates):
 
 def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
     """The suite's closed loop (sim + damping node) for one setup."""
-    from rclpy.parameter import Parameter
     from quad_plant_sim.sim_node import SimNode
     from quad_damping.damping_node import DampingNode
 
@@ -224,22 +224,24 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
     for mode, rate, duration in runs:
         proc = None
         with _harness(domain) as h:
-            damping_args = ["-p", f"sample_rate_hz:={float(rate)!r}", "-p", f"control_law:={law}",
-                            "-p", "output_limit_n:=10.0",
-                            "-p", f"use_sim_time:={'true' if mode == 'lockstep' else 'false'}"]
+            # the suite as configured (config/suite_params.yaml), plus the run's settings
+            common = ["-r", f"__ns:={ns}", "--params-file", str(PARAMS)]
+            damping_args = common + ["-r", "__node:=damping",
+                                     "-p", f"sample_rate_hz:={float(rate)!r}",
+                                     "-p", f"control_law:={law}", "-p", "output_limit_n:=10.0",
+                                     "-p", f"use_sim_time:={'true' if mode == 'lockstep' else 'false'}"]
             try:
                 if setup == "processes":
-                    proc = _spawn(["-m", "quad_damping.damping_node", "--ros-args", "-r",
-                                   f"__ns:={ns}", *damping_args], domain)
+                    proc = _spawn(["-m", "quad_damping.damping_node", "--ros-args",
+                                   *damping_args], domain)
                 else:
-                    h.add(DampingNode(context=h.context, cli_args=[
-                        "--ros-args", "-r", f"__ns:={ns}", *damping_args]))
-                sim = SimNode(context=h.context, namespace=ns, parameter_overrides=[
-                    Parameter("sample_rate_hz", value=float(rate)),
-                    Parameter("mode", value=mode), Parameter("duration_s", value=duration),
-                    Parameter("publish_truth", value=truth),
-                    Parameter("lockstep_timeout_s", value=1.0),
-                    Parameter("start_wait_s", value=60.0)])
+                    h.add(DampingNode(context=h.context, cli_args=["--ros-args", *damping_args]))
+                sim = SimNode(context=h.context, cli_args=[
+                    "--ros-args", *common, "-r", "__node:=sim",
+                    "-p", f"sample_rate_hz:={float(rate)!r}", "-p", f"mode:={mode}",
+                    "-p", f"duration_s:={duration!r}", "-p", f"publish_truth:={str(truth).lower()}",
+                    "-p", "lockstep_timeout_s:=1.0", "-p", "start_wait_s:=60.0",
+                    "-p", "wait_for_subscribers:=1"])
                 h.add(sim)
                 ok = h.spin_until(lambda: sim.done, duration * 3 + 120)
                 if not ok:

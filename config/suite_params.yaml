@@ -20,6 +20,10 @@
     lockstep_peers: 1             # drive publishers (the damping node) to wait for
     wait_for_subscribers: 0       # osem subscribers to wait for (bring-up sets 1-3)
     start_wait_s: 20.0            # s wall; start anyway after this, with a warning
+    clock_period_s: 0.01          # s of simulated time between /clock messages in lockstep;
+                                  #   design choice: the followers only run timers on it
+                                  #   (stale check, diagnostics) and the bring-up times its
+                                  #   switches by it, 10 ms is plenty; +15 % steps/s measured
     publish_truth: true           # publish every stage's Euler displacement on `truth`
     truth_decimation: 1           # publish truth every N-th sample (1 = all)
     ground: true                  # suspension-point motion on (config/noise.yaml spectra)
