@@ -563,7 +563,7 @@ def run_robustness(args):
     if args.json:
         print(json.dumps(_jsonable(summary), indent=1))
     else:
-        for test in ("parameter_variation", "sensing_errors"):
+        for test in robustness.TESTS:
             by = summary[test]
             print(f"{test}: modal {by['modal']['unstable']}/{by['modal']['trials']} unstable, "
                   f"multi-mode ({summary['multimode_law']}) {by['multimode']['unstable']}/"

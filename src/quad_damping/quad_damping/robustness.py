@@ -8,6 +8,13 @@ Two tests, each ``trials`` random draws from one seed:
 2. sensing-matrix errors -- the nominal plant, the controller's OSEM -> Euler matrix
    replaced by ``quad_plant_sim.osem`` ``sensing_matrix(E)`` with ``E`` uniform in
    +-10 % in all 36 elements (``uniform_matrix_error``), all six loops at nominal gain.
+   The paper does not say on which side of the matrix its errors act ("summed with the
+   identity ... applied to represent errors in the sensing matrix"), so the same draws
+   are applied twice: on the OSEM side (``sensing_errors``: a sensor that also sees
+   other motions, ``inv(T) (I + E)``) and on the Euler side (``sensing_errors_euler``:
+   channels that leak into each other, ``(I + E) inv(T)``). With OSEM levers of
+   0.06-0.14 m, an OSEM-side error is amplified in the angular channels by up to
+   cond(T) ~ 19, which is why the two tests differ.
 
 Stability is judged from the eigenvalues of the full continuous closed loop (plant with
 all stages and DOFs, plus the continuous controller) built with numpy; a trial is
@@ -25,6 +32,9 @@ from quad_damping import modal_study as ms
 
 __all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "registry_multimode_ss", "single_threaded_blas", "run_study",
            "summary", "plot_pole_map"]
+
+#: The Monte Carlo tests, in report order.
+TESTS = ("parameter_variation", "sensing_errors", "sensing_errors_euler")
 
 #: A pole with Re(s) above this [1/s] counts as unstable. The undamped modes of a
 #: Q = 1e6 suspension sit near -3e-6 1/s and eigenvalue round-off of these ~200-state
@@ -190,14 +200,17 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimod
     # 1. parameter variation
     models = [model.perturbed(r) for r in trial_rngs(seed, trials, 0)]
     # 2. sensing errors: the controller sees S_err T x instead of S0 T x = x
-    sens = [geo.sensing_matrix(uniform_matrix_error(r, peak)) @ T for r in trial_rngs(seed, trials, 1)]
-    for test in ("parameter_variation", "sensing_errors"):
+    errors = [uniform_matrix_error(r, peak) for r in trial_rngs(seed, trials, 1)]
+    sens = {"sensing_errors": [geo.sensing_matrix(E) @ T for E in errors],
+            # Euler side: (I + E) S0 T = I + E
+            "sensing_errors_euler": [np.eye(6) + E for E in errors]}
+    for test in TESTS:
         res["poles"][test], res["unstable"][test], res["max_real"][test] = {}, {}, {}
         for name, c in ctrls.items():
             if test == "parameter_variation":
                 poles = [closed_loop_poles(m, c) for m in models]
             else:
-                poles = [closed_loop_poles(model, c, sens_map=S) for S in sens]
+                poles = [closed_loop_poles(model, c, sens_map=S) for S in sens[test]]
             mx = np.array([p.real.max() for p in poles])
             res["poles"][test][name] = poles
             res["max_real"][test][name] = mx
@@ -208,7 +221,7 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimod
     if plots:
         import os
         os.makedirs(plots, exist_ok=True)
-        for test in ("parameter_variation", "sensing_errors"):
+        for test in TESTS:
             for name in ctrls:
                 plot_pole_map(os.path.join(plots, f"fig6_poles_{test}_{name}.png"), nominal[name],
                               res["poles"][test][name],
@@ -220,7 +233,7 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimod
 def summary(res):
     """JSON-friendly counts: ``{test: {controller: {"unstable", "trials"}}}`` plus metadata."""
     out = {}
-    for test in ("parameter_variation", "sensing_errors"):
+    for test in TESTS:
         out[test] = {name: {"unstable": n, "trials": res["trials"],
                             "max_real_pole": float(np.max(res["max_real"][test][name]))}
                      for name, n in res["unstable"][test].items()}

@@ -94,7 +94,9 @@ def test_paper_scale_study(quad, design, tmp_path):
     s = robustness.summary(res)
     assert 3 <= s["parameter_variation"]["modal"]["unstable"] <= 50
     assert s["sensing_errors"]["modal"]["unstable"] == 0
-    assert len(list(tmp_path.glob("fig6_*.png"))) == 4
+    # the Euler-side reading of the sensing test uses the same draws as the OSEM side
+    assert s["sensing_errors_euler"]["modal"]["trials"] == 100
+    assert len(list(tmp_path.glob("fig6_*.png"))) == 2 * len(robustness.TESTS)
     assert res["elapsed_s"] < 60
 
 
@@ -107,12 +109,12 @@ def test_cli_robustness_json(capsys, tmp_path):
                          "--plots", str(tmp_path)])
     assert args.func(args) == 0
     out = json.loads(capsys.readouterr().out)
-    for test in ("parameter_variation", "sensing_errors"):
+    for test in robustness.TESTS:
         for name in ("modal", "multimode"):
             assert out[test][name]["trials"] == 3
             assert 0 <= out[test][name]["unstable"] <= 3
     assert out["seed"] == 2 and out["nominal_stable"] == {"modal": True, "multimode": True}
-    assert len(list(tmp_path.glob("fig6_*.png"))) == 4
+    assert len(list(tmp_path.glob("fig6_*.png"))) == 2 * len(robustness.TESTS)
 
 
 def test_registry_form_equals_the_built_controller():
@@ -135,3 +137,14 @@ def test_cli_robustness_text_and_bad_law(capsys):
     args = p.parse_args(["robustness", "--trials", "2", "--multimode", "modal"])
     assert args.func(args) == 2
     assert "--multimode must be one of" in capsys.readouterr().err
+
+
+def test_euler_side_sensing_error_is_identity_plus_error(quad, design):
+    """The Euler-side variant closes the loop on exactly (I + E) x for each draw."""
+    from quad_plant_sim.osem import uniform_matrix_error
+    res = robustness.run_study(trials=3, seed=5, model=quad, design=design,
+                               multimode=robustness.multimode_continuous_ss(velocity_law()))
+    E = uniform_matrix_error(robustness.trial_rngs(5, 3, 1)[0], 0.1)
+    want = robustness.closed_loop_poles(quad, design.closed_controller_ss(), sens_map=np.eye(6) + E)
+    got = res["poles"]["sensing_errors_euler"]["modal"][0]
+    assert np.allclose(np.sort_complex(got), np.sort_complex(want), rtol=1e-9, atol=1e-9)
