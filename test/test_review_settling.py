@@ -1,32 +1,41 @@
 """Issue 6 acceptance: ``quad-review`` of the bring-up agrees with the offline design study.
 
 The run: ``quad-bringup`` (lockstep, single process, its own ROS domain) with the default
-law, the default law switch, the default supervisor and every default parameter except
-two, chosen so that the kick's settling can be measured at all and compared with one
-linear time-invariant closed loop:
+law, the default law switch and the default supervisor, in two cases that each change
+as little as possible of the default scenario so that the kick's settling can be measured
+at all and compared with one linear time-invariant closed loop:
 
 * ``ground: false`` (a copy of ``config/suite_params.yaml`` with that one value changed).
-  With the measured microseism on, the test mass moves ~1e-6 m rms (it follows the
-  suspension point almost 1:1 below the pendulum modes), while 2 % of the default
-  1e-3 N s kick's peak is ~4e-8 m: the review rightly reports ``noise_limited``. A kick
-  large enough to rise above it (~100x) would clip the coils at the node's 0.1 N
-  ``output_limit_n`` (the default kick already drives 1.8e-2 N), and a clipped loop is
-  not the linear loop of the design study. OSEM sensor noise stays on (its test-mass
-  motion is ~2e-10 m, far below the threshold).
-* the kick (same DOF and size as the default, 1e-3 N s in L) comes after the default
-  law switch (80 s -> hybrid) has been pre-rolled and cross-faded in
-  (2 x ``ramp_time_s``), so the whole response sees one law in one gain state. With the
+  With the measured microseism on, the test mass moves 0.38 um rms (simple law, seed 0,
+  10-40 s; it follows the suspension point almost 1:1 below the pendulum modes) and
+  3e-8 to 2e-7 m rms over the review's 2 s baseline in our runs, while 2 % of the
+  default 1e-3 N s kick's peak is 3.7e-8 m: the review rightly reports
+  ``noise_limited``. OSEM sensor noise stays on (its test-mass motion is 2.4e-10 m rms,
+  far below the threshold). A second case keeps every default parameter,
+  ground motion included, and kicks 100x harder (0.1 N s: 2 % of its peak is 16-120x
+  the baseline motion; the hybrid law's largest coil force is then 0.036 N, inside the
+  node's 0.1 N ``output_limit_n``, so the loop stays linear; the simple law would need
+  0.71 N).
+  The kick's part of the response is then the same as without ground motion (linear,
+  checked offline to 1e-4 s), but the slow ground motion on top makes the lobes of
+  |x - baseline| unequal, so another oscillation peak can be the last one above 2 %: the
+  measured settling moves by about one oscillation half-period either way with the
+  microseism's phase at the kick (offline, kick at 8 s: 23.15 s; this bring-up, kick at
+  95 s: 26.82 s; design 24.74 s). Measured ratios 0.994 (ground off) and 1.084 (ground on).
+* in both cases the kick (in L, as the default) comes after the default law switch
+  (80 s -> hybrid) has been pre-rolled and cross-faded in (2 x ``ramp_time_s``), so the
+  whole response sees one law in one gain state. With the
   default kick at 5 s that is impossible: 2-7 s is the engage pre-roll (no drive at all),
-  7-12 s the cross-fade, and the simple law's L3.L settling time (~130 s) is longer than
-  the whole stretch before the switch.
+  7-12 s the cross-fade, and the simple law's L3.L settling time (128 s in the damping,
+  141 s in the damped gain state) is longer than the whole stretch before the switch.
 
 The review must find the kick, the law switch (event and ``/parameter_events``) and the
 supervisor's state changes at their commanded times, and its 2 %-of-peak-envelope
 settling time of L3.L after the kick must agree within 10 % with the continuous MIMO
 closed loop (``quad_damping.analysis``) of the law and gain state active then, driven by
-the same M0 force impulse. ``test/test_ros_review_bringup.py`` covers the default-time
-kick, a velocity switch, sample counts and latency of a noisy run; this file does not
-repeat those.
+the same M0 force impulse (in both cases). ``test/test_ros_review_bringup.py`` covers
+the default-time kick, a velocity switch, sample counts and latency of a noisy run; this
+file does not repeat those.
 """
 
 import json
@@ -46,6 +55,7 @@ from quad_msgs_tools.paths import config_path
 BIN = Path(sys.executable).parent
 FS = 256.0                   # Hz, the suite's default rate (config/suite_params.yaml)
 KICK_DOF, KICK_SIZE = "L", 1e-3   # the default kick (quad_damping.bringup.DEFAULT_KICKS)
+                                  #   [DOF, N s]
 AFTER_FADE_S = 5.0           # s between the end of the switch's cross-fade and the kick
 RUN_AFTER_KICK_S = 35.0      # s recorded after the kick (design settling ~25 s + 2 s quiet)
 TOLERANCE = 0.10             # issue 6: settling within 10 % of the design study
@@ -201,13 +211,15 @@ def test_force_impulse_loop_rejects_an_unknown_law():
 
 # ------------------------------------------------------------------ the ROS acceptance
 
-def _params(tmp_path):
-    """The default parameter file with the suspension-point motion off (one value)."""
+def _params(tmp_path, ground):
+    """The default parameter file, with the suspension-point motion off unless ``ground``."""
     src = config_path("suite_params.yaml")
     with open(src) as f:
         data = yaml.safe_load(f)
     sections = {k.split("/")[-1]: v["ros__parameters"] for k, v in data.items()}
     assert sections["sim"]["ground"] is True, "the default has ground motion on"
+    if ground:
+        return src, sections
     sections["sim"]["ground"] = False
     dst = tmp_path / "suite_params_ground_off.yaml"
     with open(dst, "w") as f:
@@ -215,14 +227,20 @@ def _params(tmp_path):
     return dst, sections
 
 
+#: (ground motion on, kick size [N s]); see the module docstring
+CASES = {"ground_off": (False, 1e-3), "ground_on_kick_x100": (True, 0.1)}
+
+
 @pytest.mark.slow
 @pytest.mark.ros
-def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
+@pytest.mark.parametrize("case", list(CASES))
+def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
     from quad_damping.bringup import DEFAULT_SWITCHES
     from quad_msgs_tools.review import load_review_config, review_bag
     from quad_plant_sim.scenario import parse_switch
 
-    params, P = _params(tmp_path)
+    ground, size = CASES[case]
+    params, P = _params(tmp_path, ground)
     sim, damping, sup = P["sim"], P["damping"], P["supervisor"]
     assert float(sim["sample_rate_hz"]) == FS
     dt = 1.0 / FS
@@ -233,10 +251,10 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
     t_kick = round((t_sw + 2 * ramp + AFTER_FADE_S) * FS) / FS
     duration = t_kick + RUN_AFTER_KICK_S
     out = tmp_path / "run"
-    dom = 1 + (os.getpid() * 17 + 11) % 100
+    dom = 1 + (os.getpid() * 17 + 11 + list(CASES).index(case)) % 100
     run = subprocess.run(
         [str(BIN / "quad-bringup"), "--duration", str(duration), "--rate", str(FS),
-         "--kick", f"{t_kick!r}:{KICK_DOF}:{KICK_SIZE!r}", "--params", str(params),
+         "--kick", f"{t_kick!r}:{KICK_DOF}:{size!r}", "--params", str(params),
          "--out", str(out), "--domain-id", str(dom), "--single-process", "--quiet"],
         capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
@@ -250,7 +268,7 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
 
     # -- the kick: at its sample, as commanded
     assert [(k["t"], k["dof"], k["size"], k["kind"]) for k in res["kicks"]] == \
-        [(pytest.approx(t_kick, abs=1e-9), KICK_DOF, KICK_SIZE, "impulse")]
+        [(pytest.approx(t_kick, abs=1e-9), KICK_DOF, size, "impulse")]
 
     # -- the law switch: after the commanded time, by the time the bring-up had its answer
     # (its monitor follows /clock, every clock_period_s of sim time); on /parameter_events too
@@ -266,8 +284,8 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
 
     # -- the states: SAFE from the start, DAMPING at engage_after_s (the supervisor decides
     # every evaluate_period_s), DAMPED once the OSEM BLRMS was below settle_rms_m for
-    # settle_hold_s (ground off: from the engage on); the damping node carried out each
-    # command (damping_enabled, gain_state) at the state change's sample
+    # settle_hold_s; the damping node carried out each command (damping_enabled,
+    # gain_state) at the state change's sample
     states = res["states"]
     assert [s["state"] for s in states] == ["SAFE", "DAMPING", "DAMPED"], states
     assert all(a["t_end"] == pytest.approx(b["t"]) for a, b in zip(states, states[1:]))
@@ -277,7 +295,9 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
     t_damping, t_damped = states[1]["t"], states[2]["t"]
     assert engage - dt <= t_damping <= engage + ev_period + dt, states
     hold = float(sup["settle_hold_s"])
-    assert t_damping + hold - dt <= t_damped <= t_damping + hold + sup["rms_time_s"] + ev_period
+    assert t_damped >= t_damping + hold - dt, states
+    if not ground:   # nothing to damp: below the level from the engage on
+        assert t_damped <= t_damping + hold + float(sup["rms_time_s"]) + ev_period, states
     events = res["events"]
     (en,) = [e for e in events if e["type"] == "damping_enabled" and e["value"] is True]
     (gs,) = [e for e in events if e["type"] == "gain_state"]
@@ -286,6 +306,7 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
     assert t_damped - dt <= gs["t"] <= t_damped + ev_period, (gs, t_damped)
     # the premise of the comparison: no ramp of any kind is running at the kick
     assert gs["t"] + ramp < t_kick and sw["t"] + 2 * ramp < t_kick
+    assert summary["supervisor"]["n_trips"] == 0
 
     # -- settling after the kick vs the design study of the loop active then
     (st,) = res["settling"]
@@ -296,16 +317,17 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path):
     t_design = design["settling_time_s"]
     t_review = ch["t_2pct_envelope"]
     min_quiet = float(load_review_config()["settling"]["min_quiet_s"])
-    print(f"\nlaw {law_after}, gain state {gs['to']}, kick {KICK_SIZE:g} N s in {KICK_DOF} at "
-          f"{t_kick:g} s\n  quad-review: 2 % envelope settling {t_review} s "
+    print(f"\n[{case}] law {law_after}, gain state {gs['to']}, kick {size:g} N s in "
+          f"{KICK_DOF} at {t_kick:g} s, wall {summary['wall_time_s']:.1f} s\n"
+          f"  quad-review: 2 % envelope settling {t_review} s "
           f"(settled {ch['t_2pct_envelope_settled']}; last 2 % crossing {ch['t_2pct']} s), "
           f"peak {ch['peak']:.4e} m, noise rms {ch['noise_rms']:.2e} m\n"
           f"  design study (continuous MIMO, M0 force impulse): {t_design:.3f} s, "
-          f"peak {design['peak_per_ns'] * KICK_SIZE:.4e} m\n"
+          f"peak {design['peak_per_ns'] * size:.4e} m\n"
           f"  ratio review / design = {t_review / t_design if t_review else float('nan'):.4f}")
     assert st["window_s"] >= t_design + min_quiet, "the run ends too early to settle"
     assert not ch["noise_limited"], ch
     assert ch["t_2pct_envelope_settled"], ch
     assert abs(t_review / t_design - 1.0) <= TOLERANCE, (t_review, t_design)
     # the same input: the kick's peak at the test mass is the design loop's
-    assert ch["peak"] == pytest.approx(design["peak_per_ns"] * KICK_SIZE, rel=0.05)
+    assert ch["peak"] == pytest.approx(design["peak_per_ns"] * size, rel=0.05)
