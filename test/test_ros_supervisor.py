@@ -53,7 +53,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         assert h.spin_until(lambda: clock["t"] >= FAULT_OFF, 120)
         res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=0.0)]))
         assert res.results[0].successful
-        assert h.spin_until(lambda: log.events("events", "run_complete"), 240)
+        assert h.spin_until(lambda: log.events("events", "run_complete"), 400)
         h.spin_for(1.0)
         states = log.json["supervisor/state"]
         codes = procs.stop()

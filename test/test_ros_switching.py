@@ -85,11 +85,15 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         # --- the switch sequence at set simulated times
         answers = []
         for t_switch, law in SCHEDULE:
-            assert h.spin_until(lambda: clock["t"] >= t_switch, 120), procs.output("sim")
+            assert h.spin_until(lambda: clock["t"] >= t_switch, 400), procs.output("sim")
             res = call(client.set_parameters([Parameter("control_law", value=law)]))
             assert res.results[0].successful, res.results[0].reason
             answers.append(law)
-        assert h.spin_until(lambda: log.events("events", "run_complete"), 120)
+        # generous: on a loaded 2-core machine lockstep may drop to ~100 steps/s
+        assert h.spin_until(lambda: log.events("events", "run_complete")
+                            or procs.procs["sim"].poll() is not None, 400), procs.output("sim")
+        h.spin_for(0.5)
+        assert log.events("events", "run_complete"), procs.output("sim")
         h.spin_for(0.5)
         assert log.events("events", "run_complete")[0]["missed_cycles"] == 0
         U, stamps = log.array("drive")
