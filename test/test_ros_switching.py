@@ -91,9 +91,10 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
             answers.append(law)
         # generous: on a loaded 2-core machine lockstep may drop to ~100 steps/s
         assert h.spin_until(lambda: log.events("events", "run_complete")
-                            or procs.procs["sim"].poll() is not None, 400), procs.output("sim")
+                            or len(procs.alive()) < 2, 400), procs.output("sim")
         h.spin_for(0.5)
-        assert log.events("events", "run_complete"), procs.output("sim")
+        assert log.events("events", "run_complete"), \
+            procs.output("sim") + procs.output("damping")
         h.spin_for(0.5)
         assert log.events("events", "run_complete")[0]["missed_cycles"] == 0
         U, stamps = log.array("drive")
