@@ -56,17 +56,6 @@ class ControllerError(ValueError):
     """Invalid controller request or configuration (with the reason)."""
 
 
-def _repo_config(name):
-    """A config file: an existing path, the repository's config/, or the installed one."""
-    p = Path(name)
-    if p.is_file():
-        return p
-    repo = Path(__file__).resolve().parents[3] / "config" / name
-    if repo.is_file():
-        return repo
-    return config_path(name)
-
-
 def load_design(path=None):
     """Load the multi-mode design file (``config/multimode_design.yaml``).
 
@@ -88,7 +77,7 @@ def load_design(path=None):
     if isinstance(path, dict):
         d = path
     else:
-        p = _repo_config(path or DESIGN_FILE)
+        p = config_path(path or DESIGN_FILE)
         if not Path(p).is_file():
             raise ControllerError(f"design file {p} not found; run `quad-design multimode --dof all --write`")
         with open(p) as fh:
@@ -110,7 +99,7 @@ def load_gain_states(path=None):
     if isinstance(path, dict):
         d = path
     else:
-        p = _repo_config(path or GAIN_STATES_FILE)
+        p = config_path(path or GAIN_STATES_FILE)
         if not Path(p).is_file():
             raise ControllerError(f"gain-state file {p} not found")
         with open(p) as fh:

@@ -23,10 +23,11 @@ import scipy.optimize as opt
 import yaml
 
 from quad_msgs_tools.conventions import DOFS
+from quad_msgs_tools.paths import config_path
 
 from . import analysis as an
 from .filters import Cascade, FilterModule
-from .laws import DESIGN_FILE, MULTIMODE_LAWS, _repo_config, load_design
+from .laws import DESIGN_FILE, MULTIMODE_LAWS, load_design
 
 __all__ = [
     "load_inputs", "law_module", "lowpass_module", "velocity_module", "velocity_sweep",
@@ -515,7 +516,7 @@ def write_design(designs, path=None, provenance="quad-design multimode --dof all
     -------
     pathlib.Path
     """
-    p = Path(_repo_config(path or DESIGN_FILE))
+    p = Path(config_path(path or DESIGN_FILE))
     text = p.read_text()
     if GENERATED_MARKER in text:
         head = text[: text.index(GENERATED_MARKER)]

@@ -41,6 +41,7 @@ import numpy as np
 import yaml
 
 from quad_msgs_tools.conventions import DOFS
+from quad_msgs_tools.paths import config_path
 
 __all__ = [
     "ReportError", "REFERENCE_FILE", "STUDIES", "KEY_FIGURES", "load_paper_reference",
@@ -88,17 +89,6 @@ _REQUIRED = {
 }
 
 
-def _config_file(name):
-    p = Path(name)
-    if p.is_file():
-        return p
-    repo = Path(__file__).resolve().parents[3] / "config" / name
-    if repo.is_file():
-        return repo
-    from quad_msgs_tools.paths import config_path
-    return config_path(name)
-
-
 def load_paper_reference(path=None):
     """Load and check the paper's numbers (``config/paper_reference.yaml``).
 
@@ -123,7 +113,7 @@ def load_paper_reference(path=None):
         ref = path
         where = "reference mapping"
     else:
-        p = _config_file(path or REFERENCE_FILE)
+        p = config_path(path or REFERENCE_FILE)
         where = str(p)
         if not Path(p).is_file():
             raise ReportError(f"reference file {p} not found")
