@@ -17,7 +17,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 FS = 256.0
 NS = "/supv"
 FAULT_ON, FAULT_OFF = 40.0, 44.0
-DURATION = 120.0
+DURATION = 160.0
 
 
 def test_kick_settles_fault_trips_and_recovers(tmp_path):
