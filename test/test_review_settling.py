@@ -11,8 +11,8 @@ at all and compared with one linear time-invariant closed loop:
   3e-8 to 2e-7 m rms over the review's 2 s baseline in our runs, while 2 % of the
   default 1e-3 N s kick's peak is 3.7e-8 m: the review rightly reports
   ``noise_limited``. OSEM sensor noise stays on (its test-mass motion is 2.4e-10 m rms,
-  far below the threshold). A second case keeps every default parameter,
-  ground motion included, and kicks 100x harder (0.1 N s: 2 % of its peak is 16-120x
+  far below the threshold). The second test is the default scenario itself: every
+  default parameter, ground motion included, with its second kick 100x harder (0.1 N s: 2 % of its peak is 16-120x
   the baseline motion; the hybrid law's largest coil force is then 0.036 N, inside the
   node's 0.1 N ``output_limit_n``, so the loop stays linear; the simple law would need
   0.71 N).
@@ -228,7 +228,9 @@ def _params(tmp_path, ground):
 
 
 #: (ground motion on, kick size [N s]); see the module docstring
-CASES = {"ground_off": (False, 1e-3), "ground_on_kick_x100": (True, 0.1)}
+#: (the ground-on, 0.1 N s case is the default scenario itself: see
+#: test_review_of_the_default_scenario_agrees_with_the_design_study)
+CASES = {"ground_off": (False, 1e-3)}
 
 
 @pytest.mark.slow
@@ -331,3 +333,57 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
     assert abs(t_review / t_design - 1.0) <= TOLERANCE, (t_review, t_design)
     # the same input: the kick's peak at the test mass is the design loop's
     assert ch["peak"] == pytest.approx(design["peak_per_ns"] * size, rel=0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.ros
+def test_review_of_the_default_scenario_agrees_with_the_design_study(tmp_path):
+    """The default bring-up scenario, unchanged (only the process layout is one process,
+    which lockstep makes bit-identical): quad-review finds both default kicks, the law
+    switch and the states at their commanded times, and the settling of the post-switch
+    kick (the one large enough to stand above the ground motion) agrees with the design
+    study of the law and gain state active then within 10 %."""
+    from quad_damping.bringup import DEFAULT_KICKS, DEFAULT_SWITCHES
+    from quad_msgs_tools.review import review_bag
+    from quad_plant_sim.scenario import parse_switch
+
+    P = yaml.safe_load(open(config_path("suite_params.yaml")))
+    P = {k.split("/")[-1]: v["ros__parameters"] for k, v in P.items()}
+    clock, ev_period = float(P["sim"]["clock_period_s"]), float(P["supervisor"]["evaluate_period_s"])
+    dt = 1.0 / float(P["sim"]["sample_rate_hz"])
+    ramp = float(P["damping"]["ramp_time_s"])
+    out = tmp_path / "run"
+    dom = 1 + (os.getpid() * 13 + 29) % 100
+    run = subprocess.run([str(BIN / "quad-bringup"), "--out", str(out), "--domain-id", str(dom),
+                          "--single-process", "--quiet"], capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    res, _ = review_bag(out / "bag")
+
+    kicks = [k.split(":") for k in DEFAULT_KICKS]
+    assert [(k["t"], k["dof"], k["size"]) for k in res["kicks"]] == \
+        [(float(t), d, float(z)) for t, d, z in kicks]
+    (t_sw, law_after), = [parse_switch(s) for s in DEFAULT_SWITCHES]
+    (sw,) = res["law_switches"]
+    assert sw["to"] == law_after and t_sw - dt <= sw["t"] <= t_sw + 0.5, sw
+    states = res["states"]
+    assert [s["state"] for s in states] == ["SAFE", "DAMPING", "DAMPED"], states
+    engage = float(P["supervisor"]["engage_after_s"])
+    assert engage - dt <= states[1]["t"] <= engage + ev_period + dt, states
+    assert summary["supervisor"]["n_trips"] == 0
+
+    # the kick after the switch's pre-roll and cross-fade sees one law in one gain state
+    (gs,) = [e for e in res["events"] if e["type"] == "gain_state"]
+    late = [s for s in res["settling"] if s["t"] > sw["t"] + 2 * ramp]
+    assert len(late) == 1 and gs["t"] + ramp < late[0]["t"]
+    ch = late[0]["channels"]["L3.L"]
+    design = design_settling(law_after, gs["to"])
+    ratio = ch["t_2pct_envelope"] / design["settling_time_s"]
+    print(f"\n[default] review {ch['t_2pct_envelope']:.3f} s, design "
+          f"{design['settling_time_s']:.3f} s, ratio {ratio:.4f}")
+    assert not ch["noise_limited"] and ch["t_2pct_envelope_settled"], ch
+    assert abs(ratio - 1.0) <= TOLERANCE, (ch["t_2pct_envelope"], design["settling_time_s"])
+    # the first, small kick is under the ground motion: the review says so rather than
+    # reporting a number
+    assert res["settling"][0]["channels"]["L3.L"]["noise_limited"]

@@ -43,7 +43,13 @@ NODES = {
     "recorder": ("quad_msgs_tools.recorder_node", "quad-record"),
 }
 
-DEFAULT_KICKS = ["5:L:1e-3"]
+#: The default scenario's kicks [s : DOF : N s]. The first, during DAMPING, is what the
+#: supervisor settles before it goes DAMPED. The second comes once the 80 s switch to
+#: hybrid has finished its pre-roll and cross-fade (2 x 5 s ramp) plus 5 s, and is large
+#: enough (0.1 N s, test-mass peak ~2e-4 m) for its 2 % tail to stand above the measured
+#: ground motion, so `quad-review` can measure its settling and compare it with the
+#: design study (test/test_review_settling.py).
+DEFAULT_KICKS = ["5:L:1e-3", "95:L:0.1"]
 DEFAULT_SWITCHES = ["80:hybrid"]
 
 
