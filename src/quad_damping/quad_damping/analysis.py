@@ -462,17 +462,7 @@ def settling_time(t, env, level=SETTLE_LEVEL):
     Returns ``inf`` if it is still above at the end of ``t``.
     """
     env = np.asarray(env, dtype=float)
-    thr = level * np.max(env)
-    above = np.nonzero(env > thr)[0]
-    if len(above) == 0:
-        return float(t[0])
-    i = above[-1]
-    if i == len(env) - 1:
-        return math.inf
-    # crossing between i and i+1
-    a, b = env[i], env[i + 1]
-    frac = (a - thr) / (a - b) if a != b else 0.0
-    return float(t[i] + frac * (t[i + 1] - t[i]))
+    return settling_time_abs(t, env, level * np.max(env))
 
 
 def decay_time(poles, residues, peak, level=SETTLE_LEVEL):
