@@ -8,14 +8,15 @@ from quad_damping.bringup import build_plan, parse_args
 def test_defaults_are_the_readme_scenario(tmp_path):
     a = parse_args([])
     assert a.mode == "lockstep" and a.duration == 160.0 and a.namespace == "/quad"
-    assert [(k.t, k.dof, k.kind) for k in a.kicks] == [(5.0, "L", "impulse")]
+    assert [(k.t, k.dof, k.size, k.kind) for k in a.kicks] == [(5.0, "L", 1e-3, "impulse"),
+                                                               (95.0, "L", 0.1, "impulse")]
     assert a.switches == [(80.0, "hybrid")]
     plan, info = build_plan(a, tmp_path)
     names = [p.name for p in plan]
     assert names[:3] == ["sim", "damping", "supervisor"]
     args = " ".join(plan[0].ros_args)
     assert "__ns:=/quad" in args and "mode:=lockstep" in args and "duration_s:=160.0" in args
-    assert "kicks:=['5.0:L:0.001:impulse']" in args and "exit_when_done:=true" in args
+    assert "kicks:=['5.0:L:0.001:impulse','95.0:L:0.1:impulse']" in args and "exit_when_done:=true" in args
     damping = " ".join(plan[1].ros_args)
     assert "use_sim_time:=true" in damping and "damping_enabled:=false" in damping
     assert info["rate_hz"] == 256.0 and info["bag"] in (None, str(tmp_path / "bag"))
