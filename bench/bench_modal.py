@@ -4,7 +4,8 @@
 1. One ``ModalController.step`` (sensing matrix, estimators and damping filters of all
    families, projection to the top mass, actuation matrix) at the node's rate: median and
    p99 per sample [us]; target median <= 40 us. ``block`` over the same samples too.
-2. The full robustness study (2 tests x ``trials`` trials x 2 controllers, closed-loop
+2. The full robustness study (the paper's 2 tests, plus the Euler-side reading of the
+   sensing test, x ``trials`` trials x 2 controllers, closed-loop
    eigenvalues): wall time [s]; target <= 20 s for 100 trials.
 3. Design time of the nominal modal controller (decomposition, gains, four CAREs).
 
@@ -95,9 +96,9 @@ def main(argv=None):
           f"median {step['median_us']:.1f} us, p99 {step['p99_us']:.1f} us "
           f"(target median <= 40 us: {'met' if step['meets_target'] else 'NOT met'}); "
           f"block {t_block * 1e6:.1f} us/sample")
-    print(f"robustness study, 2 tests x {args.trials} trials x 2 controllers: {t_rob:.2f} s "
+    print(f"robustness study, {len(robustness.TESTS)} tests x {args.trials} trials x 2 controllers: {t_rob:.2f} s "
           f"(target <= 20 s: {'met' if rob['meets_target'] else 'NOT met'}); multi-mode law: {mm_name}")
-    for test in ("parameter_variation", "sensing_errors"):
+    for test in robustness.TESTS:
         print(f"  {test}: modal {rob[test]['modal']['unstable']}/{args.trials} unstable, "
               f"multi-mode {rob[test]['multimode']['unstable']}/{args.trials} unstable")
     print(f"design of the nominal modal controller: {t_design:.3f} s")
