@@ -868,6 +868,18 @@ class _RampView:
         return self._owner.ramping
 
 
+def _block_by_steps(step, Y):
+    """Run ``step`` over the rows of ``Y`` (k, 6) -> (k, 6): the estimator's state update
+    depends on each applied output, so a block is a loop of steps by construction."""
+    Y = np.asarray(Y, float)
+    if Y.ndim != 2 or Y.shape[1] != 6:
+        raise ValueError(f"expected (k, 6) OSEM readings, got shape {Y.shape}")
+    out = np.empty_like(Y)
+    for i in range(Y.shape[0]):
+        out[i] = step(Y[i])
+    return out
+
+
 class ModalController:
     """Discrete-time modal damping law: OSEM readings in, coil forces out.
 
@@ -1072,13 +1084,7 @@ class ModalController:
 
     def block(self, Y):
         """``k`` samples at once, (k, 6) -> (k, 6); the same numbers as ``k`` step calls."""
-        Y = np.asarray(Y, float)
-        if Y.ndim != 2 or Y.shape[1] != 6:
-            raise ValueError(f"expected (k, 6) OSEM readings, got shape {Y.shape}")
-        out = np.empty_like(Y)
-        for i in range(Y.shape[0]):
-            out[i] = self.step(Y[i])
-        return out
+        return _block_by_steps(self.step, Y)
 
     def observe_applied(self, u_euler):
         """Tell the estimators the Euler force actually applied at the last sample.
@@ -1200,13 +1206,7 @@ class HybridController:
 
     def block(self, Y):
         """(k, 6) -> (k, 6), the same numbers as k calls of :meth:`step`."""
-        Y = np.asarray(Y, float)
-        if Y.ndim != 2 or Y.shape[1] != 6:
-            raise ValueError(f"expected (k, 6) OSEM readings, got shape {Y.shape}")
-        out = np.empty_like(Y)
-        for i in range(Y.shape[0]):
-            out[i] = self.step(Y[i])
-        return out
+        return _block_by_steps(self.step, Y)
 
     def observe_applied(self, u_euler):
         """As :meth:`ModalController.observe_applied` (the L estimator is corrected)."""
