@@ -9,10 +9,10 @@ import base64
 import copy
 import json
 import re
-import shutil
-import subprocess
 
 import pytest
+
+from quad_msgs_tools.html_check import find_chromium, render_image_check
 
 from quad_damping import report
 
@@ -434,27 +434,6 @@ def test_subcommand_is_registered_in_quad_design():
 
 
 # ---------------------------------------------------------------------- the real studies
-def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        exe = shutil.which(name)
-        if exe:
-            return exe
-    return None
-
-
-_PROBE = """<script>
-window.__errs = [];
-window.addEventListener('error', function (e) { window.__errs.push(String(e.message || e)); }, true);
-window.addEventListener('load', function () {
-  var imgs = Array.prototype.slice.call(document.images);
-  var out = document.createElement('pre'); out.id = 'imgcheck';
-  out.textContent = JSON.stringify({widths: imgs.map(function (i) { return i.naturalWidth; }),
-                                    errors: window.__errs});
-  document.body.appendChild(out);
-});
-</script>"""
-
-
 @pytest.mark.slow
 def test_quick_report_end_to_end(tmp_path):
     from quad_damping import design_cli
@@ -492,20 +471,8 @@ def test_quick_report_end_to_end(tmp_path):
         p.write_bytes(base64.b64decode(s.split(",", 1)[1]))
         assert report.is_png(p)
     # and it renders in headless Chromium with every image decoded
-    exe = _chromium()
-    if exe is None:
+    if find_chromium() is None:
         pytest.skip("headless render check needs Debian's chromium (apt-get install chromium)")
-    probe = tmp_path / "probe.html"
-    probe.write_text(page.replace("<head>", "<head>" + _PROBE, 1))
-    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000", "--dump-dom",
-           probe.as_uri()]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr[-2000:]
-    start = res.stdout.find('<pre id="imgcheck">')
-    assert start >= 0, "the page's load handler did not run"
-    body = res.stdout[start + len('<pre id="imgcheck">'):res.stdout.find("</pre>", start)]
-    check = json.loads(body.replace("&quot;", '"').replace("&amp;", "&"))
+    check, _log = render_image_check(page, tmp_path)
     assert check["errors"] == []
     assert len(check["widths"]) == len(srcs) and all(w > 0 for w in check["widths"])

@@ -3,13 +3,14 @@
 import copy
 import json
 import math
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from quad_msgs_tools.html_check import find_chromium, render_image_check
 
 from quad_msgs_tools.bag import BagWriter
 from quad_msgs_tools.review import (ReviewConfigError, load_review_config, review_bag,
@@ -209,31 +210,8 @@ def test_bad_config_is_a_clear_error(tmp_path, capsys):
         load_review_config(tmp_path / "missing.yaml")
 
 
-_PROBE = """<script>
-window.__errs = [];
-window.addEventListener('error', function (e) {
-  window.__errs.push(String(e.message || (e.target && (e.target.tagName + ' failed'))));
-}, true);
-window.addEventListener('load', function () {
-  var imgs = Array.prototype.slice.call(document.images);
-  var out = document.createElement('pre'); out.id = 'imgcheck';
-  out.textContent = JSON.stringify({widths: imgs.map(function (i) { return i.naturalWidth; }),
-                                    errors: window.__errs});
-  document.body.appendChild(out);
-});
-</script>"""
-
-
-def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        exe = shutil.which(name)
-        if exe:
-            return exe
-    return None
-
-
 @pytest.mark.slow
-@pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (apt-get install chromium)")
+@pytest.mark.skipif(find_chromium() is None, reason="needs Debian's chromium (apt-get install chromium)")
 def test_html_report_renders_in_headless_chromium(run, tmp_path):
     _p, _info, res, rv = run
     rv.cfg = copy.deepcopy(rv.cfg)
@@ -243,21 +221,10 @@ def test_html_report_renders_in_headless_chromium(run, tmp_path):
     assert "src=\"data:image/png;base64," in text and "src=\"http" not in text
     n_img = text.count("<img ")
     assert n_img >= 7
-    probe = tmp_path / "probe.html"
-    probe.write_text(text.replace("<head>", "<head>" + _PROBE, 1))
-    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-           "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
-           "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr[-2000:]
-    start = out.stdout.find('<pre id="imgcheck">')
-    assert start >= 0, "the page's load handler did not run"
-    body = out.stdout[start + len('<pre id="imgcheck">'):out.stdout.find("</pre>", start)]
-    check = json.loads(body.replace("&quot;", '"').replace("&amp;", "&"))
+    check, log = render_image_check(text, tmp_path)
     assert check["errors"] == []
     assert len(check["widths"]) == n_img and all(w > 0 for w in check["widths"])
-    assert "Uncaught" not in out.stderr and ":CONSOLE(" not in out.stderr
+    assert "Uncaught" not in log and ":CONSOLE(" not in log
 
 
 def test_progress_bar_only_when_asked_or_on_a_tty(run, capsys):
