@@ -41,7 +41,7 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import event_qos, publish_status, run_nodes_main, sample_qos
 
 from .drive_guard import DriveGuard, GuardIssue
 
@@ -302,11 +302,7 @@ class DampingNode(Node):
             level, msg = "OK", "running" if self.samples else "waiting for osem"
         status = qm.diagnostic_status(self.get_name(), values, level, msg,
                                       hardware_id=self.get_namespace())
-        try:
-            self.pub_diag.publish(qm.diagnostic_array([status],
-                                                      self.get_clock().now().nanoseconds))
-        except Exception:  # noqa: BLE001 -- context going down at shutdown
-            pass
+        publish_status(self, self.pub_diag, status)
 
     def on_shutdown(self):
         """Last diagnostics before the node is destroyed."""

@@ -42,7 +42,7 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_runtime import event_qos, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import event_qos, publish_status, run_nodes_main, sample_qos
 
 from .supervisor import STATES, Supervisor, SupervisorConfig
 
@@ -301,10 +301,7 @@ class SupervisorNode(Node):
         level = "WARN" if m.state == "TRIPPED" or self.param_failures else "OK"
         st = qm.diagnostic_status(self.get_name(), values, level, f"state {m.state}",
                                   hardware_id=self.get_namespace())
-        try:
-            self.pub_diag.publish(qm.diagnostic_array([st], self.get_clock().now().nanoseconds))
-        except Exception:  # noqa: BLE001
-            pass
+        publish_status(self, self.pub_diag, st)
 
     def write_summary(self, path=None):
         """Write the metrics JSON to ``path`` (default ``summary_path``); returns the path."""

@@ -30,7 +30,22 @@ __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
+    "publish_status",
 ]
+
+def publish_status(node, publisher, status):
+    """Publish one DiagnosticStatus as a DiagnosticArray stamped with ``node``'s clock.
+
+    A publish that races the context going down at shutdown (a timer firing after the
+    signal) is dropped rather than raised: the last diagnostics are best effort.
+    """
+    from quad_msgs_tools.messages import diagnostic_array
+    try:
+        publisher.publish(diagnostic_array([status],
+                                           max(0, node.get_clock().now().nanoseconds)))
+    except Exception:  # noqa: BLE001 -- context going down at shutdown
+        pass
+
 
 #: Executor kinds accepted by :func:`make_executor`.
 EXECUTOR_KINDS = ("events", "single")

@@ -40,7 +40,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from .bag import BagError, BagWriter, normalize_msgtype
 from .conventions import DEFAULT_NAMESPACE, TOPICS
-from .messages import diagnostic_array, diagnostic_status
+from .messages import diagnostic_status
+from .node_runtime import publish_status
 
 __all__ = ["RecorderNode", "SUITE_TYPES", "resolve_topics", "main"]
 
@@ -280,11 +281,7 @@ class RecorderNode(Node):
             "queue": self._q.qsize(), "bag": str(self.bag_path)}, level=level,
             message=self._write_error or ("dropping messages" if self.n_dropped else "recording"),
             hardware_id=self.get_parameter("namespace").value)
-        try:
-            self._diag_pub.publish(diagnostic_array(
-                [st], stamp_ns=max(0, self.get_clock().now().nanoseconds)))
-        except Exception:   # context going down between the timer firing and publishing
-            pass
+        publish_status(self, self._diag_pub, st)
 
     # stopping -----------------------------------------------------------------
     def on_shutdown(self):

@@ -45,7 +45,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels
-from quad_msgs_tools.node_runtime import PeriodicThread, event_qos, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import (PeriodicThread, event_qos, publish_status, run_nodes_main,
+                                          sample_qos)
 from quad_plant_sim.scenario import KickSchedule, parse_kick
 
 __all__ = ["SimNode", "main", "MODES"]
@@ -475,11 +476,7 @@ class SimNode(Node):
             msg += f"; {self.missed} of {self.cycles} cycles without a timely drive"
         status = qm.diagnostic_status(self.get_name(), values, level, msg,
                                       hardware_id=self.get_namespace())
-        try:
-            self.pub_diag.publish(qm.diagnostic_array([status],
-                                                      self.get_clock().now().nanoseconds))
-        except Exception:  # noqa: BLE001 -- context going down at shutdown
-            pass
+        publish_status(self, self.pub_diag, status)
 
     def _warn_once(self, key, text):
         if key not in self._warned:
