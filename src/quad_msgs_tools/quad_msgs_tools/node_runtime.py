@@ -348,6 +348,11 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
     -------
     int
         Process exit code: 0 on a requested stop, 1 if the nodes failed to start.
+
+    Notes
+    -----
+    Once the teardown starts, SIGINT/SIGTERM only count; on return they are blocked in
+    the calling thread, so call it as the last thing of a process's ``main``.
     """
     if args is None:
         args = sys.argv
@@ -374,6 +379,11 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
         else:
             raise
     finally:
+        # The stop has been honoured: from here a further signal (an impatient second
+        # Ctrl-C) must not abort the teardown half-way, which would leave files such as
+        # a bag unclosed. Signals only count from now on; rclpy's own shutdown may still
+        # put the default SIGINT handler back, hence the guard around shutdown_context.
+        _ignore_stop_signals()
         for node in nodes:
             hook = getattr(node, "on_shutdown", None)
             if hook is not None:
@@ -382,11 +392,23 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
                 except Exception as exc:  # noqa: BLE001 -- report, keep tearing down
                     print(f"[quad] {node.get_name()}: shutdown hook failed: {exc}",
                           file=sys.stderr)
-        shutdown_context(executor, nodes, context)
-        # The nodes are gone and the process is about to exit; rclpy's shutdown may have
-        # put Python's default SIGINT handler back, and a late stop signal would then end
-        # the process with KeyboardInterrupt (exit -2) instead of the clean 0.
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(sig, lambda *_: None)
+        # rclpy's shutdown (and its exit-time clean-up after this returns) may reset
+        # SIGINT to the default disposition: a late stop signal would then kill the
+        # process (exit -2) after a clean teardown. The stop is done, so the stop signals
+        # stay blocked until the process exits: run_nodes_main is the end of a main().
+        signal.pthread_sigmask(signal.SIG_BLOCK, (signal.SIGINT, signal.SIGTERM))
+        try:
+            shutdown_context(executor, nodes, context)
+        except KeyboardInterrupt:
+            pass
+        # a process-directed signal may land on any other (DDS) thread: the disposition
+        # itself must be "ignore" again once rclpy is down
+        _ignore_stop_signals()
     return code
+
+
+def _ignore_stop_signals(signals=(signal.SIGINT, signal.SIGTERM)):
+    """Ignore SIGINT/SIGTERM process-wide (settable from the main thread only)."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in signals:
+            signal.signal(sig, signal.SIG_IGN)
