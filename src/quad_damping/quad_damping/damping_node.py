@@ -123,12 +123,19 @@ class DampingNode(Node):
                            if p["publish_wrench"] else None)
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
-        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos)
+        # raw: the osem CDR bytes are read at fixed offsets (qm.JointStateReader); a
+        # message of another layout falls back to rclpy's decoding, with the same result
+        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos,
+                                                 raw=True)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
-        self._msg_drive = JointState()
-        self._msg_wrench = WrenchStamped()
+        # drive and wrench go out as refilled CDR templates (qm.SampleWriter)
+        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position")
+        self._drive_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "effort")
+        self._wrench_writer = qm.SampleWriter.wrench()
+        self._zeros = np.zeros(6)
+        self._clock = self.get_clock()
         self.samples = 0
         self.last_issue = None            # (kind, text) of the most recent problem
         self.last_stamp_ns = None
@@ -214,27 +221,23 @@ class DampingNode(Node):
         if issues:
             self.last_issue = (issues[0], text or issues[0])
 
-    def _on_osem(self, msg):
+    def _on_osem(self, raw):
         t0 = time.perf_counter()
-        now = self.get_clock().now().nanoseconds * 1e-9
-        try:
-            ns = qm.stamp_to_ns(msg.header.stamp)
-        except Exception:  # noqa: BLE001 -- a broken header: nothing to answer
+        now = self._clock.now().nanoseconds * 1e-9
+        ns, y, problem = self._osem_reader.decode(raw)
+        if ns is None:      # not a JointState at all: no stamp, nothing to answer
             self.guard.counts[GuardIssue.MALFORMED] += 1
-            self._note([GuardIssue.MALFORMED], "osem header unreadable")
+            self._note([GuardIssue.MALFORMED], f"osem unreadable: {problem}")
             return
-        text = None
-        try:
-            y = qm.jointstate_to_array(msg, OSEM_NAMES, "position")
-        except qm.MessageError as exc:
-            y, text = None, f"osem malformed: {exc}"
+        text = None if y is not None else f"osem malformed: {problem}"
         y_used, issues, reset = self.guard.accept(ns * 1e-9, y, now)
-        if GuardIssue.NONFINITE in issues:
-            text = f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}"
-        elif GuardIssue.OUT_OF_ORDER in issues:
-            text = (f"osem stamp {ns * 1e-9:.9f} s not after the last "
-                    f"{(self.last_stamp_ns or 0) * 1e-9:.9f} s; dropped")
-        self._note(issues, text)
+        if issues:
+            if GuardIssue.NONFINITE in issues:
+                text = f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}"
+            elif GuardIssue.OUT_OF_ORDER in issues:
+                text = (f"osem stamp {ns * 1e-9:.9f} s not after the last "
+                        f"{(self.last_stamp_ns or 0) * 1e-9:.9f} s; dropped")
+            self._note(issues, text)
         if y_used is None:
             return
         if reset:
@@ -251,17 +254,16 @@ class DampingNode(Node):
             self._t_rx.append(time.perf_counter() - t0)
 
     def _publish(self, u, ns, euler):
-        qm.array_to_jointstate(u, OSEM_NAMES, "effort", stamp_ns=ns, msg=self._msg_drive)
-        self.pub_drive.publish(self._msg_drive)
+        # the drive first: it is what the simulator (or the hardware) waits for
+        self.pub_drive.publish(self._drive_writer.encode(ns, u))
         if self.pub_wrench is not None:
-            e = np.zeros(6) if euler is None else np.asarray(euler, dtype=float)
-            if not np.all(np.isfinite(e)):
-                e = np.zeros(6)
-            qm.array_to_wrench(e, stamp_ns=ns, msg=self._msg_wrench)
-            self.pub_wrench.publish(self._msg_wrench)
+            e = self._zeros if euler is None else np.asarray(euler, dtype=float)
+            if not np.isfinite(e).all():
+                e = self._zeros
+            self.pub_wrench.publish(self._wrench_writer.encode(ns, e))
 
     def _check_stale(self):
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = self._clock.now().nanoseconds * 1e-9
         was = self.guard.stale
         u = self.guard.check_stale(now)
         if u is None:

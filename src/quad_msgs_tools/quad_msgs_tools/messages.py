@@ -25,7 +25,7 @@ __all__ = [
     "array_to_wrench", "string_to_json", "json_to_string", "nonfinite_channels",
     "stamp_to_ns", "stamp_to_sec", "ns_to_stamp", "sec_to_stamp", "diagnostic_status",
     "diagnostic_array", "diagnostic_values", "JointStateBatchDecoder", "JointStateBatchEncoder",
-    "WRENCH_FIELDS",
+    "WRENCH_FIELDS", "SampleWriter", "JointStateReader",
 ]
 
 #: Order of the six numbers of a WrenchStamped as an array: force x, y, z [N], torque
@@ -624,3 +624,168 @@ class JointStateBatchEncoder:
         data = buf.tobytes()
         L = self.L
         return [data[i * L:(i + 1) * L] for i in range(k)]
+
+
+# ------------------------------------------------- per-sample serialized fast path
+
+def _stamp_parts(stamp_ns):
+    """(sec, nanosec) of a stamp [ns], with the checks of :func:`ns_to_stamp`."""
+    ns = int(stamp_ns)
+    if ns < 0:
+        raise MessageError(f"negative time {ns} ns cannot be a ROS stamp")
+    sec, nsec = divmod(ns, 1_000_000_000)
+    if sec >= 2**31:
+        raise MessageError(f"time {ns} ns overflows the 32-bit seconds of a ROS stamp")
+    return sec, nsec
+
+
+class SampleWriter:
+    """Serialized messages of one fixed layout, one per sample: stamp and values patched.
+
+    The per-sample topics always carry the same names (JointState) or the same fields
+    (WrenchStamped, Clock), so their CDR bytes differ only in the stamp and the float64
+    payload. rclpy's ``publish(msg)`` converts the whole message, names included, on
+    every call (27 us for a 6-channel JointState, 39 us for the 24-channel truth, measured
+    here); ``publish(bytes)`` of a refilled template costs 11-13 us. Subscribers cannot
+    tell the difference: the bytes are what rclpy would have serialized (padding zeroed).
+
+    Build one with :meth:`jointstate`, :meth:`wrench` or :meth:`clock`.
+    """
+
+    def __init__(self, template, stamp_offset, value_offset, n_values):
+        self._buf = bytearray(template)
+        self._stamp_offset = int(stamp_offset)
+        self.n = int(n_values)
+        self._values = (np.frombuffer(self._buf, dtype="<f8", count=self.n,
+                                      offset=int(value_offset)) if self.n else None)
+
+    @classmethod
+    def jointstate(cls, names, field="position", frame_id=""):
+        """Writer of JointState messages carrying ``names`` with values in ``field``."""
+        enc = JointStateBatchEncoder(names, field=field, frame_id=frame_id)
+        return cls(enc._tmpl.tobytes(), 4, enc.off, len(tuple(names)))
+
+    @classmethod
+    def wrench(cls, frame_id=""):
+        """Writer of WrenchStamped messages (values in :data:`WRENCH_FIELDS` order)."""
+        from geometry_msgs.msg import WrenchStamped
+        sentinel = [(i + 1) * 1.0e-301 for i in range(6)]
+        raw = _serialized(array_to_wrench(sentinel, frame_id=frame_id, msg=WrenchStamped()))
+        off = _find_doubles(raw, sentinel)
+        # zero rclpy's uninitialised padding between frame_id and the doubles
+        end_frame = 16 + len(frame_id.encode()) + 1
+        raw = raw[:end_frame] + bytes(off - end_frame) + raw[off:off + 48]
+        return cls(raw, 4, off, 6)
+
+    @classmethod
+    def clock(cls):
+        """Writer of rosgraph_msgs/Clock messages (no values: the stamp is the message)."""
+        from rosgraph_msgs.msg import Clock
+        raw = _serialized(Clock())
+        return cls(raw[:12], 4, 0, 0)
+
+    def encode(self, stamp_ns, values=None):
+        """The serialized message for one sample.
+
+        Parameters
+        ----------
+        stamp_ns : int
+            Header stamp [ns], >= 0.
+        values : array_like of shape (n,), optional
+            Payload in the writer's channel order (none for a Clock).
+
+        Returns
+        -------
+        bytes
+            Ready for ``Publisher.publish``.
+        """
+        sec, nsec = _stamp_parts(stamp_ns)
+        struct.pack_into("<iI", self._buf, self._stamp_offset, sec, nsec)
+        if self.n:
+            v = np.asarray(values, dtype=np.float64)
+            if v.shape != (self.n,):
+                raise MessageError(f"values have shape {v.shape}, expected ({self.n},)")
+            self._values[:] = v
+        return bytes(self._buf)
+
+
+def _serialized(msg):
+    from rclpy.serialization import serialize_message
+    return bytes(serialize_message(msg))
+
+
+def _find_doubles(raw, values):
+    """Byte offset of the float64 run ``values`` in ``raw`` (one exact match required)."""
+    pattern = struct.pack(f"<{len(values)}d", *values)
+    off = raw.find(pattern)
+    if off < 0 or raw.find(pattern, off + 1) >= 0:
+        raise MessageError("cannot locate the payload in the serialized template")
+    return off
+
+
+class JointStateReader:
+    """Stamp and values of one serialized JointState (a ``raw=True`` subscription's bytes).
+
+    A message with the expected layout (names in the expected order, only ``field``
+    filled) is read at fixed offsets after comparing its fixed bytes (lengths, counts,
+    names) with a template; anything else -- names in another order, wrong lengths,
+    other fields filled -- is deserialized with rclpy and converted by name with
+    :func:`jointstate_to_array`, so the result (values or error) is the same as for the
+    message object. Values are bit-identical either way.
+
+    Parameters
+    ----------
+    names : sequence of str
+    field : {'position', 'velocity', 'effort'}
+    """
+
+    def __init__(self, names, field="position"):
+        self.names = tuple(names)
+        self.field = field
+        enc = JointStateBatchEncoder(self.names, field=field)
+        tmpl = enc._tmpl.tobytes()
+        lay = _cdr_jointstate_layout(tmpl)
+        self._len = len(tmpl)
+        self._off = enc.off
+        self._n = len(self.names)
+        # fixed byte ranges after the stamp, merged where they touch
+        segs = []
+        for a, b in sorted(r for r in lay["fixed"] if r[0] >= 12):
+            if segs and a <= segs[-1][1]:
+                segs[-1][1] = max(segs[-1][1], b)
+            else:
+                segs.append([a, b])
+        self._segments = [(a, b, tmpl[a:b]) for a, b in segs]
+        self._head = tmpl[0:2]
+        self.n_fallback = 0      # messages that took the per-message rclpy path
+
+    def decode(self, raw):
+        """Decode one message.
+
+        Returns
+        -------
+        stamp_ns : int or None
+            None when the bytes are not a JointState at all.
+        values : numpy.ndarray of shape (n,) or None
+            In ``names`` order; None when the channels do not match (see ``problem``).
+        problem : str or None
+            Why ``values`` (or the stamp) is None, as :class:`MessageError` words it.
+        """
+        # rclpy's own serialize_message pads the buffer; DDS delivers the exact length
+        if 0 <= len(raw) - self._len <= 8 and raw[0:2] == self._head and all(
+                raw[a:b] == s for a, b, s in self._segments):
+            sec, nsec = struct.unpack_from("<iI", raw, 4)
+            values = np.frombuffer(raw, dtype="<f8", count=self._n, offset=self._off).copy()
+            return sec * 1_000_000_000 + nsec, values, None
+        self.n_fallback += 1
+        try:
+            from rclpy.serialization import deserialize_message
+            from sensor_msgs.msg import JointState
+            msg = deserialize_message(raw, JointState)
+        except Exception as exc:  # noqa: BLE001 -- not a JointState: say so, no crash
+            return None, None, f"not a serialized JointState ({type(exc).__name__}: {exc})"
+        stamp = stamp_to_ns(msg.header.stamp)
+        try:
+            return stamp, jointstate_to_array(msg, self.names, self.field), None
+        except MessageError as exc:
+            return stamp, None, str(exc)

@@ -155,15 +155,20 @@ class SimNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         self.pub_clock = (self.create_publisher(Clock, TOPICS["clock"], qos)
                           if self.mode == "lockstep" else None)
+        # raw: the drive's CDR bytes are read at fixed offsets (qm.JointStateReader),
+        # not converted into a message object per sample
         self.sub_drive = self.create_subscription(JointState, TOPICS["drive"],
-                                                  self._on_drive, qos)
+                                                  self._on_drive, qos, raw=True)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
-        self._msg_osem = JointState()
-        self._msg_truth = JointState()
-        self._msg_clock = Clock()
-        self._truth_names = None
+        # Per-sample messages are published as refilled CDR templates (qm.SampleWriter):
+        # the same bytes rclpy would serialize, without converting names each sample.
+        self._osem_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "position")
+        self._clock_writer = qm.SampleWriter.clock()
+        self._truth_writer = None
+        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort")
+        self._no_kicks = not self.schedule.kicks
         # loop state
         self.k = 0                       # index of the sample published last / awaited
         self.u = np.zeros(len(OSEM_NAMES))   # drive applied over the current sample
@@ -286,32 +291,31 @@ class SimNode(Node):
         ns = self.stamp_ns(k)
         # Events of sample k come first, then its readings (quad_damping.closedloop's
         # order): a kick at k is visible in the outputs of k.
-        for kick in self.schedule.due(k) + self._pending_kicks:
-            self.plant.kick(kick.dof, kick.size, kick.kind)
-            self._event(kick.to_event(t=k / self.fs))
-        self._pending_kicks = []
+        if self._pending_kicks or not self._no_kicks:
+            for kick in self.schedule.due(k) + self._pending_kicks:
+                self.plant.kick(kick.dof, kick.size, kick.kind)
+                self._event(kick.to_event(t=k / self.fs))
+            self._pending_kicks = []
         y, truth = self.plant.output()
         ch, amp, f = self._fault
         if ch and amp > 0:
             y = np.array(y, dtype=float)
             y[OSEM_NAMES.index(ch)] += amp * math.sin(2 * math.pi * f * k / self.fs)
         if self.pub_clock is not None and k % self.clock_every == 0:
-            qm.ns_to_stamp(ns, self._msg_clock.clock)
-            self.pub_clock.publish(self._msg_clock)
-        qm.array_to_jointstate(y, OSEM_NAMES, "position", stamp_ns=ns, msg=self._msg_osem)
+            self.pub_clock.publish(self._clock_writer.encode(ns))
+        raw = self._osem_writer.encode(ns, y)
         self._awaiting = ns
         self._got_reply = False
         self._t_pub = time.perf_counter()
-        self.pub_osem.publish(self._msg_osem)
+        self.pub_osem.publish(raw)
         if self.publish_truth and k % self.truth_decimation == 0:
-            if self._truth_names is None:
-                self._truth_names = euler_channels()
-                if len(self._truth_names) != len(truth):
-                    self._truth_names = list(getattr(self.plant, "truth_names", None) or
-                                             getattr(self.plant.model, "dof_names"))
-            qm.array_to_jointstate(truth, self._truth_names, "position", stamp_ns=ns,
-                                   msg=self._msg_truth)
-            self.pub_truth.publish(self._msg_truth)
+            if self._truth_writer is None:
+                names = euler_channels()
+                if len(names) != len(truth):
+                    names = list(getattr(self.plant, "truth_names", None) or
+                                 getattr(self.plant.model, "dof_names"))
+                self._truth_writer = qm.SampleWriter.jointstate(names, "position")
+            self.pub_truth.publish(self._truth_writer.encode(ns, truth))
 
     def _advance(self):
         """Apply ``self.u`` over [k, k+1) and move to k + 1."""
@@ -343,15 +347,13 @@ class SimNode(Node):
         with self._lock:
             self._on_drive_locked(msg, time.perf_counter())
 
-    def _on_drive_locked(self, msg, t_rx):
-        try:
-            ns = qm.stamp_to_ns(msg.header.stamp)
-            u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
-        except qm.MessageError as exc:
+    def _on_drive_locked(self, raw, t_rx):
+        ns, u, problem = self._drive_reader.decode(raw)
+        if u is None:
             self.bad_drives += 1
-            self._warn_once("bad_drive", f"ignoring a malformed drive: {exc}")
+            self._warn_once("bad_drive", f"ignoring a malformed drive: {problem}")
             return
-        if not np.all(np.isfinite(u)):
+        if not np.isfinite(u).all():
             self.bad_drives += 1
             self._warn_once("nonfinite_drive", "ignoring a drive with non-finite values")
             return
