@@ -11,9 +11,9 @@ gain_states:
     # each DOF the smallest multiplier of 1.0, 0.9, ..., 0.3 with which every multi-mode
     # law that settles at all stays within 1.25 x its nominal settling time (SISO,
     # family plant). The 10 Hz sensor noise at the test mass falls by the same factor
-    # (loop gain << 1 there). Worst slowdowns found: L 1.15, T 1.20, V 1.14, R 1.14,
-    # P 1.17, Y 1.23. Re-derive after re-running the design.
-    {L: 0.9, T: 0.7, V: 0.9, R: 0.8, P: 0.7, Y: 0.8}
+    # (loop gain << 1 there). Worst slowdowns found: L 1.11, T 1.20, V 1.11, R 1.16,
+    # P 1.20, Y 1.22. Re-derive after re-running the design.
+    {L: 0.9, T: 0.8, V: 0.9, R: 0.5, P: 0.8, Y: 0.8}
 
 # Coil force limit applied by every law after the actuation matrix, per coil [N].
 # ASSUMPTION: the public parameter set gives no coil-driver range; 1 N is far above the

@@ -70,6 +70,11 @@ design_inputs:
     t_end_s: 200.0                # s, impulse-response horizon of the settling metric
     dt_s: 0.2                     # s, time step of the settling metric (modal sum, exact)
     pm_weight: 0.05               # 1/deg^2, penalty (30 - PM)^2 on settling-time ratio
+    modulus_margin: 0.5           # dimensionless, min |1 + L| over the band: 0.5 guarantees
+                                  #   >= 29 deg phase and >= 6 dB gain margin at EVERY crossing
+                                  #   (the paper's ~30 deg, applied to all crossings, not only
+                                  #   the top one; design choice)
+    mm_weight: 25.0               # penalty per (relative modulus-margin deficit)^2
     noise_weight: 20.0            # penalty per decade^2 above the noise limit
 
   # Velocity damping baseline (Fig. 7): an ideal derivative rolled off by one real pole so
@@ -90,7 +95,9 @@ design_inputs:
     velocity_damping_kg_per_s: 55.0     # kg/s as quoted (unit evidently differs, see docs)
     yaw_settling_time_s: {simple: 43.0, truncated: 42.0, interrupted: 36.0, resonant: 41.0}  # s, Table II
     yaw_interrupted_decay_time_s: 9.0   # s, Sec. VI ("about 9 s")
-    x_multimode_floor_s: 20.0           # s, Sec. VI: x cannot get below ~20 s
+    x_multimode_floor_s: 20.0           # s, Sec. VI: the x "damping time could not be reduced
+                                        #   below about 20 s"; compared with the 1/e time (it
+                                        #   follows the yaw 1/e of ~9 s; interpretation)
 # ---- generated below this line by: quad-design multimode --dof all --write (do not edit) ----
 # gain: N/m (L, T, V) or N m/rad (R, P, Y); velocity: N s/m or N m s/rad. Roots in Hz or
 # [Hz, Q]. metrics: design-time SISO values on the family plant (settling and decay in
@@ -101,7 +108,7 @@ generated_utc: '2026-12-12'
 designs:
   simple:
     L:
-      gain: 21.533
+      gain: 14.06
       modules:
       - name: simple
         zeros: [0.04]
@@ -110,26 +117,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5021, 3.0]
-        - [9.8021, 3.0]
-        - [9.8021, 3.0]
-        - [9.8021, 3.0]
-        - [9.8021, 3.0]
+        - [9.5728, 3.0]
+        - [9.8751, 3.0]
+        - [9.8751, 3.0]
+        - [9.8751, 3.0]
+        - [9.8751, 3.0]
         poles:
-        - [5.2482, 1.5353]
-        - [6.1229, 2.303]
-        - [6.7352, 3.5824]
-        - [7.1726, 4.606]
-        - [7.5225, 5.6295]
+        - [5.4775, 1.4781]
+        - [6.3904, 2.2171]
+        - [7.0294, 3.4489]
+        - [7.4859, 4.4343]
+        - [7.851, 5.4197]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.8747, 1.0002, 0.51177]
-      metrics: {phase_margin_deg: 153.45, top_ugf_hz: 6.14461, gain_margin_db: 13.5608, noise_at_10hz: 7.27321e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.43652e-05, stable: true, settling_time_s: 122.254,
-        decay_time_s: 36.3646}
+      scales: [0.91291, 1.0077, 0.4927]
+      metrics: {phase_margin_deg: 33.6542, top_ugf_hz: 3.65848, gain_margin_db: 5.95585, modulus_margin: 0.493102,
+        noise_at_10hz: 9.04479e-21, noise_limit_at_10hz: 1.0e-20, max_real_pole: -0.0182102, stable: true,
+        settling_time_s: 175.975, decay_time_s: 54.9143}
     T:
-      gain: 172.75
+      gain: 182.34
       modules:
       - name: simple
         zeros: [0.04]
@@ -138,22 +145,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.372, 3.0]
-        - [10.699, 3.0]
-        - [10.699, 3.0]
+        - [10.041, 3.0]
+        - [10.358, 3.0]
+        - [10.358, 3.0]
+        - [10.358, 3.0]
+        - [10.358, 3.0]
         poles:
-        - [14.593, 0.6]
-        - [17.026, 0.9]
-        - [18.728, 1.4]
+        - [9.7131, 0.97959]
+        - [11.332, 1.4694]
+        - [12.465, 2.2857]
+        - [13.275, 2.9388]
+        - [13.922, 3.5918]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [2.4322, 1.0918, 0.2]
-      metrics: {phase_margin_deg: 31.2938, top_ugf_hz: 47.8367, gain_margin_db: 2.60653, noise_at_10hz: 7.68665e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91475e-05, stable: true, settling_time_s: 49.2002,
-        decay_time_s: 45.6504}
+      stages: 5
+      scales: [1.6189, 1.0569, 0.32653]
+      metrics: {phase_margin_deg: 57.5171, top_ugf_hz: 26.5721, gain_margin_db: 7.68217, modulus_margin: 0.510818,
+        noise_at_10hz: 8.94454e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.8818e-05, stable: true,
+        settling_time_s: 45.8815, decay_time_s: 41.7758}
     V:
-      gain: 9.3147
+      gain: 6.0062
       modules:
       - name: simple
         zeros: [0.04]
@@ -162,26 +173,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.3011, 3.0]
-        - [9.5948, 3.0]
-        - [9.5948, 3.0]
-        - [9.5948, 3.0]
-        - [9.5948, 3.0]
+        - [9.8704, 3.0]
+        - [10.182, 3.0]
+        - [10.182, 3.0]
+        - [10.182, 3.0]
+        - [10.182, 3.0]
         poles:
-        - [5.3127, 2.105]
-        - [6.1982, 3.1575]
-        - [6.818, 4.9117]
-        - [7.2607, 6.315]
-        - [7.6149, 7.7184]
+        - [5.5855, 2.0523]
+        - [6.5164, 3.0785]
+        - [7.1681, 4.7888]
+        - [7.6335, 6.157]
+        - [8.0059, 7.5252]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 5
-      scales: [0.88545, 0.97906, 0.70167]
-      metrics: {phase_margin_deg: 131.249, top_ugf_hz: 6.21645, gain_margin_db: 13.4918, noise_at_10hz: 9.00451e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.73287e-05, stable: true, settling_time_s: 69.5984,
-        decay_time_s: 32.5231}
+      scales: [0.93092, 1.039, 0.68411]
+      metrics: {phase_margin_deg: 34.1037, top_ugf_hz: 4.41942, gain_margin_db: 6.02052, modulus_margin: 0.501225,
+        noise_at_10hz: 9.02465e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.64423e-05, stable: true,
+        settling_time_s: 122.661, decay_time_s: 50.5075}
     R:
-      gain: 1.3286e-06
+      gain: 0.012784
       modules:
       - name: simple
         zeros: [0.04]
@@ -190,26 +201,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [27.893, 3.0]
-        - [28.774, 3.0]
-        - [28.774, 3.0]
-        - [28.774, 3.0]
-        - [28.774, 3.0]
+        - [10.972, 3.0]
+        - [11.319, 3.0]
+        - [11.319, 3.0]
         poles:
-        - [5.6054, 12.0]
-        - [6.5396, 18.0]
-        - [7.1936, 28.0]
-        - [7.6607, 36.0]
-        - [8.0344, 44.0]
+        - [2.7899, 7.3839]
+        - [3.2549, 11.076]
+        - [3.5804, 17.229]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 5
-      scales: [0.93423, 2.9361, 4.0]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 1.11949e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91484e-05, stable: true, settling_time_s: 5.95573,
-        decay_time_s: 2.87031}
+      stages: 3
+      scales: [0.46499, 1.155, 2.4613]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, modulus_margin: 0.641538,
+        noise_at_10hz: 1.44819e-19, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.8818e-05, stable: true,
+        settling_time_s: 7.66745, decay_time_s: 2.00718}
     P:
-      gain: 0.2661
+      gain: 0.22589
       modules:
       - name: simple
         zeros: [0.04]
@@ -218,22 +225,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.4735, 3.0]
-        - [9.7726, 3.0]
-        - [9.7726, 3.0]
+        - [9.6808, 3.0]
+        - [9.9865, 3.0]
+        - [9.9865, 3.0]
         poles:
-        - [6.4835, 1.2781]
-        - [7.5641, 1.9171]
-        - [8.3205, 2.9822]
+        - [6.9476, 1.0748]
+        - [8.1056, 1.6121]
+        - [8.9161, 2.5078]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0806, 0.99721, 0.42602]
-      metrics: {phase_margin_deg: 34.1185, top_ugf_hz: 4.07316, gain_margin_db: 3.30011, noise_at_10hz: 8.71261e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0277177, stable: true, settling_time_s: 27.438,
-        decay_time_s: 7.28119}
+      scales: [1.1579, 1.019, 0.35825]
+      metrics: {phase_margin_deg: 40.256, top_ugf_hz: 3.57812, gain_margin_db: 7.43488, modulus_margin: 0.499353,
+        noise_at_10hz: 9.00492e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0182555, stable: true,
+        settling_time_s: 28.6063, decay_time_s: 8.3101}
     Y:
-      gain: 1.0343
+      gain: 0.84974
       modules:
       - name: simple
         zeros: [0.04]
@@ -242,23 +249,25 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.9091, 3.0]
-        - [10.222, 3.0]
-        - [10.222, 3.0]
+        - [9.6752, 3.0]
+        - [9.9808, 3.0]
+        - [9.9808, 3.0]
+        - [9.9808, 3.0]
         poles:
-        - [5.9674, 1.585]
-        - [6.962, 2.3775]
-        - [7.6582, 3.6983]
+        - [6.3647, 1.256]
+        - [7.4255, 1.884]
+        - [8.168, 2.9307]
+        - [8.6984, 3.7681]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.99457, 1.0431, 0.52833]
-      metrics: {phase_margin_deg: 32.6021, top_ugf_hz: 4.14206, gain_margin_db: 1.38205, noise_at_10hz: 9.08966e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.126871, stable: true, settling_time_s: 25.5896,
-        decay_time_s: 7.88203}
+      stages: 4
+      scales: [1.0608, 1.0184, 0.41868]
+      metrics: {phase_margin_deg: 42.1518, top_ugf_hz: 3.52984, gain_margin_db: 6.18569, modulus_margin: 0.490072,
+        noise_at_10hz: 8.98991e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.104673, stable: true,
+        settling_time_s: 30.5805, decay_time_s: 9.55358}
   truncated:
     L:
-      gain: 25.807
+      gain: 15.541
       modules:
       - name: truncated
         zeros: [0.04]
@@ -267,48 +276,52 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.5766, 3.0]
-        - [9.8791, 3.0]
-        - [9.8791, 3.0]
-        - [9.8791, 3.0]
+        - [9.5562, 3.0]
+        - [9.858, 3.0]
+        - [9.858, 3.0]
+        - [9.858, 3.0]
+        - [9.858, 3.0]
         poles:
-        - [5.3047, 2.659]
-        - [6.1888, 3.9886]
-        - [6.8077, 6.2044]
-        - [7.2497, 7.9771]
+        - [5.6661, 2.8562]
+        - [6.6104, 4.2843]
+        - [7.2715, 6.6645]
+        - [7.7437, 8.5686]
+        - [8.1214, 10.473]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 5
+      scales: [0.94435, 1.0059, 0.95207]
+      metrics: {phase_margin_deg: 30.2047, top_ugf_hz: 3.60864, gain_margin_db: 5.04598, modulus_margin: 0.484817,
+        noise_at_10hz: 9.01768e-21, noise_limit_at_10hz: 1.0e-20, max_real_pole: -0.0195864, stable: true,
+        settling_time_s: 163.694, decay_time_s: 51.0559}
+    T:
+      gain: 102.98
+      modules:
+      - name: truncated
+        zeros: [0.04]
+        poles: [40.0, 3.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.7141, 3.0]
+        - [10.021, 3.0]
+        - [10.021, 3.0]
+        - [10.021, 3.0]
+        poles:
+        - [10.043, 1.6592]
+        - [11.717, 2.4888]
+        - [12.889, 3.8715]
+        - [13.726, 4.9776]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.88411, 1.0081, 0.88635]
-      metrics: {phase_margin_deg: 92.5458, top_ugf_hz: 6.63392, gain_margin_db: 5.37895, noise_at_10hz: 8.87155e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.24131e-05, stable: true, settling_time_s: 104.996,
-        decay_time_s: 31.6021}
-    T:
-      gain: 168.77
-      modules:
-      - name: truncated
-        zeros: [0.04]
-        poles: [40.0, 3.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [10.945, 3.0]
-        - [11.29, 3.0]
-        - [11.29, 3.0]
-        poles:
-        - [14.815, 1.3716]
-        - [17.285, 2.0574]
-        - [19.013, 3.2004]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [2.4692, 1.1521, 0.45721]
-      metrics: {phase_margin_deg: 33.7684, top_ugf_hz: 22.6387, gain_margin_db: 4.09452, noise_at_10hz: 7.54613e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91559e-05, stable: true, settling_time_s: 52.8237,
-        decay_time_s: 52.1316}
+      scales: [1.6738, 1.0225, 0.55307]
+      metrics: {phase_margin_deg: 57.3919, top_ugf_hz: 14.7876, gain_margin_db: 8.21701, modulus_margin: 0.432269,
+        noise_at_10hz: 8.49392e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91244e-05, stable: true,
+        settling_time_s: 66.0184, decay_time_s: 59.534}
     V:
-      gain: 6.5279
+      gain: 6.9859
       modules:
       - name: truncated
         zeros: [0.04]
@@ -317,22 +330,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [6.9711, 3.0]
-        - [7.1912, 3.0]
-        - [7.1912, 3.0]
+        - [9.2791, 3.0]
+        - [9.5721, 3.0]
+        - [9.5721, 3.0]
+        - [9.5721, 3.0]
+        - [9.5721, 3.0]
         poles:
-        - [3.333, 2.9608]
-        - [3.8885, 4.4412]
-        - [4.2773, 6.9085]
+        - [5.6581, 3.9734]
+        - [6.6012, 5.9602]
+        - [7.2613, 9.2713]
+        - [7.7328, 11.92]
+        - [8.11, 14.569]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.5555, 0.7338, 0.98693]
-      metrics: {phase_margin_deg: 43.3988, top_ugf_hz: 4.39796, gain_margin_db: 19.0724, noise_at_10hz: 7.44963e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75118e-05, stable: true, settling_time_s: 76.4038,
-        decay_time_s: 47.6409}
+      stages: 5
+      scales: [0.94302, 0.97674, 1.3245]
+      metrics: {phase_margin_deg: 31.0435, top_ugf_hz: 4.36994, gain_margin_db: 6.52932, modulus_margin: 0.503624,
+        noise_at_10hz: 9.12478e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.69263e-05, stable: true,
+        settling_time_s: 117.226, decay_time_s: 45.3471}
     R:
-      gain: 0.042464
+      gain: 0.0013817
       modules:
       - name: truncated
         zeros: [0.04]
@@ -341,22 +358,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [11.873, 3.0]
-        - [12.248, 3.0]
-        - [12.248, 3.0]
+        - [19.704, 3.0]
+        - [20.326, 3.0]
+        - [20.326, 3.0]
         poles:
-        - [2.6849, 5.0455]
-        - [3.1324, 7.5682]
-        - [3.4457, 11.773]
+        - [2.4412, 6.0057]
+        - [2.848, 9.0085]
+        - [3.1328, 14.013]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [0.44749, 1.2498, 1.6818]
-      metrics: {phase_margin_deg: 56.6969, top_ugf_hz: 2.5261, gain_margin_db: 3.47309, noise_at_10hz: 1.9601e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91559e-05, stable: true, settling_time_s: 9.8447,
-        decay_time_s: 2.28242}
+      scales: [0.40686, 2.0741, 2.0019]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, modulus_margin: 0.928921,
+        noise_at_10hz: 2.08851e-20, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91244e-05, stable: true,
+        settling_time_s: 5.72656, decay_time_s: 1.36409}
     P:
-      gain: 0.27225
+      gain: 0.21923
       modules:
       - name: truncated
         zeros: [0.04]
@@ -365,22 +382,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [8.6167, 3.0]
-        - [8.8888, 3.0]
-        - [8.8888, 3.0]
+        - [9.3861, 3.0]
+        - [9.6825, 3.0]
+        - [9.6825, 3.0]
         poles:
-        - [6.2008, 3.4971]
-        - [7.2343, 5.2457]
-        - [7.9577, 8.16]
+        - [6.7844, 2.857]
+        - [7.9152, 4.2855]
+        - [8.7067, 6.6664]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0335, 0.90702, 1.1657]
-      metrics: {phase_margin_deg: 49.5061, top_ugf_hz: 6.2135, gain_margin_db: null, noise_at_10hz: 8.61077e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0318999, stable: true, settling_time_s: 28.603,
-        decay_time_s: 7.42756}
+      scales: [1.1307, 0.98801, 0.95234]
+      metrics: {phase_margin_deg: 34.216, top_ugf_hz: 3.42171, gain_margin_db: 6.0103, modulus_margin: 0.49899,
+        noise_at_10hz: 9.00311e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0196499, stable: true,
+        settling_time_s: 29.7934, decay_time_s: 8.76965}
     Y:
-      gain: 1.5239
+      gain: 0.88815
       modules:
       - name: truncated
         zeros: [0.04]
@@ -389,23 +406,23 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6098, 3.0]
-        - [9.9132, 3.0]
-        - [9.9132, 3.0]
+        - [9.2511, 3.0]
+        - [9.5433, 3.0]
+        - [9.5433, 3.0]
         poles:
-        - [6.0755, 2.6001]
-        - [7.088, 3.9002]
-        - [7.7968, 6.0669]
+        - [6.2757, 3.0626]
+        - [7.3217, 4.5939]
+        - [8.0538, 7.1461]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0126, 1.0116, 0.8667]
-      metrics: {phase_margin_deg: 99.8876, top_ugf_hz: 6.32162, gain_margin_db: null, noise_at_10hz: 7.59731e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.132355, stable: true, settling_time_s: 20.4541,
-        decay_time_s: 6.12411}
+      scales: [1.046, 0.9738, 1.0209]
+      metrics: {phase_margin_deg: 33.5795, top_ugf_hz: 3.39892, gain_margin_db: 5.97501, modulus_margin: 0.492157,
+        noise_at_10hz: 8.83815e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.103643, stable: true,
+        settling_time_s: 31.0405, decay_time_s: 9.64848}
   interrupted:
     L:
-      gain: 54.069
+      gain: 28.198
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -414,24 +431,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6837, 3.0]
-        - [9.9895, 3.0]
-        - [9.9895, 3.0]
-        - [9.9895, 3.0]
+        - [9.1453, 3.0]
+        - [9.4341, 3.0]
+        - [9.4341, 3.0]
+        - [9.4341, 3.0]
+        - [9.4341, 3.0]
         poles:
-        - [5.3241, 2.8132]
-        - [6.2114, 4.2198]
-        - [6.8326, 6.5641]
-        - [7.2763, 8.4395]
+        - [5.5432, 3.1189]
+        - [6.4671, 4.6784]
+        - [7.1138, 7.2775]
+        - [7.5757, 9.3568]
+        - [7.9453, 11.436]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [0.88735, 1.0193, 0.93773]
-      metrics: {phase_margin_deg: 67.8563, top_ugf_hz: 6.79933, gain_margin_db: 5.19463, noise_at_10hz: 9.02078e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.17598e-05, stable: true, settling_time_s: 76.0734,
-        decay_time_s: 21.2455}
+      stages: 5
+      scales: [0.92387, 0.96266, 1.0396]
+      metrics: {phase_margin_deg: 29.8208, top_ugf_hz: 3.57606, gain_margin_db: 6.46399, modulus_margin: 0.489838,
+        noise_at_10hz: 8.87451e-21, noise_limit_at_10hz: 1.0e-20, max_real_pole: -0.0269573, stable: true,
+        settling_time_s: 123.41, decay_time_s: 37.0957}
     T:
-      gain: 194.86
+      gain: 408.98
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -440,24 +459,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.553, 3.0]
-        - [10.886, 3.0]
-        - [10.886, 3.0]
-        - [10.886, 3.0]
+        - [10.226, 3.0]
+        - [10.549, 3.0]
+        - [10.549, 3.0]
+        - [10.549, 3.0]
+        - [10.549, 3.0]
         poles:
-        - [10.823, 2.1651]
-        - [12.627, 3.2476]
-        - [13.89, 5.0518]
-        - [14.792, 6.4952]
+        - [9.7975, 1.4859]
+        - [11.43, 2.2289]
+        - [12.573, 3.4671]
+        - [13.39, 4.4577]
+        - [14.043, 5.4483]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [1.8039, 1.1109, 0.72169]
-      metrics: {phase_margin_deg: 34.8342, top_ugf_hz: 16.1882, gain_margin_db: 8.35659, noise_at_10hz: 8.56512e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91081e-05, stable: true, settling_time_s: 70.6945,
-        decay_time_s: 77.8035}
+      stages: 5
+      scales: [1.6329, 1.0764, 0.4953]
+      metrics: {phase_margin_deg: 29.215, top_ugf_hz: 17.0223, gain_margin_db: 7.89576, modulus_margin: 0.377572,
+        noise_at_10hz: 8.97366e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90333e-05, stable: true,
+        settling_time_s: 72.2634, decay_time_s: 74.649}
     V:
-      gain: 13.049
+      gain: 11.246
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -466,48 +487,24 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [6.8958, 3.0]
-        - [7.1136, 3.0]
-        - [7.1136, 3.0]
+        - [9.6668, 3.0]
+        - [9.972, 3.0]
+        - [9.972, 3.0]
+        - [9.972, 3.0]
         poles:
-        - [3.3484, 3.401]
-        - [3.9065, 5.1015]
-        - [4.2972, 7.9357]
-        gain: 1.0
-        gain_at_hz: 0.0
-      stages: 3
-      scales: [0.55807, 0.72588, 1.1337]
-      metrics: {phase_margin_deg: 33.9363, top_ugf_hz: 4.41663, gain_margin_db: 11.7756, noise_at_10hz: 8.44014e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75097e-05, stable: true, settling_time_s: 70.8506,
-        decay_time_s: 36.5848}
-    R:
-      gain: 0.0028995
-      modules:
-      - name: interrupted
-        zeros: [0.04, 2.0]
-        poles: [0.75, 4.5]
-        gain: 1.0
-        gain_at_hz: null
-      - name: lowpass
-        zeros:
-        - [12.272, 3.0]
-        - [12.66, 3.0]
-        - [12.66, 3.0]
-        - [12.66, 3.0]
-        poles:
-        - [3.092, 7.7912]
-        - [3.6073, 11.687]
-        - [3.968, 18.179]
-        - [4.2257, 23.374]
+        - [5.7046, 5.7009]
+        - [6.6554, 8.5513]
+        - [7.3209, 13.302]
+        - [7.7963, 17.103]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 4
-      scales: [0.51533, 1.2918, 2.5971]
-      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, noise_at_10hz: 2.06104e-21,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91081e-05, stable: true, settling_time_s: 5.92291,
-        decay_time_s: 1.86445}
-    P:
-      gain: 0.3814
+      scales: [0.95077, 1.0176, 1.9003]
+      metrics: {phase_margin_deg: 33.9044, top_ugf_hz: 4.32885, gain_margin_db: 7.27346, modulus_margin: 0.52878,
+        noise_at_10hz: 8.83552e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.70273e-05, stable: true,
+        settling_time_s: 120.922, decay_time_s: 42.1205}
+    R:
+      gain: 0.024769
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -516,22 +513,46 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [8.2869, 3.0]
-        - [8.5486, 3.0]
-        - [8.5486, 3.0]
+        - [8.1871, 3.0]
+        - [8.4457, 3.0]
+        - [8.4457, 3.0]
         poles:
-        - [6.129, 4.605]
-        - [7.1505, 6.9075]
-        - [7.8655, 10.745]
+        - [2.648, 12.0]
+        - [3.0893, 18.0]
+        - [3.3983, 28.0]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0215, 0.87231, 1.535]
-      metrics: {phase_margin_deg: 39.1111, top_ugf_hz: 3.34077, gain_margin_db: 2.31774, noise_at_10hz: 8.56243e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0475556, stable: true, settling_time_s: 31.2296,
-        decay_time_s: 7.93552}
+      scales: [0.44133, 0.8618, 4.0]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, modulus_margin: 0.659201,
+        noise_at_10hz: 1.38206e-19, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.90333e-05, stable: true,
+        settling_time_s: 12.4566, decay_time_s: 2.60409}
+    P:
+      gain: 0.33686
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.0045, 3.0]
+        - [9.2888, 3.0]
+        - [9.2888, 3.0]
+        poles:
+        - [6.681, 4.0236]
+        - [7.7945, 6.0354]
+        - [8.574, 9.3884]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [1.1135, 0.94784, 1.3412]
+      metrics: {phase_margin_deg: 36.823, top_ugf_hz: 3.24879, gain_margin_db: 6.40766, modulus_margin: 0.503442,
+        noise_at_10hz: 8.99529e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0271472, stable: true,
+        settling_time_s: 32.2166, decay_time_s: 8.44815}
     Y:
-      gain: 1.2061
+      gain: 1.0151
       modules:
       - name: interrupted
         zeros: [0.04, 2.0]
@@ -551,12 +572,12 @@ designs:
         gain_at_hz: 0.0
       stages: 3
       scales: [1.0, 1.0, 1.0]
-      metrics: {phase_margin_deg: 25.9124, top_ugf_hz: 3.23695, gain_margin_db: 7.93298, noise_at_10hz: 2.83582e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0889417, stable: true, settling_time_s: 37.5181,
-        decay_time_s: 11.2433}
+      metrics: {phase_margin_deg: 26.4336, top_ugf_hz: 3.18633, gain_margin_db: 9.43047, modulus_margin: 0.440079,
+        noise_at_10hz: 2.38705e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0773523, stable: true,
+        settling_time_s: 42.8911, decay_time_s: 12.9279}
   resonant:
     L:
-      gain: 35.684
+      gain: 20.989
       modules:
       - name: resonant
         zeros:
@@ -567,24 +588,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6414, 3.0]
-        - [9.9459, 3.0]
-        - [9.9459, 3.0]
-        - [9.9459, 3.0]
+        - [9.5658, 3.0]
+        - [9.8678, 3.0]
+        - [9.8678, 3.0]
+        - [9.8678, 3.0]
+        - [9.8678, 3.0]
         poles:
-        - [5.342, 2.6899]
-        - [6.2323, 4.0349]
-        - [6.8555, 6.2765]
-        - [7.3007, 8.0698]
+        - [5.6844, 2.8633]
+        - [6.6318, 4.295]
+        - [7.295, 6.6811]
+        - [7.7687, 8.59]
+        - [8.1477, 10.499]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 4
-      scales: [0.89033, 1.0149, 0.89664]
-      metrics: {phase_margin_deg: 100.309, top_ugf_hz: 6.6587, gain_margin_db: 6.37021, noise_at_10hz: 8.90085e-21,
-        noise_limit_at_10hz: 1.0e-20, max_real_pole: -1.27373e-05, stable: true, settling_time_s: 132.665,
-        decay_time_s: 43.4037}
+      stages: 5
+      scales: [0.9474, 1.0069, 0.95444]
+      metrics: {phase_margin_deg: 30.8269, top_ugf_hz: 3.61693, gain_margin_db: 6.32197, modulus_margin: 0.494551,
+        noise_at_10hz: 8.87649e-21, noise_limit_at_10hz: 1.0e-20, max_real_pole: -0.0135552, stable: true,
+        settling_time_s: .inf, decay_time_s: 73.6906}
     T:
-      gain: 351.56
+      gain: 200.54
       modules:
       - name: resonant
         zeros:
@@ -595,22 +618,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [10.17, 3.0]
-        - [10.491, 3.0]
-        - [10.491, 3.0]
+        - [9.7971, 3.0]
+        - [10.107, 3.0]
+        - [10.107, 3.0]
+        - [10.107, 3.0]
+        - [10.107, 3.0]
         poles:
-        - [14.081, 1.2679]
-        - [16.428, 1.9018]
-        - [18.071, 2.9584]
+        - [9.2456, 1.4744]
+        - [10.787, 2.2116]
+        - [11.865, 3.4403]
+        - [12.636, 4.4233]
+        - [13.252, 5.4062]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [2.3469, 1.0705, 0.42263]
-      metrics: {phase_margin_deg: 31.6147, top_ugf_hz: 25.2952, gain_margin_db: 6.13268, noise_at_10hz: 8.51677e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91308e-05, stable: true, settling_time_s: 38.4713,
-        decay_time_s: 34.8804}
+      stages: 5
+      scales: [1.5409, 1.0313, 0.49147]
+      metrics: {phase_margin_deg: 52.7327, top_ugf_hz: 14.8359, gain_margin_db: 12.0942, modulus_margin: 0.502654,
+        noise_at_10hz: 8.78932e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91185e-05, stable: true,
+        settling_time_s: 51.5091, decay_time_s: 37.1307}
     V:
-      gain: 7.0085
+      gain: 7.9888
       modules:
       - name: resonant
         zeros:
@@ -621,22 +648,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.2639, 3.0]
-        - [9.5564, 3.0]
-        - [9.5564, 3.0]
+        - [10.016, 3.0]
+        - [10.332, 3.0]
+        - [10.332, 3.0]
+        - [10.332, 3.0]
+        - [10.332, 3.0]
         poles:
-        - [3.4277, 2.7132]
-        - [3.999, 4.0698]
-        - [4.3989, 6.3308]
+        - [5.864, 3.9971]
+        - [6.8413, 5.9956]
+        - [7.5255, 9.3265]
+        - [8.0141, 11.991]
+        - [8.4051, 14.656]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.57128, 0.97515, 0.9044]
-      metrics: {phase_margin_deg: 39.7356, top_ugf_hz: 4.47486, gain_margin_db: 8.90355, noise_at_10hz: 2.73634e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.75282e-05, stable: true, settling_time_s: 86.628,
-        decay_time_s: 67.2418}
+      stages: 5
+      scales: [0.97733, 1.0543, 1.3324]
+      metrics: {phase_margin_deg: 31.396, top_ugf_hz: 4.34171, gain_margin_db: 6.37025, modulus_margin: 0.515404,
+        noise_at_10hz: 9.2642e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -2.69721e-05, stable: true,
+        settling_time_s: 158.619, decay_time_s: 62.7493}
     R:
-      gain: 0.038456
+      gain: 0.00034202
       modules:
       - name: resonant
         zeros:
@@ -647,22 +678,26 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [16.191, 3.0]
-        - [16.702, 3.0]
-        - [16.702, 3.0]
+        - [17.559, 3.0]
+        - [18.113, 3.0]
+        - [18.113, 3.0]
+        - [18.113, 3.0]
+        - [18.113, 3.0]
         poles:
-        - [2.7811, 7.8522]
-        - [3.2446, 11.778]
-        - [3.5691, 18.322]
+        - [4.7744, 8.3836]
+        - [5.5702, 12.575]
+        - [6.1272, 19.562]
+        - [6.525, 25.151]
+        - [6.8433, 30.74]
         gain: 1.0
         gain_at_hz: 0.0
-      stages: 3
-      scales: [0.46352, 1.7043, 2.6174]
-      metrics: {phase_margin_deg: 62.5777, top_ugf_hz: 2.53245, gain_margin_db: 7.08622, noise_at_10hz: 6.07075e-19,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91308e-05, stable: true, settling_time_s: 8.35291,
-        decay_time_s: 2.1517}
+      stages: 5
+      scales: [0.79574, 1.8483, 2.7945]
+      metrics: {phase_margin_deg: null, top_ugf_hz: null, gain_margin_db: null, modulus_margin: 0.651859,
+        noise_at_10hz: 1.23904e-19, noise_limit_at_10hz: 1.0e-17, max_real_pole: -3.91185e-05, stable: true,
+        settling_time_s: 5.83767, decay_time_s: 2.46583}
     P:
-      gain: 0.42844
+      gain: 0.31455
       modules:
       - name: resonant
         zeros:
@@ -673,22 +708,22 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.338, 3.0]
-        - [9.6329, 3.0]
-        - [9.6329, 3.0]
+        - [9.1478, 3.0]
+        - [9.4367, 3.0]
+        - [9.4367, 3.0]
         poles:
-        - [6.5315, 3.4184]
-        - [7.6201, 5.1276]
-        - [8.3821, 7.9763]
+        - [6.6931, 2.8056]
+        - [7.8086, 4.2084]
+        - [8.5895, 6.5463]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0886, 0.98295, 1.1395]
-      metrics: {phase_margin_deg: 82.5323, top_ugf_hz: 6.92607, gain_margin_db: null, noise_at_10hz: 7.96839e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0231657, stable: true, settling_time_s: 31.2038,
-        decay_time_s: 8.90952}
+      scales: [1.1155, 0.96293, 0.93519]
+      metrics: {phase_margin_deg: 33.4078, top_ugf_hz: 3.50717, gain_margin_db: 5.84416, modulus_margin: 0.489833,
+        noise_at_10hz: 9.00156e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.013555, stable: true,
+        settling_time_s: 35.491, decay_time_s: 12.0393}
     Y:
-      gain: 2.1546
+      gain: 1.2639
       modules:
       - name: resonant
         zeros:
@@ -699,20 +734,20 @@ designs:
         gain_at_hz: null
       - name: lowpass
         zeros:
-        - [9.6511, 3.0]
-        - [9.9558, 3.0]
-        - [9.9558, 3.0]
+        - [9.3008, 3.0]
+        - [9.5945, 3.0]
+        - [9.5945, 3.0]
         poles:
-        - [6.1524, 2.6645]
-        - [7.1778, 3.9967]
-        - [7.8956, 6.2171]
+        - [6.3278, 3.0116]
+        - [7.3824, 4.5174]
+        - [8.1207, 7.027]
         gain: 1.0
         gain_at_hz: 0.0
       stages: 3
-      scales: [1.0254, 1.0159, 0.88815]
-      metrics: {phase_margin_deg: 87.5013, top_ugf_hz: 6.3117, gain_margin_db: null, noise_at_10hz: 8.41356e-18,
-        noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.168198, stable: true, settling_time_s: 19.3368,
-        decay_time_s: 5.94537}
+      scales: [1.0546, 0.97903, 1.0039]
+      metrics: {phase_margin_deg: 33.0163, top_ugf_hz: 3.4586, gain_margin_db: 5.99435, modulus_margin: 0.49614,
+        noise_at_10hz: 9.1088e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.0969888, stable: true,
+        settling_time_s: 31.2202, decay_time_s: 10.3105}
   velocity:
     L:
       gain: 794.33
@@ -768,3 +803,28 @@ designs:
         gain: 1.0
         gain_at_hz: null
       metrics: {settling_time_s: 11.543, decay_time_s: 3.87403}
+  interrupted_generic_lowpass:
+    Y:
+      gain: 1.7009
+      modules:
+      - name: interrupted
+        zeros: [0.04, 2.0]
+        poles: [0.75, 4.5]
+        gain: 1.0
+        gain_at_hz: null
+      - name: lowpass
+        zeros:
+        - [9.0405, 3.0]
+        - [9.326, 3.0]
+        - [9.326, 3.0]
+        poles:
+        - [6.1974, 3.3624]
+        - [7.2303, 5.0435]
+        - [7.9534, 7.8455]
+        gain: 1.0
+        gain_at_hz: 0.0
+      stages: 3
+      scales: [1.0329, 0.95164, 1.1208]
+      metrics: {phase_margin_deg: 30.3414, top_ugf_hz: 3.34836, gain_margin_db: 6.13903, modulus_margin: 0.492742,
+        noise_at_10hz: 8.99813e-18, noise_limit_at_10hz: 1.0e-17, max_real_pole: -0.116048, stable: true,
+        settling_time_s: 29.4499, decay_time_s: 8.6171}

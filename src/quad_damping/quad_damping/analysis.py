@@ -293,7 +293,8 @@ def _controller_ss(cascade, gain, delay_s=0.0):
     zero-order hold (half a sample) and the discretisation of the filters; a design
     that is stable with it keeps its margin when run at ``fs``.
     """
-    A, B, C, D = cascade.state_space()
+    # a precomputed (A, B, C, D) of the cascade may be passed instead of the cascade
+    A, B, C, D = cascade if isinstance(cascade, tuple) else cascade.state_space()
     C, D = C * gain, D * gain
     if delay_s and delay_s > 0:
         # (1 - s tau/2) / (1 + s tau/2) = -1 + (4/tau) / (s + 2/tau)
@@ -417,7 +418,18 @@ def modal_impulse(cl, i_out, i_in, t):
     r = (cl.C[i_out] @ Vr) * (Wl.T @ cl.B[:, i_in])
     pos = lam.imag >= 0
     w = np.where(lam.imag > 0, 2.0, 1.0)[pos]
-    E = np.exp(np.outer(t, lam[pos]))
+    lp = lam[pos]
+    t = np.asarray(t, float)
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    if len(t) > 2 and t[0] == 0.0 and np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        # uniform grid from 0: powers of exp(lam dt) by a running product, several
+        # times cheaper than one complex exp per sample and mode (same values to ~1e-13)
+        E = np.empty((len(t), len(lp)), complex)
+        E[0] = 1.0
+        E[1:] = np.exp(lp * dt)
+        np.cumprod(E, axis=0, out=E)
+    else:
+        E = np.exp(np.outer(t, lp))
     z = E @ (w * r[pos])
     h = np.real(z)
     env = np.abs(z)

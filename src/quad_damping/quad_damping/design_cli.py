@@ -90,11 +90,16 @@ def _multimode(args):
     for rep in reports:
         print(f"DOF {rep['dof']}: settling to 2 % after a unit sensor impulse, at the test mass "
               "(all six loops closed)")
-        print(f"  {'law':<12}{'settle s':>10}{'1/e s':>8}{'PM deg':>8}{'noise@10Hz':>12}{'limit':>10}")
-        for law, e in rep["laws"].items():
-            pm = e["phase_margin_deg"]
-            print(f"  {law:<12}{e['settling_time_s']:>10.1f}{e['decay_time_s']:>8.1f}"
-                  f"{(pm if pm is not None else float('nan')):>8.1f}{e['noise_at_10hz']:>12.2e}"
+        print(f"  {'law':<26}{'settle s':>10}{'1/e s':>8}{'PM deg':>8}{'MM':>6}{'noise@10Hz':>12}"
+              f"{'limit':>10}")
+        rows = list(rep["laws"].items())
+        if ms.GENERIC_LP_VARIANT in rep:
+            rows.append(("interrupted, generic LP", rep[ms.GENERIC_LP_VARIANT]))
+        for law, e in rows:
+            pm, mm = e["phase_margin_deg"], e.get("modulus_margin")
+            print(f"  {law:<26}{e['settling_time_s']:>10.1f}{e['decay_time_s']:>8.1f}"
+                  f"{(pm if pm is not None else float('nan')):>8.1f}"
+                  f"{(mm if mm is not None else float('nan')):>6.2f}{e['noise_at_10hz']:>12.2e}"
                   f"{e['noise_limit_at_10hz']:>10.1e}")
         print(f"  {rep['difference']}")
     return 0

@@ -51,9 +51,16 @@ def _root_spec_to_s(spec, what):
         if q == 0.0:
             raise FilterError(f"{what} {spec!r}: Q must be non-zero")
         w = TWO_PI * f
-        # roots of s^2 + (w/Q) s + w^2; Q < 0 gives right-half-plane roots (refused
-        # later for poles, allowed for zeros)
-        return list(np.roots([1.0, w / q, w * w]))
+        # roots of s^2 + (w/Q) s + w^2 in closed form (np.roots per pair dominated the
+        # cost of building filters in the design optimiser); Q < 0 gives right-half-plane
+        # roots (refused later for poles, allowed for zeros)
+        a = -w / (2.0 * q)
+        disc = 1.0 - 4.0 * q * q
+        if disc < 0.0:
+            b = w * math.sqrt(-disc) / (2.0 * abs(q))
+            return [complex(a, b), complex(a, -b)]
+        r = abs(a) * math.sqrt(disc)
+        return [complex(a - r), complex(a + r)]
     try:
         f = float(spec)
     except (TypeError, ValueError):

@@ -15,6 +15,7 @@
 """
 
 import math
+import os
 import time
 from pathlib import Path
 
@@ -205,26 +206,37 @@ class _Channel:
         self.t = np.arange(0.0, float(o["t_end_s"]) + 1e-9, float(o["dt_s"]))
         self.pm_w = float(o["pm_weight"])
         self.noise_w = float(o["noise_weight"])
+        # modulus margin: the loop's closest approach to -1 over the whole band, so that
+        # every crossing (not only the top one) keeps its margin
+        self.mm_target = float(o.get("modulus_margin", 0.0))
+        self.mm_w = float(o.get("mm_weight", 0.0))
         self.delay = float(inputs["targets"].get("loop_delay_s", 0.0))
         self._delay_f = np.exp(-2j * np.pi * FREQS * self.delay)
         self._delay_10 = np.exp(-2j * np.pi * self.fn * self.delay)
 
-    def evaluate(self, cascade, gain):
-        """Metrics of the SISO closed loop (dict)."""
+    def evaluate(self, cascade, gain, full=True):
+        """Metrics of the SISO closed loop (dict).
+
+        ``full=False`` (inside the optimiser's search) skips the check that the loop is
+        also stable without the delay; every recorded design is evaluated in full.
+        """
         K = cascade.freqresp(FREQS) * self._delay_f
         L = gain * K * self.P[0]
         mg = an.loop_margins(FREQS, L)
+        mm = float(np.min(np.abs(1.0 + L)))
         K10 = cascade.freqresp([self.fn])[0] * self._delay_10
         T10 = abs(self.P10[1] * gain * K10 / (1.0 + gain * K10 * self.P10[0]))
         out = {"phase_margin_deg": mg["phase_margin_deg"], "top_ugf_hz": mg["top_ugf_hz"],
-               "gain_margin_db": mg["gain_margin_db"], "noise_at_10hz": T10 * self.noise,
+               "gain_margin_db": mg["gain_margin_db"], "modulus_margin": mm,
+               "noise_at_10hz": T10 * self.noise,
                "noise_limit_at_10hz": self.limit}
-        cl = an.siso_closed_loop(self.plant, cascade, gain, self.delay)
+        kss = cascade.state_space()     # once, for both loops below
+        cl = an.siso_closed_loop(self.plant, kss, gain, self.delay)
         p = cl.poles()
         mr = float(np.max(p.real))
-        if self.delay > 0:
+        if self.delay > 0 and full and mr < 0:
             # stable with and without the delay: a design must not depend on the lag
-            p0 = an.siso_closed_loop(self.plant, cascade, gain).poles()
+            p0 = an.siso_closed_loop(self.plant, kss, gain).poles()
             mr = max(mr, float(np.max(p0.real)))
         out["max_real_pole"] = mr
         if mr >= 0:
@@ -252,6 +264,9 @@ class _Channel:
         pm = met["phase_margin_deg"]
         if pm is not None and pm < self.pm_target:
             pen += self.pm_w * (self.pm_target - pm) ** 2
+        mm = met.get("modulus_margin")
+        if self.mm_target > 0 and mm is not None and mm < self.mm_target:
+            pen += self.mm_w * ((self.mm_target - mm) / self.mm_target) ** 2
         ratio = met["noise_at_10hz"] / (self.limit * self.margin)
         if ratio > 1.0:
             pen += self.noise_w * math.log10(ratio) ** 2 * 10.0
@@ -267,12 +282,23 @@ def _lp_from_x(inputs, stages, x, max_pole_hz):
     return lowpass_module(inputs, stages, alpha, beta, gamma), (alpha, beta, gamma)
 
 
-def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None):
+def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None, warm=None,
+                   paper_lowpass=True):
     """Design one law's channel for one DOF.
 
     Gain and low-pass minimise the settling time with penalties for a phase margin
-    below the target and for noise above the limit (module docstring). Yaw with the
-    interrupted law keeps the paper's own low-pass and optimises only the gain.
+    below the target, a modulus margin below its target and noise above the limit
+    (module docstring). Yaw with the interrupted law keeps the paper's own low-pass and
+    optimises only the gain.
+
+    Parameters
+    ----------
+    warm : dict, optional
+        A previous design of this channel (``gain``, ``stages``, ``scales``): the search
+        is a local one from it (no scans), as in the second pass of :func:`design_all`.
+    paper_lowpass : bool
+        False: optimise the low-pass of yaw/interrupted too (the generic low-pass of
+        the other laws), for a like-for-like comparison of the four laws.
 
     Returns
     -------
@@ -291,7 +317,7 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
     max_pole = float(o["max_pole_hz"])
     gains = np.geomspace(1e-2, 1e5, int(o["gain_scan_points"]))
 
-    def run(stages, fixed_lp=False, grid=None):
+    def run(stages, fixed_lp=False, grid=None, start=None):
         def lp_of(x):
             if fixed_lp:
                 return lowpass_module(inputs, 3), (1.0, 1.0, 1.0)
@@ -299,7 +325,13 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
 
         # coarse scan of gain x pole-frequency scale for deterministic start points
         starts = []
-        for la in ([0.0] if fixed_lp else [math.log(a) for a in o.get("start_pole_scales", [1.0])]):
+        if start is not None:
+            # warm start (a previous stage count or a previous pass): no scan
+            x3 = np.asarray(start[1:], float)
+            c0 = Cascade([lawm, lp_of(x3)[0]])
+            starts.append((ch.cost(ch.evaluate(c0, math.exp(start[0]), full=False)), float(start[0]), x3))
+        for la in ([] if start is not None else [0.0] if fixed_lp
+                   else [math.log(a) for a in o.get("start_pole_scales", [1.0])]):
             c0 = Cascade([lawm, lp_of(np.array([la, 0.0, 0.0]))[0]])
             # the 10 Hz noise grows in proportion to the gain (loop gain << 1 there), so
             # the gain that just meets the limit is known in closed form: try it and a
@@ -308,7 +340,7 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
             extra = [g_noise * x for x in (1.0, 0.6, 0.35, 0.2)] if math.isfinite(g_noise) else []
             best_la = (math.inf, 0.0, la)
             for g in list(gains) + extra:
-                cst = ch.cost(ch.evaluate(c0, g))
+                cst = ch.cost(ch.evaluate(c0, g, full=False))
                 if cst < best_la[0]:
                     best_la = (cst, math.log(g), la)
             starts.append(best_la)
@@ -322,23 +354,23 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
                 if not math.isfinite(g_noise):
                     continue
                 for frac in (1.0, 0.5, 0.25, 0.1):
-                    cst = ch.cost(ch.evaluate(c0, g_noise * frac))
+                    cst = ch.cost(ch.evaluate(c0, g_noise * frac, full=False))
                     starts.append((cst, math.log(g_noise * frac), x3))
         starts.sort(key=lambda t: t[0])
         results = []
-        for cst0, g0, la0 in starts[: 1 if fixed_lp else int(o.get("starts", 2))]:
+        for cst0, g0, la0 in starts[: 1 if (fixed_lp or start is not None) else int(o.get("starts", 2))]:
             x3 = np.atleast_1d(la0)
             x3 = np.array([x3[0], 0.0, 0.0]) if len(x3) == 1 else x3
             c0 = Cascade([lawm, lp_of(x3)[0]])
             if fixed_lp:
-                res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg))),
+                res = opt.minimize_scalar(lambda lg: ch.cost(ch.evaluate(c0, math.exp(lg), full=False)),
                                           bounds=(g0 - 1.2, g0 + 1.2), method="bounded",
                                           options={"xatol": 1e-3})
                 x = np.array([res.x, 0.0, 0.0, 0.0])
             else:
                 def f(x):
                     lp, _ = lp_of(x[1:])
-                    return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0])))
+                    return ch.cost(ch.evaluate(Cascade([lawm, lp]), math.exp(x[0]), full=False))
                 x0 = np.concatenate([[g0], x3])
                 simplex = np.vstack([x0] + [x0 + d for d in np.diag([0.5, 0.15, 0.1, 0.3])])
                 res = opt.minimize(f, x0, method="Nelder-Mead",
@@ -350,28 +382,34 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
             casc = Cascade([lawm, lp])
             met = ch.evaluate(casc, gain)
             results.append({"gain": gain, "lp": lp, "scales": [_r(s) for s in scales],
-                            "stages": stages, "metrics": met, "cost": ch.cost(met)})
+                            "stages": stages, "metrics": met, "cost": ch.cost(met),
+                            "x": np.concatenate([[math.log(gain)], np.log(scales)])})
         return min(results, key=lambda r: r["cost"])
 
-    if law == "interrupted" and dof == "Y":
+    if law == "interrupted" and dof == "Y" and paper_lowpass:
         best = run(3, fixed_lp=True)
+    elif warm is not None:
+        x0 = np.concatenate([[math.log(float(warm["gain"]))], np.log(warm["scales"])])
+        best = run(int(warm["stages"]), start=x0)
     else:
         best = None
         for st in o["stages"]:
-            r = run(int(st))
+            # the first stage count gets the scans; each further stage starts from the
+            # best filter so far (same parametrisation: scales of the paper's pattern)
+            r = run(int(st), start=None if best is None else best["x"])
             if best is not None and r["cost"] > (1.0 - float(o["stage_gain"])) * best["cost"]:
                 break   # one more stage does not pay: keep the simpler filter
             best = r
         ts = best["metrics"]["settling_time_s"]
         rescue = o.get("rescue")
         if rescue and not (math.isfinite(ts) and ts < 0.9 * ch.t[-1]):
-            # no settling within the horizon: wider deterministic scan of the low-pass
+            # no settling within the horizon: wider deterministic scan of the low-pass,
+            # at the stage count found above
             grid = [(a, b, q) for a in rescue["pole_scales"] for b in rescue["zero_scales"]
                     for q in rescue["q_scales"]]
-            for st in o["stages"]:
-                r = run(int(st), grid=grid)
-                if r["cost"] < best["cost"]:
-                    best = r
+            r = run(int(best["stages"]), grid=grid)
+            if r["cost"] < best["cost"]:
+                best = r
     return {"gain": best["gain"], "modules": [lawm.to_dict(), best["lp"].to_dict()],
             "stages": best["stages"], "scales": best["scales"], "metrics": _clean(best["metrics"])}
 
@@ -391,8 +429,24 @@ def _clean(d):
     return out
 
 
-def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity=True):
+def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity=True,
+               workers=None):
     """Design every requested law for every requested DOF (plus the velocity law).
+
+    Inside the coupled families (L/P, T/R) each channel is designed with its partner
+    loop closed: the first pass closes the partner with its velocity-damping optimum
+    (a stand-in that only removes the partner's undamped modes from the settling
+    metric), the second pass re-optimises each channel locally with the partner's
+    multi-mode design of the same law closed (L, T, then P with the new L, R with the
+    new T). The result depends only on the inputs, not on earlier saved designs,
+    except that a partner outside ``dofs`` is taken from the saved file.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Processes over which the independent jobs (per law: L/P, T/R, V, Y; and the
+        velocity law) are spread (default: the number of CPUs; 1 runs everything in
+        this process). The designs do not depend on it.
 
     Returns
     -------
@@ -401,35 +455,134 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     """
     model = _model(model)
     inputs = inputs or load_inputs()
-    fn = float(inputs["targets"]["noise_frequency_hz"])
-    noise = an.euler_sensor_noise_asd([fn])[:, 0]
-    out = {}
-    # sequential loop closing inside the coupled families: P is designed with the L loop
-    # closed and R with the T loop closed (each with the same law)
-    order = [d for d in ("V", "Y", "L", "T", "P", "R") if d in dofs]
     try:
         saved = load_design().get("designs") or {}
     except Exception:  # noqa: BLE001 - no saved designs yet
         saved = {}
-    for dof in order:
-        for law in laws:
-            # the inner loop (L for P, T for R): this run's design, else the saved one
-            inner = dict(saved.get(law, {}))
-            inner.update(out.get(law, {}))
-            closed = _inner_closed(inner, dof)
-            ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)], closed=closed)
-            out.setdefault(law, {})[dof] = design_channel(model, law, dof, inputs, noise[DOFS.index(dof)], ch)
+    # velocity optima: the first-pass partner stand-ins now (the multi-mode jobs need
+    # them), the other DOFs' Fig. 7 laws as one more job
+    stand_ins = [d for d in DOFS if d in {PARTNER[x] for x in ("L", "T") if x in dofs}]
+    vel_designs = _velocity_designs(model, stand_ins, inputs)
+    # independent jobs: per law, each coupled family (L/P, T/R) and each single DOF;
+    # the families (two passes) first, so the workers finish together
+    groups = [g for g in (("L", "P"), ("T", "R"), ("V",), ("Y",))]
+    jobs = []
+    for g in groups:
+        sub = [d for d in g if d in dofs]
+        if sub:
+            jobs += [(law, sub, inputs, dict(saved.get(law, {})), vel_designs) for law in laws]
+    rest = [d for d in DOFS if velocity and d in dofs and d not in vel_designs]
+    if rest:
+        jobs.append(("velocity", rest, inputs, {}, {}))
+    n = len(jobs) if workers is None else int(workers)
+    n = max(1, min(n, len(jobs), os.cpu_count() or 1))
+    if n > 1:
+        import concurrent.futures as cf
+        import multiprocessing as mp
+        import threading
+        # fork starts a worker at once (spawn re-imports scipy & co, ~1 s each), but is
+        # only safe from a single-threaded process; otherwise a clean interpreter
+        method = ("fork" if "fork" in mp.get_all_start_methods()
+                  and threading.active_count() == 1 else "spawn")
+        with cf.ProcessPoolExecutor(n, mp_context=mp.get_context(method)) as ex:
+            results = list(ex.map(_design_law_job, jobs))
+    else:
+        results = [_design_law(model, *job) for job in jobs]
+    out = {}
+    for job, res in zip(jobs, results):
+        out.setdefault(job[0], {}).update(res)
+    vel_all = dict(vel_designs, **out.pop("velocity", {}))
+    variant = out.get("interrupted", {}).pop(GENERIC_LP_VARIANT, None)
     out = {law: {d: out[law][d] for d in DOFS if d in out[law]} for law in out}
+    if variant is not None:
+        out[GENERIC_LP_VARIANT] = {"Y": variant}
     if velocity:
-        vm = velocity_module(inputs)
-        for dof in dofs:
-            vd = velocity_design(model, dof, inputs)
-            o = vd["optimum"]
-            out.setdefault("velocity", {})[dof] = {
-                "gain": _r(o["damping_kg_per_s"]), "modules": [vm.to_dict()],
-                "metrics": _clean({"settling_time_s": o["settling_time_s"],
-                                   "decay_time_s": o["decay_time_s"]})}
+        out["velocity"] = {d: vel_all[d] for d in DOFS if d in dofs}
     return out
+
+
+#: Designs key of yaw/interrupted with the generic optimised low-pass instead of the
+#: paper's (not a registry law: a like-for-like comparison with the other three laws).
+GENERIC_LP_VARIANT = "interrupted_generic_lowpass"
+
+#: Partner loop inside a coupled family (L/P, T/R).
+PARTNER = {"L": "P", "P": "L", "T": "R", "R": "T"}
+
+
+def _design_law_job(job):
+    return _design_law(None, *job)
+
+
+def _velocity_designs(model, dofs, inputs):
+    """``{dof: design}`` of the velocity law at each DOF's Fig. 7 optimum."""
+    vm = velocity_module(inputs)
+    out = {}
+    for d in dofs:
+        o = velocity_design(model, d, inputs)["optimum"]
+        out[d] = {"gain": _r(o["damping_kg_per_s"]), "modules": [vm.to_dict()],
+                  "metrics": _clean({"settling_time_s": o["settling_time_s"],
+                                     "decay_time_s": o["decay_time_s"]})}
+    return out
+
+
+def _design_law(model, law, dofs, inputs, saved_law, vel_designs):
+    """One law's channels for ``dofs`` (see :func:`design_all`); ``{dof: design}``."""
+    from threadpoolctl import threadpool_limits
+    # thousands of small (< 50 x 50) eigenproblems: threaded BLAS only adds contention
+    with threadpool_limits(limits=1, user_api="blas"):
+        if law == "velocity":
+            return _velocity_designs(_model(model), dofs, inputs)
+        return _design_law_1(_model(model), law, dofs, inputs, saved_law, vel_designs)
+
+
+def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    noise = an.euler_sensor_noise_asd([fn])[:, 0]
+    out = {}
+
+    def partner_of(dof, first_pass):
+        e = PARTNER.get(dof)
+        if e is None:
+            return None
+        if e not in dofs:
+            de = saved_law.get(e)       # partner not being designed: the saved one
+        elif e in out:
+            de = out[e]                 # P sees this run's L, R this run's T; pass 2 all
+        else:
+            de = vel_designs.get(e)     # first pass of L and T: velocity stand-in
+        return _closed_dict(e, de)
+
+    def one(dof, first_pass, warm=None):
+        i = DOFS.index(dof)
+        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof, first_pass))
+        return design_channel(model, law, dof, inputs, noise[i], ch, warm=warm)
+
+    for dof in [d for d in ("V", "Y", "L", "T", "P", "R") if d in dofs]:
+        out[dof] = one(dof, True)
+    passes = int(inputs["optimiser"].get("coupled_passes", 2))
+    coupled = [d for d in ("L", "T", "P", "R") if d in dofs]
+    for _ in range(passes - 1):
+        for dof in coupled:
+            out[dof] = one(dof, False, warm=out[dof])
+    if law == "interrupted" and "Y" in dofs:
+        i = DOFS.index("Y")
+        out[GENERIC_LP_VARIANT] = design_channel(
+            model, law, "Y", inputs, noise[i], _Channel(model, "Y", inputs, noise[i]),
+            paper_lowpass=False)
+    # the saved metrics are those of the final loop: partner closed with its final design
+    for dof in coupled:
+        i = DOFS.index(dof)
+        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof, False))
+        e = out[dof]
+        out[dof]["metrics"] = _clean(ch.evaluate(
+            Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"])))
+    return out
+
+
+def _closed_dict(dof, design):
+    if design is None:
+        return None
+    return {dof: (Cascade([FilterModule.from_dict(m) for m in design["modules"]]), float(design["gain"]))}
 
 
 # ------------------------------------------------------------------------- MIMO evaluation
@@ -484,15 +637,10 @@ def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, d
     return out
 
 
-INNER_LOOP = {"P": "L", "R": "T"}
-
-
 def _inner_closed(designs_law, dof):
-    e = INNER_LOOP.get(dof)
-    if e is None or e not in designs_law:
-        return None
-    de = designs_law[e]
-    return {e: (Cascade([FilterModule.from_dict(m) for m in de["modules"]]), float(de["gain"]))}
+    """The partner loop of ``dof`` (L/P, T/R) closed with its design, as designed."""
+    e = PARTNER.get(dof)
+    return _closed_dict(e, designs_law.get(e)) if e is not None else None
 
 
 def evaluate_channel(model, law, dof, design=None, inputs=None):
@@ -562,6 +710,7 @@ def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
             siso = evaluate_channel(model, law, dof, d, inputs)
             entry = {"settling_time_s": siso["settling_time_s"], "decay_time_s": siso["decay_time_s"],
                      "phase_margin_deg": siso["phase_margin_deg"],
+                     "modulus_margin": siso.get("modulus_margin"),
                      "noise_at_10hz": siso["noise_at_10hz"],
                      "noise_limit_at_10hz": siso["noise_limit_at_10hz"],
                      "top_ugf_hz": siso["top_ugf_hz"], "gain": des[law][dof]["gain"]}
@@ -579,8 +728,43 @@ def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
             laws[law] = entry
         rep = {"dof": dof, "laws": laws}
         rep.update(_paper_comparison(dof, laws, inputs))
+        var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
+        if var is not None:
+            rep[GENERIC_LP_VARIANT] = _variant_entry(model, dof, var, des, inputs, laws, mimo)
+            rep["difference"] += "; " + rep[GENERIC_LP_VARIANT]["note"]
         reports.append(rep)
     return reports
+
+
+def _variant_entry(model, dof, var, des, inputs, laws, mimo):
+    """Metrics of the interrupted law with the generic low-pass, and how it ranks."""
+    fn = float(inputs["targets"]["noise_frequency_hz"])
+    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
+                  closed=_inner_closed(des["interrupted"], dof))
+    siso = _clean(ch.evaluate(Cascade([FilterModule.from_dict(m) for m in var["modules"]]),
+                              float(var["gain"])))
+    e = {k: siso[k] for k in ("settling_time_s", "decay_time_s", "phase_margin_deg",
+                              "modulus_margin", "noise_at_10hz", "noise_limit_at_10hz")}
+    e["gain"] = var["gain"]
+    if mimo:
+        m = evaluate_mimo(model, dict(des["interrupted"], **{dof: var}), inputs=inputs)
+        e.update(siso_settling_time_s=e["settling_time_s"], siso_decay_time_s=e["decay_time_s"],
+                 settling_time_s=m["dofs"][dof]["settling_time_s"],
+                 decay_time_s=m["dofs"][dof]["decay_time_s"],
+                 noise_at_10hz=m["dofs"][dof]["noise_at_10hz"], mimo_stable=m["stable"])
+    others = [laws[k]["settling_time_s"] for k in ("simple", "truncated", "resonant")]
+    if all(x is not None and math.isfinite(x) for x in others) and math.isfinite(e["settling_time_s"]):
+        mean = float(np.mean(others))
+        pct = 100.0 * (1.0 - e["settling_time_s"] / mean)
+        e["quicker_than_mean_of_others_pct"] = _r(pct, 4)
+        e["note"] = (f"with the generic optimised low-pass (as the other three laws have) the "
+                     f"interrupted law settles in {e['settling_time_s']:.1f} s (1/e "
+                     f"{e['decay_time_s']:.1f} s), {abs(pct):.0f} % "
+                     f"{'quicker' if pct >= 0 else 'slower'} than the mean of the "
+                     f"others ({mean:.1f} s; paper 15 % quicker)")
+    else:
+        e["note"] = "interrupted law with the generic low-pass: no finite settling time"
+    return e
 
 
 def _paper_comparison(dof, laws, inputs):
@@ -591,7 +775,8 @@ def _paper_comparison(dof, laws, inputs):
     if len(fin) == 4:
         others = np.mean([fin[k] for k in ("simple", "truncated", "resonant")])
         gain_pct = 100.0 * (1.0 - fin["interrupted"] / others)
-        notes.append(f"interrupted {fin['interrupted']:.1f} s is {gain_pct:.0f} % quicker than the mean "
+        notes.append(f"interrupted {fin['interrupted']:.1f} s is {abs(gain_pct):.0f} % "
+                     f"{'quicker' if gain_pct >= 0 else 'slower'} than the mean "
                      f"of the others ({others:.1f} s)")
     else:
         gain_pct = None
@@ -610,9 +795,16 @@ def _paper_comparison(dof, laws, inputs):
                      "are re-optimised for this plant (the paper's was tuned for its own)")
     elif dof == "L":
         out["paper"] = {"multimode_floor_s": paper["x_multimode_floor_s"]}
-        if "interrupted" in fin:
-            best = min(fin.values())
-            notes.append(f"best multi-mode L settling {best:.1f} s vs the paper's ~{paper['x_multimode_floor_s']} s floor")
+        taus = {k: v["decay_time_s"] for k, v in laws.items()
+                if v["decay_time_s"] is not None and math.isfinite(v["decay_time_s"])}
+        if taus:
+            best = min(taus, key=taus.get)
+            notes.append(
+                f"best multi-mode x damping (1/e) time {taus[best]:.1f} s ({best}; settling "
+                f"{laws[best]['settling_time_s']:.1f} s) vs the paper's 'could not be reduced "
+                f"below about {paper['x_multimode_floor_s']:g} s' (read as the 1/e time, as the "
+                "yaw figure of ~9 s before it); the gap is the price of the modulus-margin "
+                "target at every crossing (docs/multimode.md)")
     else:
         out["paper"] = {"note": "the paper reports 'broadly similar results' for pitch, z and y; no numbers"}
     if gain_pct is not None:
