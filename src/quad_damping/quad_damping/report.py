@@ -244,6 +244,8 @@ def _study_multimode(ctx):
         # Quick: the designs saved by `quad-design multimode --dof all --write` (the same
         # study's output), evaluated afresh; a full report re-designs them.
         designs = {law: have[law] for law in MULTIMODE_LAWS}
+        if mm.GENERIC_LP_VARIANT in have:
+            designs[mm.GENERIC_LP_VARIANT] = have[mm.GENERIC_LP_VARIANT]
         how = "saved designs of config/multimode_design.yaml, not re-designed in quick mode"
     else:
         designs = mm.design_all(model, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=inputs, velocity=False)
@@ -688,9 +690,24 @@ def _multimode_rows(ref, st, velocity_st):
                      (f"not computable: {', '.join(unsettled)} does not settle. " if unsettled else "") +
                      f"follows from the four settling times above (ranking here: {ranking}); each law's "
                      "low-pass and gain are optimised by the suite for the shortest settling under the "
-                     "30 deg phase-margin and noise constraints, whereas the paper tuned its own by hand "
-                     "(only the interrupted law's yaw low-pass is the paper's). Why the ordering differs "
-                     "beyond that is not known.", M["interrupted_quicker_pct"], q, "multimode.interrupted_quicker"))
+                     "phase-margin, modulus-margin and noise constraints, whereas the paper tuned its own "
+                     "by hand; only the interrupted law's yaw low-pass is the paper's, tuned for the "
+                     "paper's plant, so this row compares a fixed filter with three optimised ones (the "
+                     "next row gives the like-for-like comparison).", M["interrupted_quicker_pct"], q,
+                     "multimode.interrupted_quicker"))
+    var = y.get("interrupted_generic_lowpass")
+    if var is not None:
+        qv = var.get("quicker_than_mean_of_others_pct")
+        rows.append(_row(sec, "interrupted quicker than the mean of the others (yaw), all four low-passes "
+                         "optimised", "Table II caption", "~" + _fmt(M["interrupted_quicker_pct"], "%"),
+                         _fmt(qv, "%"), _diff(qv, M["interrupted_quicker_pct"], "points", relative=False),
+                         f"the interrupted law given the same generic optimised low-pass as the other three "
+                         f"settles in {_fmt(var.get('settling_time_s'), 's')} (1/e "
+                         f"{_fmt(var.get('decay_time_s'), 's')}, phase margin "
+                         f"{_fmt(var.get('phase_margin_deg'), 'deg')}): the quickest yaw law when "
+                         "positive, as the paper found; the margin is smaller than the paper's, whose "
+                         "other three low-passes were not optimised by the same procedure.",
+                         M["interrupted_quicker_pct"], qv, "multimode.interrupted_quicker_generic_lp"))
     e = y["laws"]["interrupted"]
     dv = e["decay_time_s"]
     extra = ""
@@ -721,10 +738,12 @@ def _multimode_rows(ref, st, velocity_st):
         rows.append(_unavailable(sec, "best multi-mode x settling", "Sec. VI", f"~{M['x_floor_s']:g} s",
                                  M["x_floor_s"], "multimode.x_floor", "multi-mode", "no L report"))
     else:
-        fin = {k: v["settling_time_s"] for k, v in lx["laws"].items() if _finite(v["settling_time_s"])}
+        # the paper's "damping time" of x: compared with the 1/e time (the sentence follows
+        # the yaw 1/e time of ~9 s; a 2 % settling time is ~4 x longer)
+        fin = {k: v["decay_time_s"] for k, v in lx["laws"].items() if _finite(v["decay_time_s"])}
         best = min(fin, key=fin.get) if fin else None
         bv = fin.get(best)
-        rows.append(_row(sec, "best multi-mode x settling (the paper's floor)", "Sec. VI",
+        rows.append(_row(sec, "best multi-mode x damping (1/e) time (the paper's floor)", "Sec. VI",
                          f"~{M['x_floor_s']:g} s", f"{_fmt(bv, 's')} ({best})" if best else "n/a",
                          _diff(bv, M["x_floor_s"], "s"),
                          _floor_reason(bv, best, lx, M["x_floor_s"]) + " Study: " + (lx.get("difference") or ""),
@@ -732,11 +751,25 @@ def _multimode_rows(ref, st, velocity_st):
     return rows
 
 
+def _ratio(e):
+    n, lim = e.get("noise_at_10hz"), e.get("noise_limit_at_10hz")
+    return n / lim if _finite(n) and _finite(lim) and lim > 0 else float("nan")
+
+
 def _floor_reason(bv, best, lx, floor):
     if not _finite(bv):
         return "no multi-mode law settles x at all here (with all six loops closed); not known why."
     e = lx["laws"][best]
     pm = _fmt(e.get("phase_margin_deg"), "deg")
+    mm = e.get("modulus_margin")
+    if _finite(mm) and bv > 1.5 * floor:
+        return (f"slower than the paper's ~{floor:g} s (best law {best}, phase margin {pm}, modulus "
+                f"margin {mm:.2f}, 10 Hz noise at {_ratio(e):.2g} x the limit: all three constraints "
+                "bind). The suite requires the modulus margin "
+                "(closest approach of the loop to -1) >= 0.5 at every crossing, not only ~30 deg at the "
+                "top one; docs/multimode.md measures the trade (faster x without it, but a loop that "
+                "nearly touches -1 near 4 Hz and fails the sensing-error test). The paper's production "
+                "model, and its hand-tuned x low-pass (not given), may allow more.")
     if bv < 0.9 * floor:
         return (f"below the paper's floor: the suite's plant (2005 set) and its re-optimised low-passes "
                 f"allow more (best law {best}, phase margin {pm}, x noise limit met: "

@@ -62,7 +62,8 @@ def _results():
                 "sweep": [], "difference": "VELOCITY-STUDY-NOTE", "figures": [_fig("fig7_velocity_sweep.png")]}
     y_laws = {"simple": _law(40.0, 9.5, 5e-18), "truncated": _law(44.0, 10.0, 6e-18),
               "interrupted": _law(36.0, 8.0, 4e-18), "resonant": _law(40.0, 9.0, 8e-18)}
-    l_laws = {k: _law(v, 7.0, 1e-21, 1e-20) for k, v in
+    # x: the paper's ~20 s "damping time" is compared with the 1/e time
+    l_laws = {k: _law(4.0 * v, v, 1e-21, 1e-20) for k, v in
               {"simple": 30.0, "truncated": float("inf"), "interrupted": 24.0, "resonant": 28.0}.items()}
     multimode = {"how": "re-designed", "design_elapsed_s": 1.0, "designs": {}, "figures": [],
                  "reports": [{"dof": "Y", "laws": y_laws, "interrupted_quicker_than_mean_pct": 12.9,
@@ -476,3 +477,15 @@ def test_quick_report_end_to_end(tmp_path):
     check, _log = render_image_check(page, tmp_path)
     assert check["errors"] == []
     assert len(check["widths"]) == len(srcs) and all(w > 0 for w in check["widths"])
+
+
+def test_the_generic_lowpass_variant_gets_its_own_row():
+    res = _results()
+    y = res["multimode"]["result"]["reports"][0]
+    y["interrupted_generic_lowpass"] = dict(_law(33.0, 8.5, 5e-18), quicker_than_mean_of_others_pct=-0.4)
+    rows = _by_key(report.comparison_rows(res))
+    v = rows["multimode.interrupted_quicker_generic_lp"]
+    assert v["suite_value"] == -0.4 and v["paper_value"] == 15.0
+    assert "33 s" in v["reason"]
+    # without the variant there is no such row
+    assert "multimode.interrupted_quicker_generic_lp" not in _by_key(report.comparison_rows(_results()))
