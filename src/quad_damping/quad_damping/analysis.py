@@ -446,12 +446,21 @@ def impulse_zoh(cl, i_out, i_in, t_end, dt):
     Ad = sla.expm(cl.A * dt)
     x = cl.B[:, i_in].astype(float).copy()
     m = int(round(t_end / dt)) + 1
-    h = np.empty(m)
-    c = cl.C[i_out]
-    for k in range(m):
-        h[k] = c @ x
-        x = Ad @ x
-    return np.arange(m) * dt, h
+    c = cl.C[i_out].astype(float)
+    # blocks of nb samples: h[b nb + j] = (c Ad^j) x_b with x_{b+1} = Ad^nb x_b, so the
+    # Python loop runs ~2 sqrt(m) matrix-vector steps instead of m
+    nb = max(1, int(math.sqrt(m)))
+    rows = np.empty((nb, len(c)))
+    r = c.copy()
+    for j in range(nb):
+        rows[j] = r
+        r = r @ Ad
+    Anb = np.linalg.matrix_power(Ad, nb)
+    h = np.empty(((m + nb - 1) // nb) * nb)
+    for b in range(len(h) // nb):
+        h[b * nb:(b + 1) * nb] = rows @ x
+        x = Anb @ x
+    return np.arange(m) * dt, h[:m]
 
 
 def settling_time_abs(t, env, thr):
