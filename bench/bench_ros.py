@@ -15,7 +15,13 @@ All in one run, so the ratios hold on a noisy machine:
    of cycles whose drive missed the next sample.
 
 Both across processes (the peer in a child process) and in one process (both nodes on one
-executor). Prints a table and writes ``bench/results/ros.json``.
+executor). Also, in the same run: the bare ping-pong with the suite's message path
+(serialized templates, ``raw=True`` subscriptions), the suite with its telemetry
+(``truth``, ``damping/wrench``) decimated, and the platform's own timing floor without
+ROS (a sleep loop at each rate: wake-ups later than one period; a busy loop: stretches
+of lost CPU), which bounds what any realtime tick can achieve on the machine. Misses
+are split into clock ticks the thread woke up too late for and replies that were not
+back before the next tick. Prints a table and writes ``bench/results/ros.json``.
 
 Usage: ``.venv/bin/python bench/bench_ros.py [--quick] [--law simple]``
 """
@@ -38,35 +44,51 @@ RATES = (256, 512, 1024, 2048)
 
 # ------------------------------------------------------------------ bare stack
 
-def _ponger_node(ctx, ns):
+def _ponger_node(ctx, ns, raw=False):
+    """Answer each ping with a WrenchStamped of its stamp (``raw``: as the suite's nodes
+    do it, serialized templates and ``raw=True`` subscriptions)."""
+    import struct
     from geometry_msgs.msg import WrenchStamped
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
+    from quad_msgs_tools import messages as qm
     from quad_msgs_tools.node_runtime import sample_qos
     node = Node("ponger", namespace=ns, context=ctx)
     pub = node.create_publisher(WrenchStamped, "pong", sample_qos())
     msg = WrenchStamped()
+    writer = qm.SampleWriter.wrench()
+    zeros = np.zeros(6)
 
     def cb(ping):
         msg.header.stamp = ping.header.stamp
         pub.publish(msg)
-    node.create_subscription(JointState, "ping", cb, sample_qos())
+
+    def cb_raw(data):
+        sec, nsec = struct.unpack_from("<iI", data, 4)
+        pub.publish(writer.encode(sec * 1_000_000_000 + nsec, zeros))
+    node.create_subscription(JointState, "ping", cb_raw if raw else cb, sample_qos(), raw=raw)
     return node
 
 
 class _Pinger:
-    def __init__(self, ctx, ns, n_lockstep, name="pinger"):
+    def __init__(self, ctx, ns, n_lockstep, name="pinger", raw=False):
         from geometry_msgs.msg import WrenchStamped
         from rclpy.node import Node
         from sensor_msgs.msg import JointState
         from quad_msgs_tools.conventions import OSEM_NAMES
         from quad_msgs_tools.node_runtime import sample_qos
         self.node = Node(name, namespace=ns, context=ctx)
+        from quad_msgs_tools import messages as qm
+        self.raw = raw
         self.pub = self.node.create_publisher(JointState, "ping", sample_qos())
-        self.node.create_subscription(WrenchStamped, "pong", self._on_pong, sample_qos())
+        self.node.create_subscription(WrenchStamped, "pong", self._on_pong, sample_qos(),
+                                      raw=raw)
         self.msg = JointState()
         self.msg.name = list(OSEM_NAMES)
         self.msg.position = [0.0] * 6
+        self.writer = qm.SampleWriter.jointstate(OSEM_NAMES, "position")
+        self.zeros = np.zeros(6)
+        self.late_ticks = 0
         self.k = 0
         self.n = n_lockstep
         self.mode = None
@@ -79,17 +101,26 @@ class _Pinger:
         self.lock = contextlib.nullcontext()
 
     def _send(self):
-        self.msg.header.stamp.sec, self.msg.header.stamp.nanosec = divmod(self.k, 10**9)
+        if self.raw:
+            data = self.writer.encode(self.k, self.zeros)
+        else:
+            self.msg.header.stamp.sec, self.msg.header.stamp.nanosec = divmod(self.k, 10**9)
+            data = self.msg
         self.replied = False
         self.t_sent = time.perf_counter()
-        self.pub.publish(self.msg)
+        self.pub.publish(data)
 
     def _on_pong(self, m):
         with self.lock:
             self._pong(m)
 
     def _pong(self, m):
-        if m.header.stamp.nanosec + m.header.stamp.sec * 10**9 != self.k or self.replied:
+        if self.raw:
+            import struct
+            sec, nsec = struct.unpack_from("<iI", m, 4)
+        else:
+            sec, nsec = m.header.stamp.sec, m.header.stamp.nanosec
+        if nsec + sec * 10**9 != self.k or self.replied:
             return
         self.replied = True
         self.lat.append(time.perf_counter() - self.t_sent)
@@ -122,6 +153,7 @@ class _Pinger:
         if not self.replied:
             self.missed += 1
         self.missed += late
+        self.late_ticks += late
         self.k += 1 + late
         if self.k >= self.n:
             self.done = True
@@ -133,8 +165,9 @@ class _Pinger:
 def _child(role, ns, domain, extra):
     """Run a peer in this (child) process until SIGINT."""
     from quad_msgs_tools.node_runtime import run_nodes_main
-    if role == "ponger":
-        return run_nodes_main(lambda ctx: _ponger_node(ctx, ns), args=["bench"])
+    if role in ("ponger", "ponger_raw"):
+        return run_nodes_main(lambda ctx: _ponger_node(ctx, ns, raw=role == "ponger_raw"),
+                              args=["bench"])
     raise SystemExit(f"unknown role {role}")
 
 
@@ -162,18 +195,24 @@ def _harness(domain):
     return RosHarness(domain_id=domain)
 
 
-def bare(setup, domain, n_lockstep, rt_seconds, rates):
-    """Bare ping-pong figures for one setup ('processes' or 'single')."""
-    out = {}
-    ns = "/bench_bare"
+def bare(setup, domain, n_lockstep, rt_seconds, rates, raw=False):
+    """Bare ping-pong figures for one setup ('processes' or 'single').
+
+    ``raw``: both peers use the suite's message path (serialized templates, raw
+    subscriptions) instead of message objects.
+    """
+    out = {"message_path": "serialized templates, raw subscriptions" if raw
+           else "message objects"}
+    ns = "/bench_bare_raw" if raw else "/bench_bare"
     proc = None
     with _harness(domain) as h:
         if setup == "processes":
-            proc = _spawn([__file__, "--child", "ponger", "--ns", ns], domain)
+            proc = _spawn([__file__, "--child", "ponger_raw" if raw else "ponger", "--ns", ns],
+                          domain)
         else:
-            h.add(_ponger_node(h.context, ns))
+            h.add(_ponger_node(h.context, ns, raw=raw))
         try:
-            p = _Pinger(h.context, ns, n_lockstep)
+            p = _Pinger(h.context, ns, n_lockstep, raw=raw)
             h.add(p.node)
             if not h.spin_until(lambda: p.pub.get_subscription_count() > 0
                                 and p.node.count_publishers(f"{ns}/pong") > 0, 30):
@@ -192,9 +231,12 @@ def bare(setup, domain, n_lockstep, rt_seconds, rates):
                 h.executor.remove_node(p.node)
                 h.nodes.remove(p.node)
                 p.node.destroy_node()
-                p = _Pinger(h.context, ns, 0, name=f"pinger_{rate}")
+                p = _Pinger(h.context, ns, 0, name=f"pinger_{rate}", raw=raw)
                 h.add(p.node)
-                h.spin_until(lambda: p.pub.get_subscription_count() > 0, 10)
+                # both directions matched: a pong sent before the new pinger's
+                # subscription is matched would be lost and counted as a miss
+                h.spin_until(lambda: p.pub.get_subscription_count() > 0
+                             and p.node.count_publishers(f"{ns}/pong") > 0, 10)
                 h.spin_for(0.3)
                 n = int(rate * rt_seconds)
                 p.start_realtime(rate, n)
@@ -203,6 +245,8 @@ def bare(setup, domain, n_lockstep, rt_seconds, rates):
                 out["realtime"][str(rate)] = {
                     "cycles": p.k, "missed": p.missed,
                     "missed_fraction": p.missed / max(p.k, 1),
+                    "late_ticks": p.late_ticks,
+                    "late_tick_fraction": p.late_ticks / max(p.k, 1),
                     "latency_p50_s": float(np.percentile(lat, 50)) if lat.size else None,
                     "latency_p99_s": float(np.percentile(lat, 99)) if lat.size else None}
         finally:
@@ -211,14 +255,67 @@ def bare(setup, domain, n_lockstep, rt_seconds, rates):
     return out
 
 
+# ----------------------------------------------------------- the platform floor
+
+def platform_floor(rates, seconds):
+    """Timing of the machine itself, no ROS: what any wall-clock tick can achieve here.
+
+    A sleep loop on a drift-free grid at each rate (as ``PeriodicThread`` sleeps): the
+    fraction of wake-ups later than one period (such a tick is lost however fast the
+    stack is), and a busy loop: how often and how long the process does not run at all
+    (gaps between consecutive clock reads > 0.2 ms: host or kernel preemption).
+    """
+    out = {"sleep_loop": {}}
+    for rate in rates:
+        period = 1.0 / rate
+        n = int(rate * seconds)
+        t0 = time.perf_counter()
+        late = np.empty(n)
+        for k in range(1, n + 1):
+            deadline = t0 + k * period
+            now = time.perf_counter()
+            if deadline > now:
+                time.sleep(deadline - now)
+            late[k - 1] = time.perf_counter() - deadline
+        out["sleep_loop"][str(rate)] = {
+            "wakeups": n, "later_than_period_fraction": float(np.mean(late > period)),
+            "late_p50_s": float(np.percentile(late, 50)),
+            "late_p99_s": float(np.percentile(late, 99)), "late_max_s": float(late.max())}
+    gaps = []
+    t_end = time.perf_counter() + seconds
+    last = time.perf_counter()
+    while last < t_end:
+        now = time.perf_counter()
+        if now - last > 2e-4:
+            gaps.append(now - last)
+        last = now
+    g = np.asarray(gaps)
+    out["busy_loop"] = {"seconds": seconds, "gaps_over_1ms_per_s": float(np.sum(g > 1e-3) / seconds),
+                        "gaps_over_2ms_per_s": float(np.sum(g > 2e-3) / seconds),
+                        "lost_fraction": float(g.sum() / seconds),
+                        "gap_max_s": float(g.max()) if g.size else 0.0}
+    return out
+
+
 # ------------------------------------------------------------------- the suite
 
-def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
+#: Telemetry settings of the suite runs: as in bring-up (config/suite_params.yaml), and
+#: with truth and wrench decimated (control topics unchanged).
+TELEMETRY = {
+    "bringup": {"publish_truth": True, "truth_decimation": 1, "publish_wrench": True,
+                "wrench_decimation": 1},
+    "decimated": {"publish_truth": True, "truth_decimation": 16, "publish_wrench": True,
+                  "wrench_decimation": 16},
+}
+
+
+def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup"):
     """The suite's closed loop (sim + damping node) for one setup."""
     from quad_plant_sim.sim_node import SimNode
     from quad_damping.damping_node import DampingNode
 
-    out = {"law": law, "publish_truth": truth}
+    tel = TELEMETRY[telemetry]
+    out = {"law": law, "telemetry": telemetry, **tel}
     ns = "/bench_suite"
     runs = [("lockstep", 256, n_lockstep / 256)] + [("realtime", r, rt_seconds) for r in rates]
     for mode, rate, duration in runs:
@@ -229,17 +326,23 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
             damping_args = common + ["-r", "__node:=damping",
                                      "-p", f"sample_rate_hz:={float(rate)!r}",
                                      "-p", f"control_law:={law}", "-p", "output_limit_n:=10.0",
+                                     "-p", f"publish_wrench:={str(tel['publish_wrench']).lower()}",
+                                     "-p", f"wrench_decimation:={tel['wrench_decimation']}",
                                      "-p", f"use_sim_time:={'true' if mode == 'lockstep' else 'false'}"]
+            damping = None
             try:
                 if setup == "processes":
                     proc = _spawn(["-m", "quad_damping.damping_node", "--ros-args",
                                    *damping_args], domain)
                 else:
-                    h.add(DampingNode(context=h.context, cli_args=["--ros-args", *damping_args]))
+                    damping = h.add(DampingNode(context=h.context,
+                                                cli_args=["--ros-args", *damping_args]))
                 sim = SimNode(context=h.context, cli_args=[
                     "--ros-args", *common, "-r", "__node:=sim",
                     "-p", f"sample_rate_hz:={float(rate)!r}", "-p", f"mode:={mode}",
-                    "-p", f"duration_s:={duration!r}", "-p", f"publish_truth:={str(truth).lower()}",
+                    "-p", f"duration_s:={duration!r}",
+                    "-p", f"publish_truth:={str(tel['publish_truth']).lower()}",
+                    "-p", f"truth_decimation:={tel['truth_decimation']}",
                     "-p", "lockstep_timeout_s:=1.0", "-p", "start_wait_s:=60.0",
                     "-p", "wait_for_subscribers:=1"])
                 h.add(sim)
@@ -250,8 +353,14 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
                 p50, p99, mx = sim.latency_stats()
                 rec = {"rate_hz": rate, "cycles": sim.cycles, "missed": sim.missed,
                        "missed_fraction": sim.missed / max(sim.cycles, 1),
+                       "late_ticks": sim.late_ticks,
+                       "late_tick_fraction": sim.late_ticks / max(sim.cycles, 1),
                        "latency_p50_s": p50, "latency_p99_s": p99, "latency_max_s": mx,
-                       "wall_s": wall}
+                       "wall_s": wall,
+                       # messages that missed the fixed-offset decoding (0 expected)
+                       "drive_decode_fallbacks": sim._drive_reader.n_fallback}
+                if damping is not None:
+                    rec["osem_decode_fallbacks"] = damping._osem_reader.n_fallback
                 if mode == "lockstep":
                     rec["steps_per_s"] = sim.cycles / wall
                     out["lockstep"] = rec
@@ -261,6 +370,10 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, truth):
                 if proc is not None:
                     _stop(proc)
     return out
+
+
+def _pct(x):
+    return f"{100 * x:.2f}%"
 
 
 def main(argv=None):
@@ -274,6 +387,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.child:
         return _child(a.child, a.ns, None, None)
+    from quad_msgs_tools.node_runtime import PeriodicThread  # noqa: F401 -- the suite's clock
     from quad_msgs_tools.ros_testing import unique_domain_id
     domain = a.domain_id if a.domain_id is not None else unique_domain_id(7)
     n_lock = 3000 if a.quick else 10000
@@ -282,16 +396,26 @@ def main(argv=None):
     res = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                        "loadavg_start": os.getloadavg()},
            "settings": {"lockstep_steps": n_lock, "realtime_seconds": rt_s, "law": a.law,
-                        "executor": "events (spin_once loop)", "qos": "reliable, keep_last 1000"}}
+                        "executor": "events (spin_once loop)", "qos": "reliable, keep_last 1000",
+                        "realtime_clock": "node_runtime.PeriodicThread (simulator and pinger)",
+                        "telemetry": TELEMETRY,
+                        "switch_interval_s": sys.getswitchinterval()}}
+    print("[bench_ros] platform floor (no ROS) ...", flush=True)
+    res["platform"] = platform_floor(RATES, min(rt_s, 4.0))
     for setup in ("processes", "single"):
         print(f"[bench_ros] bare ping-pong, {setup} ...", flush=True)
         res.setdefault("bare", {})[setup] = bare(setup, domain, n_lock, rt_s, RATES)
+        res.setdefault("bare_raw", {})[setup] = bare(setup, domain, n_lock, rt_s, (), raw=True)
         print(f"[bench_ros] suite closed loop, {setup} ...", flush=True)
-        res.setdefault("suite", {})[setup] = suite(setup, domain, a.law, n_lock, rt_s, RATES,
-                                                   truth=True)
+        res.setdefault("suite", {})[setup] = suite(setup, domain, a.law, n_lock, rt_s, RATES)
+        res.setdefault("suite_decimated", {})[setup] = suite(
+            setup, domain, a.law, n_lock, rt_s, (), telemetry="decimated")
         b = res["bare"][setup]["lockstep_steps_per_s"]
-        s = res["suite"][setup]["lockstep"]["steps_per_s"]
-        res["suite"][setup]["lockstep_ratio_to_bare"] = s / b
+        for key in ("suite", "suite_decimated"):
+            r = res[key][setup]
+            r["lockstep_ratio_to_bare"] = r["lockstep"]["steps_per_s"] / b
+            r["lockstep_ratio_to_bare_raw"] = (r["lockstep"]["steps_per_s"]
+                                               / res["bare_raw"][setup]["lockstep_steps_per_s"])
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["wall_time_s"] = time.time() - t_start
     targets = {
@@ -305,24 +429,36 @@ def main(argv=None):
     res["targets_met"] = targets
 
     print()
-    print(f"{'':28s}{'processes':>18s}{'single':>18s}")
-    for key, label in (("bare", "bare ping-pong"), ("suite", "suite closed loop")):
-        v = [res[key][s]["lockstep_steps_per_s"] if key == "bare"
+    print(f"{'lockstep steps/s':36s}{'processes':>14s}{'single':>14s}")
+    rows = (("bare ping-pong (message objects)", "bare"),
+            ("bare ping-pong (suite's raw path)", "bare_raw"),
+            ("suite, bring-up telemetry", "suite"),
+            ("suite, telemetry decimated 1/16", "suite_decimated"))
+    for label, key in rows:
+        v = [res[key][s]["lockstep_steps_per_s"] if key.startswith("bare")
              else res[key][s]["lockstep"]["steps_per_s"] for s in ("processes", "single")]
-        print(f"{label + ' steps/s':28s}{v[0]:18.0f}{v[1]:18.0f}")
-    print(f"{'ratio suite/bare':28s}{res['suite']['processes']['lockstep_ratio_to_bare']:18.2f}"
-          f"{res['suite']['single']['lockstep_ratio_to_bare']:18.2f}")
+        print(f"{label:36s}{v[0]:14.0f}{v[1]:14.0f}")
+    for key, label in (("suite", "ratio suite/bare"), ("suite_decimated", "ratio decimated/bare")):
+        print(f"{label:36s}{res[key]['processes']['lockstep_ratio_to_bare']:14.2f}"
+              f"{res[key]['single']['lockstep_ratio_to_bare']:14.2f}")
     print()
-    print(f"{'realtime':10s}{'setup':>11s}{'bare miss':>11s}{'suite p50 ms':>14s}"
-          f"{'p99 ms':>9s}{'suite miss':>12s}")
+    print("realtime: missed (of which clock ticks woken too late), suite latency p50/p99")
+    print(f"{'rate':>7s}{'sleep loop':>12s}{'setup':>11s}{'bare miss':>20s}"
+          f"{'suite miss':>20s}{'p50 ms':>8s}{'p99 ms':>8s}")
     for r in RATES:
+        floor = res["platform"]["sleep_loop"][str(r)]["later_than_period_fraction"]
         for s in ("processes", "single"):
             b = res["bare"][s]["realtime"][str(r)]
             q = res["suite"][s]["realtime"][str(r)]
-            print(f"{r:7d} Hz{s:>11s}{100 * b['missed_fraction']:10.2f}%"
-                  f"{1e3 * (q['latency_p50_s'] or float('nan')):14.3f}"
-                  f"{1e3 * (q['latency_p99_s'] or float('nan')):9.3f}"
-                  f"{100 * q['missed_fraction']:11.2f}%")
+            print(f"{r:4d} Hz{_pct(floor):>12s}{s:>11s}"
+                  f"{_pct(b['missed_fraction']) + ' (' + _pct(b['late_tick_fraction']) + ')':>20s}"
+                  f"{_pct(q['missed_fraction']) + ' (' + _pct(q['late_tick_fraction']) + ')':>20s}"
+                  f"{1e3 * (q['latency_p50_s'] or float('nan')):8.3f}"
+                  f"{1e3 * (q['latency_p99_s'] or float('nan')):8.3f}")
+    bl = res["platform"]["busy_loop"]
+    print(f"busy loop: {bl['gaps_over_1ms_per_s']:.1f} stalls > 1 ms per s, "
+          f"{bl['gaps_over_2ms_per_s']:.1f} > 2 ms, longest {1e3 * bl['gap_max_s']:.1f} ms, "
+          f"{_pct(bl['lost_fraction'])} of the time lost")
     print()
     for k, v in targets.items():
         print(f"target {k:34s} {'met' if v else 'NOT met'}")

@@ -66,7 +66,8 @@
     gain_states_file: gain_states.yaml        # config/ file, read-only
     multimode_design: multimode_design.yaml   # config/ file, read-only
     modal_design: modal_design.yaml           # config/ file, read-only
-    publish_wrench: true
+    publish_wrench: true          # publish damping/wrench (the law's Euler output)
+    wrench_decimation: 1          # publish it for every N-th answered sample (1 = all)
     diagnostics_period_s: 1.0     # s on the node clock
 
 /**/supervisor:

@@ -57,6 +57,7 @@ _READ_ONLY = {
     "multimode_design": ("multimode_design.yaml", "multi-mode law design file"),
     "modal_design": ("modal_design.yaml", "modal law design file"),
     "publish_wrench": (True, "publish damping/wrench"),
+    "wrench_decimation": (1, "publish damping/wrench for every N-th answered sample"),
     "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the node clock"),
 }
 _RUNTIME = {
@@ -102,6 +103,9 @@ class DampingNode(Node):
         self.fs = float(p["sample_rate_hz"])
         if not (_finite(self.fs) and self.fs > 0):
             raise ValueError(f"sample_rate_hz must be a finite number > 0, got {self.fs!r}")
+        if p["wrench_decimation"] < 1:
+            raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
+        self._wrench_every = int(p["wrench_decimation"])
         if switcher is None:
             from .node_laws import build_switcher
             switcher = build_switcher(self.fs, p)
@@ -249,14 +253,15 @@ class DampingNode(Node):
             self.switcher.reset()
         self.last_stamp_ns = ns
         self.samples += 1
-        self._publish(u_out, ns, None if reset else self.switcher.euler_output)
+        self._publish(u_out, ns, None if reset else self.switcher.euler_output,
+                      self.samples % self._wrench_every == 0)
         if len(self._t_rx) < 100_000:
             self._t_rx.append(time.perf_counter() - t0)
 
-    def _publish(self, u, ns, euler):
+    def _publish(self, u, ns, euler, wrench=True):
         # the drive first: it is what the simulator (or the hardware) waits for
         self.pub_drive.publish(self._drive_writer.encode(ns, u))
-        if self.pub_wrench is not None:
+        if wrench and self.pub_wrench is not None:
             e = self._zeros if euler is None else np.asarray(euler, dtype=float)
             if not np.isfinite(e).all():
                 e = self._zeros

@@ -119,6 +119,26 @@ def test_drive_answers_each_sample_with_its_stamp():
                                    -LAW_GAIN["simple"] * ys[-1])
 
 
+def test_wrench_decimation_thins_only_the_wrench():
+    with RosHarness() as h:
+        rig = Rig(h, wrench_decimation=4)
+        ys = np.random.default_rng(1).uniform(-0.1, 0.1, (12, 6))
+        for y in ys:
+            rig.send(y)
+        rig.wait_drives(12)
+        h.spin_until(lambda: len(rig.wrenches) >= 3, 2)
+        h.spin_for(0.2)
+        # every sample answered; the wrench of every 4th answered sample (the 4th, 8th, 12th)
+        assert [qm.stamp_to_ns(m.header.stamp) for m in rig.wrenches] == \
+            [round(k * 1e9 / FS) for k in (3, 7, 11)]
+        np.testing.assert_allclose(qm.wrench_to_array(rig.wrenches[-1]),
+                                   -LAW_GAIN["simple"] * ys[-1])
+    with RosHarness() as h:
+        with pytest.raises(ValueError, match="wrench_decimation"):
+            DampingNode(switcher=FakeSwitcher(), context=h.context,
+                        parameter_overrides=[Parameter("wrench_decimation", value=0)])
+
+
 def test_bad_input_never_crashes_nor_yields_bad_drives():
     with RosHarness() as h:
         rig = Rig(h, output_limit_n=0.05)

@@ -143,3 +143,82 @@ def test_batch_decoder_fast_and_fallback():
     s2, v2, ok2 = dec2.decode([data] * 3)
     assert ok2.all() and dec2.n_fallback == 0
     np.testing.assert_array_equal(v2[0], expect[1])
+
+
+# ------------------------------------------------- per-sample serialized fast path
+
+def _bits(a):
+    return np.asarray(a, dtype=np.float64).view(np.uint64)
+
+
+def test_sample_writer_bytes_decode_as_the_messages_they_stand_for():
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+    from quad_msgs_tools.conventions import euler_channels
+    from quad_msgs_tools.messages import SampleWriter
+    v = np.array([1.5, -2e-9, np.nan, np.inf, 0.0, -0.0])
+    for field in ("position", "effort"):
+        raw = SampleWriter.jointstate(OSEM_NAMES, field).encode(123_456_789_012, v)
+        m = deserialize_message(raw, JointState)
+        assert list(m.name) == list(OSEM_NAMES) and m.header.frame_id == ""
+        assert stamp_to_ns(m.header.stamp) == 123_456_789_012
+        np.testing.assert_array_equal(_bits(getattr(m, field)), _bits(v))
+        assert [len(getattr(m, f)) for f in ("position", "velocity", "effort")] == \
+            [6 if f == field else 0 for f in ("position", "velocity", "effort")]
+    names = euler_channels()
+    w = SampleWriter.jointstate(names)
+    for k in (0, 7):                          # refilled, not appended to
+        t = np.arange(24.0) * (k + 1)
+        m = deserialize_message(w.encode(k, t), JointState)
+        assert list(m.name) == list(names)
+        np.testing.assert_array_equal(m.position, t)
+    e = np.array([1.0, -2.0, 3e-5, 4.0, 5.0, np.pi])
+    mw = deserialize_message(SampleWriter.wrench().encode(2_000_000_003, e), WrenchStamped)
+    np.testing.assert_array_equal(wrench_to_array(mw), e)
+    assert stamp_to_ns(mw.header.stamp) == 2_000_000_003
+    mc = deserialize_message(SampleWriter.clock().encode(5_000_000_007), Clock)
+    assert stamp_to_ns(mc.clock) == 5_000_000_007
+    # the same bytes every time for the same sample (padding zeroed): deterministic bags
+    assert SampleWriter.wrench().encode(1, e) == SampleWriter.wrench().encode(1, e)
+
+
+def test_sample_writer_refuses_what_a_stamp_or_layout_cannot_hold():
+    from quad_msgs_tools.messages import SampleWriter
+    w = SampleWriter.jointstate(OSEM_NAMES)
+    with pytest.raises(MessageError, match="negative"):
+        w.encode(-1, np.zeros(6))
+    with pytest.raises(MessageError, match="overflows"):
+        w.encode(2**31 * 1_000_000_000, np.zeros(6))
+    with pytest.raises(MessageError, match="shape"):
+        w.encode(0, np.zeros(5))
+
+
+def test_jointstate_reader_equals_the_message_object_path():
+    from quad_msgs_tools.messages import JointStateReader, SampleWriter
+    v = np.array([1.5, -2e-9, np.nan, -np.inf, 0.0, -0.0])
+    r = JointStateReader(OSEM_NAMES, "effort")
+    # the suite's own bytes and rclpy's serialization of a message object: fixed offsets
+    for raw in (SampleWriter.jointstate(OSEM_NAMES, "effort").encode(42, v),
+                bytes(serialize_message(array_to_jointstate(v, OSEM_NAMES, "effort",
+                                                            stamp_ns=42)))):
+        ns, y, problem = r.decode(raw)
+        assert (ns, problem) == (42, None)
+        np.testing.assert_array_equal(_bits(y), _bits(v))
+    assert r.n_fallback == 0
+    # another order: decoded by name, same values
+    order = [5, 0, 4, 1, 3, 2]
+    shuffled = _js([OSEM_NAMES[i] for i in order], effort=v[order])
+    shuffled.header.stamp.sec = 3
+    ns, y, problem = r.decode(bytes(serialize_message(shuffled)))
+    assert (ns, problem) == (3_000_000_000, None)
+    np.testing.assert_array_equal(_bits(y), _bits(v))
+    assert r.n_fallback == 1
+    # wrong field, missing or unknown names: the stamp, no values, the reason
+    for msg, match in ((_js(OSEM_NAMES, position=v), "effort has 0 values"),
+                       (_js(OSEM_NAMES[:5], effort=v[:5]), "lacks channel"),
+                       (_js([*OSEM_NAMES[:5], "XX"], effort=v), "lacks channel")):
+        ns, y, problem = r.decode(bytes(serialize_message(msg)))
+        assert ns == 0 and y is None and match in problem
+    # not a JointState at all
+    ns, y, problem = r.decode(b"\x00\x01\x00\x00\x07")
+    assert ns is None and y is None and "not a serialized JointState" in problem

@@ -175,6 +175,7 @@ class SimNode(Node):
         self.cycles = 0
         self.missed = 0
         self.late = 0                    # drives that arrived for an already passed sample
+        self.late_ticks = 0              # realtime: periods the clock woke up too late to serve
         self.bad_drives = 0
         self.started = False
         self.finished = False
@@ -428,6 +429,7 @@ class SimNode(Node):
         if not self._got_reply:
             self.missed += 1
         self._advance()
+        self.late_ticks += late
         for _ in range(late):          # periods the thread slept through: stepped, unpublished
             if self.done:
                 break
@@ -448,6 +450,7 @@ class SimNode(Node):
         behind = int((time.perf_counter() - self._t_start_wall) * self.fs) - self.k
         while behind > 0 and not self.done:
             self.missed += 1
+            self.late_ticks += 1
             self._advance()
             behind -= 1
         if not self.done:
@@ -467,6 +470,7 @@ class SimNode(Node):
         elapsed = (time.perf_counter() - self._t_start_wall) if self._t_start_wall else 0.0
         values = {"cycles": self.cycles, "missed_cycles": self.missed,
                   "late_drives": self.late, "bad_drives": self.bad_drives,
+                  "late_ticks": self.late_ticks,
                   "rate_hz": self.cycles / elapsed if elapsed > 0 else 0.0,
                   "sim_time_s": self.k / self.fs, "mode": self.mode}
         if p50 is not None:

@@ -185,6 +185,10 @@ def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults(clock):
         # skips some: only a loose bound here; bench_ros measures the rates)
         assert len(seen) >= 32
         assert sim.missed >= 128 - len(seen) - 1
+        # the samples stepped without publishing are the late ticks (the last published
+        # sample may still be in flight), and they are counted as misses
+        assert 128 - len(seen) - 1 <= sim.late_ticks <= 128 - len(seen)
+        assert sim.late_ticks <= sim.missed
         stamps = np.array([ns for ns, _ in seen]) * 1e-9
         y = np.array([v for _, v in seen])
         # SD carries the injected 10 Hz fault on top of the plant's decaying state
