@@ -421,7 +421,10 @@ def modal_impulse(cl, i_out, i_in, t):
     lp = lam[pos]
     t = np.asarray(t, float)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
-    if len(t) > 2 and t[0] == 0.0 and np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+    n_t = len(t)
+    if (n_t > 2 and t[0] == 0.0 and dt > 0
+            and abs(t[-1] - dt * (n_t - 1)) <= 1e-9 * t[-1]
+            and abs(t[n_t // 2] - dt * (n_t // 2)) <= 1e-9 * t[-1]):
         # uniform grid from 0: powers of exp(lam dt) by a running product, several
         # times cheaper than one complex exp per sample and mode (same values to ~1e-13)
         E = np.empty((len(t), len(lp)), complex)

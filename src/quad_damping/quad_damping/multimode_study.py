@@ -232,7 +232,7 @@ class _Channel:
                "noise_limit_at_10hz": self.limit}
         kss = cascade.state_space()     # once, for both loops below
         cl = an.siso_closed_loop(self.plant, kss, gain, self.delay)
-        p = cl.poles()
+        p = cl.modal()[0]               # the eigenvectors are needed for the envelope
         mr = float(np.max(p.real))
         if self.delay > 0 and full and mr < 0:
             # stable with and without the delay: a design must not depend on the lag
