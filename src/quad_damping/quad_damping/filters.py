@@ -339,27 +339,32 @@ def zpk_to_ss_cascade(z, p, k):
         blocks.append((chosen, d))
     if nums:
         raise FilterError("internal: could not pair the filter's zeros with its poles")
-    A = np.zeros((0, 0))
-    B = np.zeros((0, 1))
-    C = np.zeros((1, 0))
-    D = np.array([[float(np.real(k))]])
+    ss = []
     for n, d in blocks:
         if d[0] == 0:
             n1, d1 = np.trim_zeros(n, 'f'), np.trim_zeros(d, 'f')
         else:
             n1, d1 = n, d
-        a, b, c, dd = _block_ss(n1, d1)
-        # series: x' = [A 0; b C  a] x + [B; b D] u, y = [dd C, c] x + dd D u
-        na, nb = A.shape[0], a.shape[0]
-        A2 = np.zeros((na + nb, na + nb))
-        A2[:na, :na] = A
-        A2[na:, :na] = b @ C
-        A2[na:, na:] = a
-        B2 = np.vstack([B, b @ D])
-        C2 = np.hstack([dd @ C, c])
-        D2 = dd @ D
-        A, B, C, D = A2, B2, C2, D2
-    return A, B, C, D
+        ss.append(_block_ss(n1, d1))
+    # series connection, filled in place: block j sees the output of blocks < j,
+    #   x_j' = a_j x_j + b_j (C_<j x_<j + D_<j u),  y = dd_j (C_<j x_<j + D_<j u) + c_j x_j
+    N = sum(a.shape[0] for a, _, _, _ in ss)
+    A = np.zeros((N, N))
+    B = np.zeros((N, 1))
+    C = np.zeros((1, N))
+    D = float(np.real(k))
+    o = 0
+    for a, b, c, dd in ss:
+        m = a.shape[0]
+        A[o:o + m, :o] = b * C[:, :o]
+        A[o:o + m, o:o + m] = a
+        B[o:o + m, 0] = b[:, 0] * D
+        g = dd[0, 0]
+        C[0, :o] *= g
+        C[0, o:o + m] = c[0]
+        D = g * D
+        o += m
+    return A, B, C, np.array([[D]])
 
 
 def _check_stable_below_nyquist(z, p, fs, label):
