@@ -843,9 +843,16 @@ def plot_velocity_sweep(result, path):
 
 
 def _channel_cascades(designs, dof):
+    """``{label: (Cascade, gain, partner_law)}`` of the four laws (and the yaw variant)."""
     d = load_design(designs)
-    return {law: (Cascade([FilterModule.from_dict(m) for m in d["designs"][law][dof]["modules"]]),
-                  float(d["designs"][law][dof]["gain"])) for law in MULTIMODE_LAWS}
+    des = d["designs"]
+    out = {law: (Cascade([FilterModule.from_dict(m) for m in des[law][dof]["modules"]]),
+                 float(des[law][dof]["gain"]), law) for law in MULTIMODE_LAWS}
+    var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
+    if var is not None:
+        out["interrupted, generic LP"] = (Cascade([FilterModule.from_dict(m) for m in var["modules"]]),
+                                          float(var["gain"]), "interrupted")
+    return out
 
 
 def plot_open_loops(model, dof, path, designs=None):
@@ -857,11 +864,12 @@ def plot_open_loops(model, dof, path, designs=None):
     f = np.geomspace(0.05, 50, 1500)
     dd = load_design(designs)["designs"]
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.0))
-    for law, (c, g) in _channel_cascades(designs, dof).items():
+    for label, (c, g, law) in _channel_cascades(designs, dof).items():
         plant = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(dd[law], dof))
         L = an.loop_response(plant, c, g, f)
-        a1.loglog(f, np.abs(L), label=law)
-        a2.semilogx(f, np.degrees(np.angle(L)))
+        ls = "--" if label != law else "-"
+        a1.loglog(f, np.abs(L), ls, label=label)
+        a2.semilogx(f, np.degrees(np.angle(L)), ls)
     a1.axhline(1.0, color="k", lw=0.6)
     a1.set_ylabel("|open-loop gain|")
     a1.legend()
@@ -889,11 +897,11 @@ def plot_noise(model, dof, path, designs=None, inputs=None):
     noise10 = an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0]
     lim = float(inputs["targets"]["noise_limits"][dof])
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for law, (c, g) in _channel_cascades(d, dof).items():
+    for label, (c, g, law) in _channel_cascades(d, dof).items():
         P = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(d["designs"][law], dof)).freqresp(f)
         K = g * c.freqresp(f)
         T = np.abs(P[1] * K / (1 + K * P[0]))
-        ax.loglog(f, T, label=law)
+        ax.loglog(f, T, "--" if label != law else "-", label=label)
     # limit on the transmissibility: Table I limit / sensor noise, falling as 1/f^2 above 10 Hz
     fl = f[f >= fn]
     ax.loglog(fl, lim / noise10 * (fn / fl) ** 2, "k--", label="upper limit")
