@@ -126,6 +126,15 @@ class DriveGuard:
                 (self.last_stamp is not None and stamp_s <= self.last_stamp):
             self.counts[GuardIssue.OUT_OF_ORDER] += 1
             return None, [GuardIssue.OUT_OF_ORDER], False
+        if y is not None and not self.stale:
+            # the normal case, decided with one reduction: finite, right shape, fresh
+            y = np.asarray(y, dtype=float)
+            if y.shape == (self.n,) and np.isfinite(y).all():
+                y_used = y.copy()
+                self.last_good = y.copy()
+                self.last_stamp = float(stamp_s)
+                self.last_rx = float(now_s)
+                return y_used, issues, False
         if y is None:
             issues.append(GuardIssue.MALFORMED)
             y_used = self.last_good.copy()
@@ -176,6 +185,11 @@ class DriveGuard:
         """
         issues = []
         u = np.asarray(u, dtype=float)
+        if self._fade_in_start is None and u.shape == (self.n,) and \
+                np.abs(u).max() <= self.output_limit_n:
+            # the normal case: finite (a NaN fails the comparison), in limits, no ramp-in
+            self.last_output = u.copy()
+            return u, issues, False
         reset = False
         if u.shape != (self.n,) or not np.all(np.isfinite(u)):
             issues.append(GuardIssue.NONFINITE_OUTPUT)
