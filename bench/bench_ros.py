@@ -218,13 +218,14 @@ def bare(setup, domain, n_lockstep, rt_seconds, rates, raw=False):
                                 and p.node.count_publishers(f"{ns}/pong") > 0, 30):
                 raise RuntimeError("bare: peer not discovered")
             h.spin_for(0.5)
-            t0 = time.perf_counter()
-            p.start_lockstep()
-            h.spin_until(lambda: p.done, 120)
-            wall = time.perf_counter() - t0
-            out["lockstep_steps_per_s"] = p.k / wall
-            out["lockstep_rtt_p50_s"] = float(np.percentile(p.lat, 50))
-            out["lockstep_rtt_p99_s"] = float(np.percentile(p.lat, 99))
+            if n_lockstep:
+                t0 = time.perf_counter()
+                p.start_lockstep()
+                h.spin_until(lambda: p.done, 120)
+                wall = time.perf_counter() - t0
+                out["lockstep_steps_per_s"] = p.k / wall
+                out["lockstep_rtt_p50_s"] = float(np.percentile(p.lat, 50))
+                out["lockstep_rtt_p99_s"] = float(np.percentile(p.lat, 99))
             out["realtime"] = {}
             for rate in rates:
                 # a fresh pinger per rate on the same topics, the same peer
@@ -297,6 +298,65 @@ def platform_floor(rates, seconds):
     return out
 
 
+# ------------------------------------------------------------ the compute floor
+
+def compute_floor(law, n=5000):
+    """Per-step time of the suite's work without ROS [s]: what a lockstep step costs on
+    top of moving two messages, whatever the stack.
+
+    The same calls the two nodes make per sample, in their order: plant output, osem
+    (+ truth) serialization, decoding, the input guard, the law, the output guard, drive
+    (+ wrench) serialization, decoding, the plant step.
+    """
+    from quad_damping.drive_guard import DriveGuard
+    from quad_damping.node_laws import build_switcher
+    from quad_msgs_tools import messages as qm
+    from quad_msgs_tools.conventions import OSEM_NAMES, euler_channels
+    from quad_plant_sim.sim_node import _build_plant
+    plant = _build_plant(256.0, 0, "quad_aligo.yaml", "quad_osems.yaml")
+    plant.reset()
+    gains = {f"gain.{d}": 1.0 for d in "LTVRPY"}
+    sw = build_switcher(256.0, {"control_law": law, "gain_state": "damping",
+                                "gain_states_file": "gain_states.yaml",
+                                "multimode_design": "multimode_design.yaml",
+                                "modal_design": "modal_design.yaml", **gains})
+    guard = DriveGuard(6, output_limit_n=10.0, stale_timeout_s=0.5, ramp_time_s=5.0)
+    w_osem = qm.SampleWriter.jointstate(OSEM_NAMES)
+    w_truth = qm.SampleWriter.jointstate(euler_channels())
+    w_drive = qm.SampleWriter.jointstate(OSEM_NAMES, "effort")
+    w_wrench = qm.SampleWriter.wrench()
+    r_osem = qm.JointStateReader(OSEM_NAMES)
+    r_drive = qm.JointStateReader(OSEM_NAMES, "effort")
+    parts = {k: 0.0 for k in ("plant", "law", "guards", "messages")}
+    clock = time.perf_counter
+    for k in range(n):
+        t0 = clock()
+        y, truth = plant.output()
+        t1 = clock()
+        raw = w_osem.encode(k, y)
+        w_truth.encode(k, truth)
+        ns, yy, _ = r_osem.decode(raw)
+        t2 = clock()
+        y_used, _, _ = guard.accept(ns * 1e-9, yy, k / 256.0)
+        t3 = clock()
+        u = sw.step(y_used)
+        t4 = clock()
+        u_out, _, _ = guard.output(u, ns * 1e-9)
+        t5 = clock()
+        w_wrench.encode(ns, sw.euler_output)
+        _, u_in, _ = r_drive.decode(w_drive.encode(ns, u_out))
+        t6 = clock()
+        plant.step(u_in)
+        t7 = clock()
+        parts["plant"] += (t1 - t0) + (t7 - t6)
+        parts["messages"] += (t2 - t1) + (t6 - t5)
+        parts["guards"] += (t3 - t2) + (t5 - t4)
+        parts["law"] += t4 - t3
+    out = {f"{k}_s": v / n for k, v in parts.items()}
+    out["total_s"] = sum(parts.values()) / n
+    return out
+
+
 # ------------------------------------------------------------------- the suite
 
 #: Telemetry settings of the suite runs: as in bring-up (config/suite_params.yaml), and
@@ -309,15 +369,18 @@ TELEMETRY = {
 }
 
 
-def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup"):
-    """The suite's closed loop (sim + damping node) for one setup."""
+def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup",
+          realtime_clock="thread"):
+    """The suite's closed loop (sim + damping node) for one setup (no lockstep run if
+    ``n_lockstep`` is 0)."""
     from quad_plant_sim.sim_node import SimNode
     from quad_damping.damping_node import DampingNode
 
     tel = TELEMETRY[telemetry]
-    out = {"law": law, "telemetry": telemetry, **tel}
+    out = {"law": law, "telemetry": telemetry, **tel, "realtime_clock": realtime_clock}
     ns = "/bench_suite"
-    runs = [("lockstep", 256, n_lockstep / 256)] + [("realtime", r, rt_seconds) for r in rates]
+    runs = ([("lockstep", 256, n_lockstep / 256)] if n_lockstep else []) + \
+        [("realtime", r, rt_seconds) for r in rates]
     for mode, rate, duration in runs:
         proc = None
         with _harness(domain) as h:
@@ -343,6 +406,7 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup"
                     "-p", f"duration_s:={duration!r}",
                     "-p", f"publish_truth:={str(tel['publish_truth']).lower()}",
                     "-p", f"truth_decimation:={tel['truth_decimation']}",
+                    "-p", f"realtime_clock:={realtime_clock}",
                     "-p", "lockstep_timeout_s:=1.0", "-p", "start_wait_s:=60.0",
                     "-p", "wait_for_subscribers:=1"])
                 h.add(sim)
@@ -402,14 +466,38 @@ def main(argv=None):
                         "switch_interval_s": sys.getswitchinterval()}}
     print("[bench_ros] platform floor (no ROS) ...", flush=True)
     res["platform"] = platform_floor(RATES, min(rt_s, 4.0))
+    res["compute_floor"] = compute_floor(a.law)
+    rounds = 2 if a.quick else 3
+    res["settings"]["lockstep_rounds"] = rounds
     for setup in ("processes", "single"):
-        print(f"[bench_ros] bare ping-pong, {setup} ...", flush=True)
-        res.setdefault("bare", {})[setup] = bare(setup, domain, n_lock, rt_s, RATES)
-        res.setdefault("bare_raw", {})[setup] = bare(setup, domain, n_lock, rt_s, (), raw=True)
-        print(f"[bench_ros] suite closed loop, {setup} ...", flush=True)
-        res.setdefault("suite", {})[setup] = suite(setup, domain, a.law, n_lock, rt_s, RATES)
-        res.setdefault("suite_decimated", {})[setup] = suite(
-            setup, domain, a.law, n_lock, rt_s, (), telemetry="decimated")
+        # lockstep: bare and suite interleaved, several rounds, medians -- the machine's
+        # speed drifts by 2x within minutes, a single pair of runs can be far off
+        runs = {"bare": [], "bare_raw": [], "suite": [], "suite_decimated": []}
+        for i in range(rounds):
+            print(f"[bench_ros] lockstep {setup}, round {i + 1}/{rounds} ...", flush=True)
+            runs["bare"].append(bare(setup, domain, n_lock, rt_s, ()))
+            runs["bare_raw"].append(bare(setup, domain, n_lock, rt_s, (), raw=True))
+            runs["suite"].append(suite(setup, domain, a.law, n_lock, rt_s, ()))
+            runs["suite_decimated"].append(suite(setup, domain, a.law, n_lock, rt_s, (),
+                                                 telemetry="decimated"))
+        for key, lst in runs.items():
+            if key.startswith("bare"):
+                v = [r["lockstep_steps_per_s"] for r in lst]
+                rec = dict(lst[int(np.argsort(v)[len(v) // 2])])
+                rec["lockstep_steps_per_s"] = float(np.median(v))
+            else:
+                v = [r["lockstep"]["steps_per_s"] for r in lst]
+                rec = dict(lst[int(np.argsort(v)[len(v) // 2])])
+                rec["lockstep"] = dict(rec["lockstep"], steps_per_s=float(np.median(v)))
+            rec["lockstep_rounds_steps_per_s"] = v
+            rec.pop("realtime", None)
+            res.setdefault(key, {})[setup] = rec
+        print(f"[bench_ros] realtime {setup} ...", flush=True)
+        res["bare"][setup]["realtime"] = bare(setup, domain, 0, rt_s, RATES)["realtime"]
+        res["suite"][setup]["realtime"] = suite(setup, domain, a.law, 0, rt_s,
+                                                RATES)["realtime"]
+        res.setdefault("suite_timer_clock", {})[setup] = suite(
+            setup, domain, a.law, 0, rt_s, (512, 1024), realtime_clock="timer")
         b = res["bare"][setup]["lockstep_steps_per_s"]
         for key in ("suite", "suite_decimated"):
             r = res[key][setup]
@@ -441,6 +529,12 @@ def main(argv=None):
     for key, label in (("suite", "ratio suite/bare"), ("suite_decimated", "ratio decimated/bare")):
         print(f"{label:36s}{res[key]['processes']['lockstep_ratio_to_bare']:14.2f}"
               f"{res[key]['single']['lockstep_ratio_to_bare']:14.2f}")
+    cf = res["compute_floor"]
+    print(f"compute per step without ROS ({a.law}): {1e6 * cf['total_s']:.0f} us (plant "
+          f"{1e6 * cf['plant_s']:.0f}, law {1e6 * cf['law_s']:.0f}, guards "
+          f"{1e6 * cf['guards_s']:.0f}, serialization {1e6 * cf['messages_s']:.0f}); "
+          f"bare round trip {1e6 / res['bare']['processes']['lockstep_steps_per_s']:.0f} us "
+          f"(processes), {1e6 / res['bare']['single']['lockstep_steps_per_s']:.0f} us (single)")
     print()
     print("realtime: missed (of which clock ticks woken too late), suite latency p50/p99")
     print(f"{'rate':>7s}{'sleep loop':>12s}{'setup':>11s}{'bare miss':>20s}"
@@ -455,6 +549,10 @@ def main(argv=None):
                   f"{_pct(q['missed_fraction']) + ' (' + _pct(q['late_tick_fraction']) + ')':>20s}"
                   f"{1e3 * (q['latency_p50_s'] or float('nan')):8.3f}"
                   f"{1e3 * (q['latency_p99_s'] or float('nan')):8.3f}")
+    for s_ in ("processes", "single"):
+        t = res["suite_timer_clock"][s_]["realtime"]
+        print(f"suite with realtime_clock=timer, {s_}: missed "
+              + ", ".join(f"{r} Hz {_pct(t[str(r)]['missed_fraction'])}" for r in (512, 1024)))
     bl = res["platform"]["busy_loop"]
     print(f"busy loop: {bl['gaps_over_1ms_per_s']:.1f} stalls > 1 ms per s, "
           f"{bl['gaps_over_2ms_per_s']:.1f} > 2 ms, longest {1e3 * bl['gap_max_s']:.1f} ms, "
