@@ -139,6 +139,20 @@ def test_wrench_decimation_thins_only_the_wrench():
                         parameter_overrides=[Parameter("wrench_decimation", value=0)])
 
 
+def test_bytes_that_are_no_jointstate_are_counted_and_not_answered():
+    with RosHarness() as h:
+        rig = Rig(h)
+        rig.send(np.full(6, 0.01))
+        rig.wait_drives(1)
+        rig.pub.publish(b"\x00\x01\x00\x00\x07")      # raw bytes, no JointState
+        rig.send(np.full(6, 0.02))
+        rig.wait_drives(2)
+        h.spin_for(0.2)
+        assert len(rig.drives) == 2
+        assert rig.node.guard.counts["malformed"] == 1
+        assert "osem unreadable" in rig.node.last_issue[1]
+
+
 def test_bad_input_never_crashes_nor_yields_bad_drives():
     with RosHarness() as h:
         rig = Rig(h, output_limit_n=0.05)
