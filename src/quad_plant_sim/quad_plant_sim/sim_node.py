@@ -7,7 +7,7 @@ lockstep mode also ``/clock``. Subscribes ``drive`` (coil forces, effort [N]).
 Modes (parameter ``mode``, read-only):
 
 ``lockstep``
-    Publish ``osem`` of sample k, then ``/clock`` = k / fs and ``truth``; wait for the
+    Publish ``/clock`` = k / fs, then ``osem``/``truth`` of sample k; wait for the
     ``drive`` stamped k / fs; apply it over [k, k+1) and go on at once. If it has not
     come after ``lockstep_timeout_s`` (wall clock), count a miss and apply the last
     drive. Deterministic, faster than real time. Starts when ``lockstep_peers``
@@ -302,16 +302,16 @@ class SimNode(Node):
         if ch and amp > 0:
             y = np.array(y, dtype=float)
             y[OSEM_NAMES.index(ch)] += amp * math.sin(2 * math.pi * f * k / self.fs)
+        # /clock first: followers' clocks (the recorder's log time, timers) are at k when
+        # the sample arrives (publishing it after osem measured no faster and put the
+        # recorder's log times one sample behind the stamps)
+        if self.pub_clock is not None and k % self.clock_every == 0:
+            self.pub_clock.publish(self._clock_writer.encode(ns))
         raw = self._osem_writer.encode(ns, y)
         self._awaiting = ns
         self._got_reply = False
         self._t_pub = time.perf_counter()
         self.pub_osem.publish(raw)
-        # /clock after osem: the controller answers the sample first and updates its
-        # clock while the simulator waits (its clock only drives timers: stale check,
-        # diagnostics); subscribers see no order between topics anyway
-        if self.pub_clock is not None and k % self.clock_every == 0:
-            self.pub_clock.publish(self._clock_writer.encode(ns))
         if self.publish_truth and k % self.truth_decimation == 0:
             if self._truth_writer is None:
                 names = euler_channels()
