@@ -205,10 +205,12 @@ def test_stale_input_ramps_drives_to_zero_and_says_why():
         assert mags[-1] == 0.0
         stale = [d.status[0] for d in rig.diags if "stale" in d.status[0].message]
         assert stale and stale[0].level == b"\x01" and "no osem" in stale[0].message
-        # data resumes: the law is reset and drives answer again
-        n0 = len(rig.drives)
+        # data resumes: the law is reset and drives answer again (wait for the answer to
+        # that sample: the stale timer keeps publishing zero drives until it is processed)
+        k = rig.k
         rig.send(np.full(6, 1.0))
-        rig.wait_drives(n0 + 1)
+        assert h.spin_until(lambda: any(qm.stamp_to_ns(m.header.stamp) == round(k * 1e9 / FS)
+                                        for m in rig.drives), 5.0)
         assert not rig.node.guard.stale and rig.sw.resets >= 2
 
 
