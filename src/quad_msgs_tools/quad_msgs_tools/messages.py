@@ -76,12 +76,7 @@ def ns_to_stamp(ns, stamp=None):
     -------
     builtin_interfaces.msg.Time
     """
-    ns = int(ns)
-    if ns < 0:
-        raise MessageError(f"negative time {ns} ns cannot be a ROS stamp")
-    sec, nsec = divmod(ns, 1_000_000_000)
-    if sec >= 2**31:
-        raise MessageError(f"time {ns} ns overflows the 32-bit seconds of a ROS stamp")
+    sec, nsec = _stamp_parts(ns)
     if stamp is None:
         from builtin_interfaces.msg import Time
         stamp = Time()
@@ -629,7 +624,7 @@ class JointStateBatchEncoder:
 # ------------------------------------------------- per-sample serialized fast path
 
 def _stamp_parts(stamp_ns):
-    """(sec, nanosec) of a stamp [ns], with the checks of :func:`ns_to_stamp`."""
+    """(sec, nanosec) of a stamp [ns]; negative times and 32-bit second overflow raise MessageError."""
     ns = int(stamp_ns)
     if ns < 0:
         raise MessageError(f"negative time {ns} ns cannot be a ROS stamp")
