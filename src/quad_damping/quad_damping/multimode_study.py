@@ -5,10 +5,11 @@
 * :func:`design_channel` / :func:`design_all` -- one SISO channel per DOF and law: the
   paper's damping law followed by a low-pass of its generic type (complex pole pairs and
   complex zero pairs), gain and low-pass chosen by ``scipy.optimize`` for the shortest
-  settling under ~30 deg phase margin at the top unity-gain crossing and the Table I
-  noise limit at 10 Hz. Design is done per channel on the DOF's symmetry-family plant
-  (as the paper does); every design is then checked with all six loops closed at once
-  on the full model (:func:`evaluate_mimo`).
+  settling under ~30 deg phase margin at the top unity-gain crossing, a modulus margin
+  (min |1 + L|) of 0.5 at every crossing and the Table I noise limit at 10 Hz. Design is
+  done per channel on the DOF's symmetry-family plant (as the paper does), with the
+  partner loop of a coupled family (L/P, T/R) closed; every design is then checked with
+  all six loops closed at once on the full model (:func:`evaluate_mimo`).
 * :func:`write_design` -- saves designs to ``config/multimode_design.yaml`` (below the
   marker line, keeping the hand-written inputs), which :mod:`quad_damping.laws` loads.
 * :func:`plot_velocity_sweep`, :func:`plot_open_loops`, :func:`plot_noise` -- Figs. 7-9.
