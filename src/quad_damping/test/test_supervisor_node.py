@@ -123,7 +123,9 @@ def test_requests_and_refusals(tmp_path):
         # the damping node refused the DAMPED gain state: counted, retried, not applied
         h.spin_for(0.2)
         send_block(h, pub, 2.0, np.zeros((t.size, 6)))
-        assert sup.param_failures >= 1
+        # the refusal comes back through the parameter service: wait for it, not a
+        # fixed time
+        assert h.spin_until(lambda: sup.param_failures >= 1, 5), sup.param_failures
         assert damp.get_parameter("gain_state").value == "damping"
 
 
