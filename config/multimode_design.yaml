@@ -75,6 +75,9 @@ design_inputs:
                                   #   (the paper's ~30 deg, applied to all crossings, not only
                                   #   the top one; design choice)
     mm_weight: 25.0               # penalty per (relative modulus-margin deficit)^2
+    coupled_passes: 2             # count, passes over the coupled families L/P and T/R: 1 =
+                                  #   partner closed by its velocity stand-in only, 2 = then
+                                  #   re-optimised with the partner's multi-mode design closed
     noise_weight: 20.0            # penalty per decade^2 above the noise limit
 
   # Velocity damping baseline (Fig. 7): an ideal derivative rolled off by one real pole so

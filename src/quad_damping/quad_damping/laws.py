@@ -175,13 +175,20 @@ def law_cascade(law, dof, design=None):
             f"no design for law {law!r}, DOF {dof}; run `quad-design multimode --dof all --write`")
     entry = designs[law][dof]
     try:
-        cascade = Cascade([FilterModule.from_dict(m) for m in entry["modules"]])
-        gain = float(entry["gain"])
+        cascade, gain = entry_cascade(entry)
     except (KeyError, TypeError, FilterError) as exc:
         raise ControllerError(f"design {law}/{dof} is malformed: {exc}") from None
     if not math.isfinite(gain):
         raise ControllerError(f"design {law}/{dof}: gain must be finite")
     return cascade, gain
+
+
+def entry_cascade(entry):
+    """``(Cascade, gain)`` of one saved channel design (``{"modules": [...], "gain": g}``).
+
+    Raises KeyError, TypeError or FilterError for a malformed entry.
+    """
+    return Cascade([FilterModule.from_dict(m) for m in entry["modules"]]), float(entry["gain"])
 
 
 class Controller:

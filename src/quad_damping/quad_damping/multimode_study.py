@@ -29,7 +29,7 @@ from quad_msgs_tools.paths import config_path
 
 from . import analysis as an
 from .filters import Cascade, FilterModule
-from .laws import DESIGN_FILE, MULTIMODE_LAWS, load_design
+from .laws import DESIGN_FILE, MULTIMODE_LAWS, entry_cascade, load_design
 
 __all__ = [
     "load_inputs", "law_module", "lowpass_module", "velocity_module", "velocity_sweep",
@@ -466,9 +466,8 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     vel_designs = _velocity_designs(model, stand_ins, inputs)
     # independent jobs: per law, each coupled family (L/P, T/R) and each single DOF;
     # the families (two passes) first, so the workers finish together
-    groups = [g for g in (("L", "P"), ("T", "R"), ("V",), ("Y",))]
     jobs = []
-    for g in groups:
+    for g in (("L", "P"), ("T", "R"), ("V",), ("Y",)):
         sub = [d for d in g if d in dofs]
         if sub:
             jobs += [(law, sub, inputs, dict(saved.get(law, {})), vel_designs) for law in laws]
@@ -541,7 +540,7 @@ def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
     noise = an.euler_sensor_noise_asd([fn])[:, 0]
     out = {}
 
-    def partner_of(dof, first_pass):
+    def partner_of(dof):
         e = PARTNER.get(dof)
         if e is None:
             return None
@@ -553,18 +552,18 @@ def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
             de = vel_designs.get(e)     # first pass of L and T: velocity stand-in
         return _closed_dict(e, de)
 
-    def one(dof, first_pass, warm=None):
+    def one(dof, warm=None):
         i = DOFS.index(dof)
-        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof, first_pass))
+        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof))
         return design_channel(model, law, dof, inputs, noise[i], ch, warm=warm)
 
     for dof in [d for d in ("V", "Y", "L", "T", "P", "R") if d in dofs]:
-        out[dof] = one(dof, True)
+        out[dof] = one(dof)
     passes = int(inputs["optimiser"].get("coupled_passes", 2))
     coupled = [d for d in ("L", "T", "P", "R") if d in dofs]
     for _ in range(passes - 1):
         for dof in coupled:
-            out[dof] = one(dof, False, warm=out[dof])
+            out[dof] = one(dof, warm=out[dof])
     if law == "interrupted" and "Y" in dofs:
         i = DOFS.index("Y")
         out[GENERIC_LP_VARIANT] = design_channel(
@@ -573,17 +572,15 @@ def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
     # the saved metrics are those of the final loop: partner closed with its final design
     for dof in coupled:
         i = DOFS.index(dof)
-        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof, False))
-        e = out[dof]
-        out[dof]["metrics"] = _clean(ch.evaluate(
-            Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"])))
+        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof))
+        out[dof]["metrics"] = _clean(ch.evaluate(*entry_cascade(out[dof])))
     return out
 
 
 def _closed_dict(dof, design):
     if design is None:
         return None
-    return {dof: (Cascade([FilterModule.from_dict(m) for m in design["modules"]]), float(design["gain"]))}
+    return {dof: entry_cascade(design)}
 
 
 # ------------------------------------------------------------------------- MIMO evaluation
@@ -613,7 +610,7 @@ def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, d
     for d in DOFS:
         e = law_designs.get(d)
         if e:
-            chans[d] = (Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"]))
+            chans[d] = entry_cascade(e)
     cl = an.mimo_closed_loop(model, chans, geometry=geometry,
                              delay_s=float(inputs["targets"].get("loop_delay_s", 0.0)))
     st, mr = an.stability(cl)
@@ -653,7 +650,7 @@ def evaluate_channel(model, law, dof, design=None, inputs=None):
     fn = float(inputs["targets"]["noise_frequency_hz"])
     ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
                   closed=_inner_closed(d["designs"][law], dof))
-    return _clean(ch.evaluate(Cascade([FilterModule.from_dict(m) for m in e["modules"]]), float(e["gain"])))
+    return _clean(ch.evaluate(*entry_cascade(e)))
 
 
 # ------------------------------------------------------------------------------- file I/O
@@ -742,8 +739,7 @@ def _variant_entry(model, dof, var, des, inputs, laws, mimo):
     fn = float(inputs["targets"]["noise_frequency_hz"])
     ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
                   closed=_inner_closed(des["interrupted"], dof))
-    siso = _clean(ch.evaluate(Cascade([FilterModule.from_dict(m) for m in var["modules"]]),
-                              float(var["gain"])))
+    siso = _clean(ch.evaluate(*entry_cascade(var)))
     e = {k: siso[k] for k in ("settling_time_s", "decay_time_s", "phase_margin_deg",
                               "modulus_margin", "noise_at_10hz", "noise_limit_at_10hz")}
     e["gain"] = var["gain"]
@@ -847,12 +843,10 @@ def _channel_cascades(designs, dof):
     """``{label: (Cascade, gain, partner_law)}`` of the four laws (and the yaw variant)."""
     d = load_design(designs)
     des = d["designs"]
-    out = {law: (Cascade([FilterModule.from_dict(m) for m in des[law][dof]["modules"]]),
-                 float(des[law][dof]["gain"]), law) for law in MULTIMODE_LAWS}
+    out = {law: (*entry_cascade(des[law][dof]), law) for law in MULTIMODE_LAWS}
     var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
     if var is not None:
-        out["interrupted, generic LP"] = (Cascade([FilterModule.from_dict(m) for m in var["modules"]]),
-                                          float(var["gain"]), "interrupted")
+        out["interrupted, generic LP"] = (*entry_cascade(var), "interrupted")
     return out
 
 
@@ -946,7 +940,7 @@ def damped_multipliers(model=None, designs=None, slowdown=1.25, grid=DAMPED_GRID
         allowed = []
         for law in MULTIMODE_LAWS:
             e = des[law][dof]
-            c = Cascade([FilterModule.from_dict(x) for x in e["modules"]])
+            c = entry_cascade(e)[0]
             ch = _Channel(model, dof, inputs, noise[DOFS.index(dof)], closed=_inner_closed(des[law], dof))
             base = ch.evaluate(c, e["gain"])["settling_time_s"]
             if not math.isfinite(base):
