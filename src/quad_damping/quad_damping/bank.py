@@ -29,6 +29,7 @@ import numpy as np
 import scipy.signal as sig
 
 from quad_msgs_tools.conventions import DOFS
+from quad_msgs_tools.messages import all_finite
 
 from .filters import FilterError, SosFilter
 
@@ -196,6 +197,7 @@ class FilterBank:
         self.euler_output = np.zeros(6)
         self.coil_output = np.zeros(6)
         self.faults = np.zeros(6, dtype=bool)
+        self._faulted = False       # faults may have a True (saves a reduction per sample)
         self.saturated = np.zeros(6, dtype=bool)
         self.fault_count = np.zeros(6, dtype=int)
 
@@ -384,14 +386,14 @@ class FilterBank:
         y = np.asarray(y, dtype=float)
         if y.shape != (6,):
             raise BankError(f"input must have 6 OSEM readings, got shape {y.shape}")
-        finite = np.isfinite(y)
-        if finite.all():
+        if all_finite(y):
             u = self.sensing @ y
             v = self._core.step(u)
             if self._fade_core is not None:
                 v = self._fade(v, self._fade_core.step(u))
             bad = None
         else:
+            finite = np.isfinite(y)
             bad = (self._uses & ~finite[None, :]).any(axis=1)
             u = self.sensing @ np.where(finite, y, 0.0)
             u[bad] = np.nan
@@ -410,9 +412,11 @@ class FilterBank:
         if bad is not None:
             e = np.where(bad, self._last_good, e)
             self.faults = bad
+            self._faulted = True
             self.fault_count += bad
-        elif self.faults.any():
+        elif self._faulted:
             self.faults = np.zeros(6, dtype=bool)
+            self._faulted = False
         self._last_good = e
         self.euler_output = e
         c = self.actuation @ e

@@ -41,7 +41,8 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_runtime import event_qos, publish_status, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
+                                          sample_qos)
 
 from .drive_guard import DriveGuard, GuardIssue
 
@@ -125,6 +126,9 @@ class DampingNode(Node):
         self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos)
         self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos)
                            if p["publish_wrench"] else None)
+        # per-sample bytes go straight to the handles (node_runtime.raw_publish)
+        self._send_drive = raw_publish(self.pub_drive)
+        self._send_wrench = None if self.pub_wrench is None else raw_publish(self.pub_wrench)
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         # raw: the osem CDR bytes are read at fixed offsets (qm.JointStateReader); a
@@ -260,12 +264,12 @@ class DampingNode(Node):
 
     def _publish(self, u, ns, euler, wrench=True):
         # the drive first: it is what the simulator (or the hardware) waits for
-        self.pub_drive.publish(self._drive_writer.encode(ns, u))
+        self._send_drive(self._drive_writer.encode(ns, u))
         if wrench and self.pub_wrench is not None:
             e = self._zeros if euler is None else np.asarray(euler, dtype=float)
-            if not np.isfinite(e).all():
+            if e.shape != (6,) or not qm.all_finite(e):
                 e = self._zeros
-            self.pub_wrench.publish(self._wrench_writer.encode(ns, e))
+            self._send_wrench(self._wrench_writer.encode(ns, e))
 
     def _check_stale(self):
         now = self._clock.now().nanoseconds * 1e-9

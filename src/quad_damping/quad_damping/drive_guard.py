@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from quad_msgs_tools.messages import all_finite
+
 __all__ = ["DriveGuard", "GuardIssue"]
 
 
@@ -129,7 +131,7 @@ class DriveGuard:
         if y is not None and not self.stale:
             # the normal case, decided with one reduction: finite, right shape, fresh
             y = np.asarray(y, dtype=float)
-            if y.shape == (self.n,) and np.isfinite(y).all():
+            if y.shape == (self.n,) and all_finite(y):
                 y_used = y.copy()
                 self.last_good = y.copy()
                 self.last_stamp = float(stamp_s)

@@ -25,7 +25,7 @@ __all__ = [
     "array_to_wrench", "string_to_json", "json_to_string", "nonfinite_channels",
     "stamp_to_ns", "stamp_to_sec", "ns_to_stamp", "sec_to_stamp", "diagnostic_status",
     "diagnostic_array", "diagnostic_values", "JointStateBatchDecoder", "JointStateBatchEncoder",
-    "WRENCH_FIELDS", "SampleWriter", "JointStateReader",
+    "WRENCH_FIELDS", "SampleWriter", "JointStateReader", "all_finite",
 ]
 
 #: Order of the six numbers of a WrenchStamped as an array: force x, y, z [N], torque
@@ -200,6 +200,21 @@ def array_to_jointstate(values, names, field="position", stamp_ns=None, msg=None
     if stamp_ns is not None:
         ns_to_stamp(stamp_ns, msg.header.stamp)
     return msg
+
+
+def all_finite(v):
+    """True when every element of a 1-D float64 array is finite.
+
+    One dot product decides the common case (a finite ``v . v`` has no NaN or Inf in
+    it); only when it is not finite -- a bad value, or a huge one whose square
+    overflows -- are the elements checked one by one. ~0.5 us against ~1.8 us for
+    ``np.isfinite(v).all()`` on 6 values, measured here, and the same answer.
+
+    Parameters
+    ----------
+    v : numpy.ndarray, shape (n,), float64
+    """
+    return math.isfinite(v.dot(v)) or bool(np.isfinite(v).all())
 
 
 def nonfinite_channels(values, names):
@@ -623,6 +638,9 @@ class JointStateBatchEncoder:
 
 # ------------------------------------------------- per-sample serialized fast path
 
+_MAX_STAMP_NS = 2**31 * 1_000_000_000     # first time whose seconds overflow int32
+
+
 def _stamp_parts(stamp_ns):
     """(sec, nanosec) of a stamp [ns]; negative times and 32-bit second overflow raise MessageError."""
     ns = int(stamp_ns)
@@ -694,7 +712,10 @@ class SampleWriter:
         bytes
             Ready for ``Publisher.publish``.
         """
-        sec, nsec = _stamp_parts(stamp_ns)
+        if type(stamp_ns) is int and 0 <= stamp_ns < _MAX_STAMP_NS:
+            sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        else:
+            sec, nsec = _stamp_parts(stamp_ns)
         struct.pack_into("<iI", self._buf, self._stamp_offset, sec, nsec)
         if self.n:
             v = np.asarray(values, dtype=np.float64)
@@ -752,6 +773,12 @@ class JointStateReader:
                 segs.append([a, b])
         self._segments = [(a, b, tmpl[a:b]) for a, b in segs]
         self._head = tmpl[0:2]
+        # The suite's writers send the template's bytes exactly (padding zeroed): for
+        # them two comparisons replace the segment walk.
+        self._v_end = self._off + 8 * self._n
+        self._pre = tmpl[:4]
+        self._mid = tmpl[12:self._off]
+        self._tail = tmpl[self._v_end:]
         self.n_fallback = 0      # messages that took the per-message rclpy path
 
     def decode(self, raw):
@@ -767,8 +794,10 @@ class JointStateReader:
             Why ``values`` (or the stamp) is None, as :class:`MessageError` words it.
         """
         # rclpy's own serialize_message pads the buffer; DDS delivers the exact length
-        if 0 <= len(raw) - self._len <= 8 and raw[0:2] == self._head and all(
-                raw[a:b] == s for a, b, s in self._segments):
+        if (len(raw) == self._len and raw[12:self._off] == self._mid
+                and raw[self._v_end:] == self._tail and raw[:4] == self._pre) or (
+                0 <= len(raw) - self._len <= 8 and raw[0:2] == self._head and all(
+                    raw[a:b] == s for a, b, s in self._segments)):
             sec, nsec = struct.unpack_from("<iI", raw, 4)
             values = np.frombuffer(raw, dtype="<f8", count=self._n, offset=self._off).copy()
             return sec * 1_000_000_000 + nsec, values, None

@@ -30,7 +30,7 @@ __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
-    "publish_status",
+    "publish_status", "raw_publish",
 ]
 
 def publish_status(node, publisher, status):
@@ -45,6 +45,28 @@ def publish_status(node, publisher, status):
                                            max(0, node.get_clock().now().nanoseconds)))
     except Exception:  # noqa: BLE001 -- context going down at shutdown
         pass
+
+
+def raw_publish(publisher):
+    """The publish function for serialized bytes of ``publisher``, without the per-call
+    checks of ``Publisher.publish``.
+
+    ``Publisher.publish(bytes)`` enters the handle's context and tests the argument's
+    type on every call (~0.7 us of a ~5 us publish, measured here); the per-sample
+    writers always hand over ``bytes`` of the right type, so they call the handle's
+    ``publish_raw`` directly. A publisher that has been destroyed raises from it as
+    it would from ``publish``. Anything but ``bytes`` raises ``TypeError``.
+
+    Parameters
+    ----------
+    publisher : rclpy.publisher.Publisher
+
+    Returns
+    -------
+    callable
+        ``f(data: bytes) -> None``.
+    """
+    return publisher.handle.publish_raw
 
 
 #: Executor kinds accepted by :func:`make_executor`.

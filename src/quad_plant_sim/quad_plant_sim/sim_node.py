@@ -45,8 +45,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels
-from quad_msgs_tools.node_runtime import (PeriodicThread, event_qos, publish_status, run_nodes_main,
-                                          sample_qos)
+from quad_msgs_tools.node_runtime import (PeriodicThread, event_qos, publish_status, raw_publish,
+                                          run_nodes_main, sample_qos)
 from quad_plant_sim.scenario import KickSchedule, parse_kick
 
 __all__ = ["SimNode", "main", "MODES"]
@@ -155,6 +155,10 @@ class SimNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         self.pub_clock = (self.create_publisher(Clock, TOPICS["clock"], qos)
                           if self.mode == "lockstep" else None)
+        # per-sample bytes go straight to the handles (node_runtime.raw_publish)
+        self._send_osem = raw_publish(self.pub_osem)
+        self._send_truth = raw_publish(self.pub_truth)
+        self._send_clock = None if self.pub_clock is None else raw_publish(self.pub_clock)
         # raw: the drive's CDR bytes are read at fixed offsets (qm.JointStateReader),
         # not converted into a message object per sample
         self.sub_drive = self.create_subscription(JointState, TOPICS["drive"],
@@ -306,12 +310,12 @@ class SimNode(Node):
         # the sample arrives (publishing it after osem measured no faster and put the
         # recorder's log times one sample behind the stamps)
         if self.pub_clock is not None and k % self.clock_every == 0:
-            self.pub_clock.publish(self._clock_writer.encode(ns))
+            self._send_clock(self._clock_writer.encode(ns))
         raw = self._osem_writer.encode(ns, y)
         self._awaiting = ns
         self._got_reply = False
         self._t_pub = time.perf_counter()
-        self.pub_osem.publish(raw)
+        self._send_osem(raw)
         if self.publish_truth and k % self.truth_decimation == 0:
             if self._truth_writer is None:
                 names = euler_channels()
@@ -319,7 +323,7 @@ class SimNode(Node):
                     names = list(getattr(self.plant, "truth_names", None) or
                                  getattr(self.plant.model, "dof_names"))
                 self._truth_writer = qm.SampleWriter.jointstate(names, "position")
-            self.pub_truth.publish(self._truth_writer.encode(ns, truth))
+            self._send_truth(self._truth_writer.encode(ns, truth))
 
     def _advance(self):
         """Apply ``self.u`` over [k, k+1) and move to k + 1."""
@@ -357,7 +361,7 @@ class SimNode(Node):
             self.bad_drives += 1
             self._warn_once("bad_drive", f"ignoring a malformed drive: {problem}")
             return
-        if not np.isfinite(u).all():
+        if not qm.all_finite(u):
             self.bad_drives += 1
             self._warn_once("nonfinite_drive", "ignoring a drive with non-finite values")
             return

@@ -32,6 +32,8 @@ impulse response (the ZOH discretisation is exact for the free motion). ``'step'
 a force (or torque) [N, N m] held from sample ``k`` on until :meth:`clear_steps`.
 """
 
+import math
+
 import numpy as np
 
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, suspoint_channels
@@ -43,6 +45,17 @@ __all__ = ["PlantSimulator", "KICK_KINDS", "OSEM_REFERENCES"]
 KICK_KINDS = ("impulse", "step")
 #: What the OSEM readings are referred to.
 OSEM_REFERENCES = ("cage", "inertial")
+
+_ONES6 = np.ones(6)
+
+
+def _rows_times(V, M):
+    """``V @ M.T`` for V (m, j) and M (i, j), summed over j in order [same units as the
+    product]: row r is bit-identical for any m (a BLAS product may block differently)."""
+    out = V[:, :1] * M[:, 0]
+    for j in range(1, M.shape[1]):
+        out = out + V[:, j:j + 1] * M[:, j]
+    return out
 
 
 def _finite_scale(value, what):
@@ -123,7 +136,7 @@ class PlantSimulator:
         forces = list(model.dof_names)
         sp = suspoint_channels()
         top = model.stages[0]
-        self._top = [forces.index(f"{top}.{d}") for d in DOFS]
+        self._top = np.array([forces.index(f"{top}.{d}") for d in DOFS], dtype=np.intp)
         self.force_names = forces
         disc = model.discretize(fs, inputs=forces + sp, outputs=forces)
         cont = model.state_space(inputs=forces + sp, outputs=forces)
@@ -200,11 +213,13 @@ class PlantSimulator:
         self.k = 0
         self._step_force = np.zeros(len(self.force_names))
         self._b_step = np.zeros(self.nx)
+        self._has_step = False
         for g in self._gen_osem + self._gen_sp:
             g.reset()
         self._buf_osem = np.zeros((0, 6))
         self._buf_sp = np.zeros((0, 6))
         self._buf_pos = 0
+        self._dist = None
         self._noise_now()  # synthesise the first segments now, not in the first sample
         self._x = np.zeros(self.nx) if state is None else x
         self._pending_init = state is None
@@ -250,6 +265,7 @@ class PlantSimulator:
     @ground.setter
     def ground(self, value):
         self._ground = _flag(value, "ground")
+        self._dist = None
 
     @property
     def sensor_noise(self):
@@ -259,6 +275,7 @@ class PlantSimulator:
     @sensor_noise.setter
     def sensor_noise(self, value):
         self._sensor_noise = _flag(value, "sensor_noise")
+        self._dist = None
 
     @property
     def ground_scale(self):
@@ -268,6 +285,7 @@ class PlantSimulator:
     @ground_scale.setter
     def ground_scale(self, value):
         self._ground_scale = _finite_scale(value, "ground_scale")
+        self._dist = None
 
     @property
     def sensor_noise_scale(self):
@@ -277,6 +295,7 @@ class PlantSimulator:
     @sensor_noise_scale.setter
     def sensor_noise_scale(self, value):
         self._noise_scale = _finite_scale(value, "sensor_noise_scale")
+        self._dist = None
 
     def set_disturbance(self, ground=None, sensor_noise=None, ground_scale=None,
                         sensor_noise_scale=None):
@@ -299,6 +318,7 @@ class PlantSimulator:
             new["_noise_scale"] = _finite_scale(sensor_noise_scale, "sensor_noise_scale")
         for k, v in new.items():
             setattr(self, k, v)
+        self._dist = None
 
     def _noise_now(self):
         """Raw (unscaled) OSEM noise and ground motion of sample k, each (6,)."""
@@ -307,12 +327,37 @@ class PlantSimulator:
             self._buf_osem = np.stack([g.next(b) for g in self._gen_osem], axis=1)
             self._buf_sp = np.stack([g.next(b) for g in self._gen_sp], axis=1)
             self._buf_pos = 0
+            self._dist = None
         i = self._buf_pos
         return self._buf_osem[i], self._buf_sp[i]
 
     def _ground_now(self, raw_sp):
         g = self._ground_scale if self._ground else 0.0
         return raw_sp * g
+
+    def _disturbance_now(self):
+        """Index of sample k in the noise block and the block's disturbance terms.
+
+        The ground and noise enter linearly, so their contributions to the truth, the
+        readings and the next state are computed once per noise block (and again after
+        a disturbance change), not per sample: ``truth_d = D_sp sp``, ``y_d = -T_cage sp
+        + s n`` and ``x_d = B_sp sp``, each (block, n). Summed column by column in a fixed
+        order, so the bits do not depend on the block length.
+        """
+        d = self._dist
+        if d is not None and self._buf_pos < d[1].shape[0]:
+            return self._buf_pos, d
+        self._noise_now()
+        d = self._dist
+        if d is None:
+            sp = self._ground_now(self._buf_sp)
+            y = np.zeros((sp.shape[0], 6))
+            if self.osem_reference == "cage":
+                y = y - _rows_times(sp, self._T_cage)
+            if self._sensor_noise and self._noise_scale:
+                y = y + self._noise_scale * self._buf_osem
+            d = self._dist = (_rows_times(sp, self._D_sp), y, _rows_times(sp, self._B_sp))
+        return self._buf_pos, d
 
     # --------------------------------------------------------------- sample
     def output(self):
@@ -326,21 +371,18 @@ class PlantSimulator:
             Every stage's Euler displacement ``M0.L ... L3.Y`` [m, rad].
         """
         self._ensure_init()
-        raw_n, raw_sp = self._noise_now()
-        sp = self._ground_now(raw_sp)
-        truth = self._C @ self._x + self._D_sp @ sp
-        y = self._T @ truth[self._top]
-        if self.osem_reference == "cage":
-            y = y - self._T_cage @ sp
-        if self._sensor_noise and self._noise_scale:
-            y = y + self._noise_scale * raw_n
-        return y, truth
+        i, (truth_d, y_d, _) = self._disturbance_now()
+        truth = self._C @ self._x + truth_d[i]
+        return self._T @ truth[self._top] + y_d[i], truth
 
     def suspoint(self):
         """Suspension-point displacement of sample ``k`` (6,) [m, rad], as applied."""
         return self._ground_now(self._noise_now()[1])
 
     def _check_drive(self, coil_forces):
+        if type(coil_forces) is np.ndarray and coil_forces.shape == (6,) and \
+                coil_forces.dtype == np.float64 and math.isfinite(coil_forces.dot(_ONES6)):
+            return coil_forces   # the common case in one reduction: a finite sum has no NaN/Inf
         try:
             u = np.asarray(coil_forces, dtype=float)
         except (TypeError, ValueError):
@@ -368,8 +410,11 @@ class PlantSimulator:
         """
         u = self._check_drive(coil_forces)
         self._ensure_init()
-        sp = self._ground_now(self._noise_now()[1])
-        self._x = self._A @ self._x + self._B_coil @ u + self._B_sp @ sp + self._b_step
+        i, (_, _, x_d) = self._disturbance_now()
+        x = self._A @ self._x + self._B_coil @ u + x_d[i]
+        if self._has_step:          # adding the zero vector would change no bit
+            x += self._b_step
+        self._x = x
         self.k += 1
         self._buf_pos += 1
 
@@ -416,11 +461,13 @@ class PlantSimulator:
         else:
             self._step_force[i] += s
             self._b_step = self._B_force @ self._step_force
+            self._has_step = True
 
     def clear_steps(self):
         """Remove all step forces (from the current sample on)."""
         self._step_force[:] = 0.0
         self._b_step = np.zeros(self.nx)
+        self._has_step = False
 
     # ---------------------------------------------------------- block helpers
     def run_block(self, coil_forces):
