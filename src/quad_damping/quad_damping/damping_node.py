@@ -30,6 +30,7 @@ messages and parameters.
 
 import math
 import time
+from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -149,7 +150,7 @@ class DampingNode(Node):
         self.last_stamp_ns = None
         self.switches = 0
         self._prev_counts = {}
-        self._t_rx = []                   # compute time per sample [s], bounded below
+        self._t_rx = deque(maxlen=4096)   # compute time of the most recent samples [s]
         period = max(0.01, min(0.1, p["stale_timeout_s"] / 5))
         self._stale_timer = self.create_timer(period, self._check_stale)
         self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),
@@ -259,8 +260,7 @@ class DampingNode(Node):
         self.samples += 1
         self._publish(u_out, ns, None if reset else self.switcher.euler_output,
                       self.samples % self._wrench_every == 0)
-        if len(self._t_rx) < 100_000:
-            self._t_rx.append(time.perf_counter() - t0)
+        self._t_rx.append(time.perf_counter() - t0)
 
     def _publish(self, u, ns, euler, wrench=True):
         # the drive first: it is what the simulator (or the hardware) waits for
@@ -295,7 +295,7 @@ class DampingNode(Node):
                   "switches": self.switches, "stale": self.guard.stale}
         values.update({k: counts[k] for k in GuardIssue.ALL})
         if self._t_rx:
-            a = np.asarray(self._t_rx)
+            a = np.fromiter(self._t_rx, float)
             values["compute_p50_s"] = float(np.percentile(a, 50))
             values["compute_max_s"] = float(a.max())
         fresh = {k for k in GuardIssue.ALL

@@ -27,6 +27,7 @@ Parameters: ``sample_rate_hz``, ``mode``, ``seed``, ``suspension_config``,
 """
 
 import contextlib
+import itertools
 import math
 import threading
 import time
@@ -188,6 +189,9 @@ class SimNode(Node):
         self._got_reply = True
         self._t_pub = 0.0                # wall time the current sample was published
         self.latencies = deque(maxlen=200_000)   # osem publish -> drive receive [s]
+        # realtime: publish times of the last samples, so that a drive arriving after
+        # the next tick still has its latency counted (late ones are the tail)
+        self._t_pub_of = {}
         self._t_start_wall = None
         self._t_created = time.monotonic()
         self._t_ready = None
@@ -315,6 +319,10 @@ class SimNode(Node):
         self._awaiting = ns
         self._got_reply = False
         self._t_pub = time.perf_counter()
+        if self.mode == "realtime":
+            self._t_pub_of[ns] = self._t_pub
+            if len(self._t_pub_of) > 256:
+                del self._t_pub_of[next(iter(self._t_pub_of))]
         self._send_osem(raw)
         if self.publish_truth and k % self.truth_decimation == 0:
             if self._truth_writer is None:
@@ -369,9 +377,14 @@ class SimNode(Node):
             self.late += 1
             if self.mode == "realtime":
                 self.u = u       # realtime: the latest drive is applied whatever its stamp
+                t_pub = self._t_pub_of.pop(ns, None)
+                if t_pub is not None:
+                    self.latencies.append(t_rx - t_pub)
             return
         self._got_reply = True
         self.latencies.append(t_rx - self._t_pub)
+        if self.mode == "realtime":
+            self._t_pub_of.pop(ns, None)
         self.u = u
         if self.mode == "lockstep" and not self.done:
             self._advance()
@@ -464,16 +477,23 @@ class SimNode(Node):
             self._publish_sample()
 
     # ------------------------------------------------------------ diagnostics
-    def latency_stats(self):
-        """p50, p99 and max of the osem-to-drive latency [s] (None when no data)."""
+    def latency_stats(self, last=None):
+        """p50, p99 and max of the osem-to-drive latency [s] (None when no data).
+
+        Every answered sample counts, in realtime also the drives that came after the
+        next tick (the run's last 200 000 samples; ``last``: only the most recent ones).
+        """
         if not self.latencies:
             return None, None, None
-        a = np.fromiter(self.latencies, float)
+        src = self.latencies if last is None else itertools.islice(reversed(self.latencies),
+                                                                  int(last))
+        a = np.fromiter(src, float)
         return float(np.percentile(a, 50)), float(np.percentile(a, 99)), float(a.max())
 
     def publish_diagnostics(self):
-        """Publish this node's DiagnosticStatus on /diagnostics."""
-        p50, p99, mx = self.latency_stats()
+        """Publish this node's DiagnosticStatus on /diagnostics (latency of the last
+        4096 samples: the whole run's would cost milliseconds per report)."""
+        p50, p99, mx = self.latency_stats(last=4096)
         elapsed = (time.perf_counter() - self._t_start_wall) if self._t_start_wall else 0.0
         values = {"cycles": self.cycles, "missed_cycles": self.missed,
                   "late_drives": self.late, "bad_drives": self.bad_drives,
