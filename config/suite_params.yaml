@@ -68,7 +68,7 @@
     modal_design: modal_design.yaml           # config/ file, read-only
     publish_wrench: true          # publish damping/wrench (the law's Euler output)
     wrench_decimation: 1          # publish it for every N-th answered sample (1 = all)
-    diagnostics_period_s: 1.0     # s on the node clock
+    diagnostics_period_s: 1.0     # s wall (steady clock; the stale check runs on it too)
 
 /**/supervisor:
   ros__parameters:

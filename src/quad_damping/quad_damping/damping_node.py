@@ -36,6 +36,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -60,7 +61,7 @@ _READ_ONLY = {
     "modal_design": ("modal_design.yaml", "modal law design file"),
     "publish_wrench": (True, "publish damping/wrench"),
     "wrench_decimation": (1, "publish damping/wrench for every N-th answered sample"),
-    "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the node clock"),
+    "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the steady (wall) clock"),
 }
 _RUNTIME = {
     "control_law": ("simple", "control law: " + ", ".join(LAW_NAMES)),
@@ -151,10 +152,15 @@ class DampingNode(Node):
         self.switches = 0
         self._prev_counts = {}
         self._t_rx = deque(maxlen=4096)   # compute time of the most recent samples [s]
+        # The periodic checks are scheduled on the steady clock; the ages they judge are
+        # on the node clock (simulated time under use_sim_time). Timers on a ROS clock
+        # made the EventsExecutor re-arm its timer thread on every /clock message: 30 us
+        # per lockstep step at 256 Hz with /clock every 10 ms (bench_ros, one process).
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         period = max(0.01, min(0.1, p["stale_timeout_s"] / 5))
-        self._stale_timer = self.create_timer(period, self._check_stale)
+        self._stale_timer = self.create_timer(period, self._check_stale, clock=steady)
         self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),
-                                             self.publish_diagnostics)
+                                             self.publish_diagnostics, clock=steady)
 
     # ------------------------------------------------------------- parameters
     @staticmethod
