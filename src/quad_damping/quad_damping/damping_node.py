@@ -36,7 +36,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -44,7 +43,7 @@ from std_msgs.msg import String
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
-                                          sample_qos)
+                                          sample_qos, steady_clock)
 
 from .drive_guard import DriveGuard, GuardIssue
 
@@ -152,11 +151,9 @@ class DampingNode(Node):
         self.switches = 0
         self._prev_counts = {}
         self._t_rx = deque(maxlen=4096)   # compute time of the most recent samples [s]
-        # The periodic checks are scheduled on the steady clock; the ages they judge are
-        # on the node clock (simulated time under use_sim_time). Timers on a ROS clock
-        # made the EventsExecutor re-arm its timer thread on every /clock message: 30 us
-        # per lockstep step at 256 Hz with /clock every 10 ms (bench_ros, one process).
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # The periodic checks run on the steady clock (node_runtime.steady_clock: cheap
+        # under use_sim_time); the ages they judge are on the node clock.
+        steady = steady_clock()
         period = max(0.01, min(0.1, p["stale_timeout_s"] / 5))
         self._stale_timer = self.create_timer(period, self._check_stale, clock=steady)
         self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),

@@ -42,7 +42,8 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_runtime import event_qos, publish_status, run_nodes_main, sample_qos
+from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_main, sample_qos,
+                                          steady_clock)
 
 from .supervisor import STATES, Supervisor, SupervisorConfig
 
@@ -138,7 +139,7 @@ class SupervisorNode(Node):
         self._publish_state()
         self._apply_state()
         self.create_timer(float(p["metrics_period_s"]), self.publish_metrics)
-        self.create_timer(1.0, self.publish_diagnostics)
+        self.create_timer(1.0, self.publish_diagnostics, clock=steady_clock())
 
     # ---------------------------------------------------------------- streams
     def _on_osem(self, msg):

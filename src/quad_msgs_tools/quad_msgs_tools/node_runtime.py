@@ -30,7 +30,7 @@ __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
-    "publish_status", "raw_publish",
+    "publish_status", "raw_publish", "steady_clock",
 ]
 
 def publish_status(node, publisher, status):
@@ -67,6 +67,24 @@ def raw_publish(publisher):
         ``f(data: bytes) -> None``.
     """
     return publisher.handle.publish_raw
+
+
+def steady_clock():
+    """A steady (wall, monotonic) clock for housekeeping timers: ``create_timer(...,
+    clock=steady_clock())``.
+
+    Under ``use_sim_time`` a timer on the node's ROS clock makes the EventsExecutor
+    re-arm its timer thread on every ``/clock`` message: ~30 us per lockstep step at
+    256 Hz with ``/clock`` every 10 ms (``bench/bench_ros.py``, one process). Timers
+    whose period does not have to be simulated time (diagnostics, stale checks that
+    judge ages on the node clock, flushes) run on this one instead.
+
+    Returns
+    -------
+    rclpy.clock.Clock
+    """
+    from rclpy.clock import Clock, ClockType
+    return Clock(clock_type=ClockType.STEADY_TIME)
 
 
 #: Executor kinds accepted by :func:`make_executor`.

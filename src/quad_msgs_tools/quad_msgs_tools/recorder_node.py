@@ -41,7 +41,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .bag import BagError, BagWriter, normalize_msgtype
 from .conventions import DEFAULT_NAMESPACE, TOPICS
 from .messages import diagnostic_status
-from .node_runtime import publish_status
+from .node_runtime import publish_status, steady_clock
 
 __all__ = ["RecorderNode", "SUITE_TYPES", "resolve_topics", "main"]
 
@@ -191,7 +191,7 @@ class RecorderNode(Node):
                 _msg_class(mt), name, cb, _qos_for(key, int(p["qos_depth"])), raw=True))
         self._diag_pub = self.create_publisher(_msg_class("diagnostic_msgs/msg/DiagnosticArray"),
                                                "/diagnostics", 10)
-        self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        self._diag_timer = self.create_timer(1.0, self._publish_diagnostics, clock=steady_clock())
         self._last_drop_log = 0.0
         self.get_logger().info(f"recording {len(self._topics)} topics into {self.bag_path} "
                                f"({p['storage']})")
