@@ -10,9 +10,10 @@ All in one run, so the ratios hold on a noisy machine:
    Realtime: a timer at the rate; a cycle misses when its pong is not back before the
    next tick.
 2. The suite's closed loop: the simulator node (real PlantSimulator) and the damping node
-   (real law, ``--law``), in lockstep -> steps per second and the ratio to (1); in
-   realtime at 256, 512, 1024, 2048 Hz -> osem-to-drive latency p50/p99 and the fraction
-   of cycles whose drive missed the next sample.
+   (real law, ``--law``), in lockstep -> steps per second and the ratio to (1) (the
+   median over the rounds of each round's suite run over the bare run just before it);
+   in realtime at 256, 512, 1024, 2048 Hz -> osem-to-drive latency p50/p99 and the
+   fraction of cycles whose drive missed the next sample.
 
 Both across processes (the peer in a child process) and in one process (both nodes on one
 executor). Also, in the same run: the bare ping-pong with the suite's message path
@@ -454,12 +455,14 @@ def main(argv=None):
     from quad_msgs_tools.node_runtime import PeriodicThread  # noqa: F401 -- the suite's clock
     from quad_msgs_tools.ros_testing import unique_domain_id
     domain = a.domain_id if a.domain_id is not None else unique_domain_id(7)
-    n_lock = 3000 if a.quick else 10000
+    # steps per lockstep run: one process runs ~10x faster, so 2 s there as well
+    n_locks = {"processes": 3000, "single": 6000} if a.quick else {"processes": 10000,
+                                                                      "single": 20000}
     rt_s = 3.0 if a.quick else 8.0
     t_start = time.time()
     res = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                        "loadavg_start": os.getloadavg()},
-           "settings": {"lockstep_steps": n_lock, "realtime_seconds": rt_s, "law": a.law,
+           "settings": {"lockstep_steps": n_locks, "realtime_seconds": rt_s, "law": a.law,
                         "executor": "events (spin_once loop)", "qos": "reliable, keep_last 1000",
                         "realtime_clock": "node_runtime.PeriodicThread (simulator and pinger)",
                         "telemetry": TELEMETRY,
@@ -467,12 +470,13 @@ def main(argv=None):
     print("[bench_ros] platform floor (no ROS) ...", flush=True)
     res["platform"] = platform_floor(RATES, min(rt_s, 4.0))
     res["compute_floor"] = compute_floor(a.law)
-    rounds = 2 if a.quick else 3
+    rounds = 2 if a.quick else 7
     res["settings"]["lockstep_rounds"] = rounds
     for setup in ("processes", "single"):
-        # lockstep: bare and suite interleaved, several rounds, medians -- the machine's
+        # lockstep: bare and suite interleaved, several rounds, paired -- the machine's
         # speed drifts by 2x within minutes, a single pair of runs can be far off
         runs = {"bare": [], "bare_raw": [], "suite": [], "suite_decimated": []}
+        n_lock = n_locks[setup]
         for i in range(rounds):
             print(f"[bench_ros] lockstep {setup}, round {i + 1}/{rounds} ...", flush=True)
             runs["bare"].append(bare(setup, domain, n_lock, rt_s, ()))
@@ -501,14 +505,20 @@ def main(argv=None):
         b = res["bare"][setup]["lockstep_steps_per_s"]
         for key in ("suite", "suite_decimated"):
             r = res[key][setup]
+            # paired: each round's suite run against the bare run just before it (the
+            # same machine state); the target is judged on the median of these
+            paired = [s_ / b_ for s_, b_ in zip(r["lockstep_rounds_steps_per_s"],
+                                                 res["bare"][setup]["lockstep_rounds_steps_per_s"])]
+            r["lockstep_ratio_rounds"] = paired
+            r["lockstep_ratio_paired_median"] = float(np.median(paired))
             r["lockstep_ratio_to_bare"] = r["lockstep"]["steps_per_s"] / b
             r["lockstep_ratio_to_bare_raw"] = (r["lockstep"]["steps_per_s"]
                                                / res["bare_raw"][setup]["lockstep_steps_per_s"])
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["wall_time_s"] = time.time() - t_start
     targets = {
-        "ratio_processes>=0.7": res["suite"]["processes"]["lockstep_ratio_to_bare"] >= 0.7,
-        "ratio_single>=0.7": res["suite"]["single"]["lockstep_ratio_to_bare"] >= 0.7,
+        "ratio_processes>=0.7": res["suite"]["processes"]["lockstep_ratio_paired_median"] >= 0.7,
+        "ratio_single>=0.7": res["suite"]["single"]["lockstep_ratio_paired_median"] >= 0.7,
         "missed_512Hz_processes<=0.1%":
             res["suite"]["processes"]["realtime"]["512"]["missed_fraction"] <= 0.001,
         "missed_1024Hz_single<=0.5%":
@@ -526,8 +536,14 @@ def main(argv=None):
         v = [res[key][s]["lockstep_steps_per_s"] if key.startswith("bare")
              else res[key][s]["lockstep"]["steps_per_s"] for s in ("processes", "single")]
         print(f"{label:36s}{v[0]:14.0f}{v[1]:14.0f}")
-    for key, label in (("suite", "ratio suite/bare"), ("suite_decimated", "ratio decimated/bare")):
-        print(f"{label:36s}{res[key]['processes']['lockstep_ratio_to_bare']:14.2f}"
+    for key, label in (("suite", "suite/bare"), ("suite_decimated", "decimated/bare")):
+        print(f"{'ratio ' + label + ', paired median':36s}"
+              f"{res[key]['processes']['lockstep_ratio_paired_median']:14.2f}"
+              f"{res[key]['single']['lockstep_ratio_paired_median']:14.2f}")
+        print(f"  rounds of {label}: " + "; ".join(
+            f"{s} " + " ".join(f"{x:.2f}" for x in res[key][s]["lockstep_ratio_rounds"])
+            for s in ("processes", "single")))
+        print(f"{'  (ratio of the medians)':36s}{res[key]['processes']['lockstep_ratio_to_bare']:14.2f}"
               f"{res[key]['single']['lockstep_ratio_to_bare']:14.2f}")
     cf = res["compute_floor"]
     print(f"compute per step without ROS ({a.law}): {1e6 * cf['total_s']:.0f} us (plant "
