@@ -68,3 +68,22 @@ def test_periodic_thread_keeps_a_drift_free_grid():
     assert sum(late for _, late in ticks) >= 6      # the overslept ones reported late
     with pytest.raises(ValueError):
         PeriodicThread(0.0, cb)
+
+
+def test_a_process_that_ends_by_itself_delivers_its_last_event(tmp_path):
+    """run_complete is published just before the simulator exits (exit_when_done); a
+    reader in another process still gets it (bring-up and the tests rely on it). Three
+    runs in a row."""
+    from quad_msgs_tools.ros_testing import TopicLog
+    domain = unique_domain_id(34)
+    with RosHarness(domain) as h:
+        log = TopicLog(h.node("probe", namespace="/fin")).strings("events")
+        for i in range(3):
+            with ProcessGroup(domain, log_dir=str(tmp_path / str(i))) as procs:
+                procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+                    "-r", "__ns:=/fin", "-p", "mode:=realtime", "-p", "lockstep_peers:=0",
+                    "-p", "wait_for_subscribers:=0", "-p", "duration_s:=0.5",
+                    "-p", "sample_rate_hz:=128.0", "-p", "exit_when_done:=true"])
+                assert procs.wait("sim", 60) == 0, procs.output("sim")
+                assert h.spin_until(lambda: len(log.events("events", "run_complete")) > i,
+                                    10), procs.output("sim")
