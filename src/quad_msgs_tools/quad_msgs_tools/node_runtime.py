@@ -77,7 +77,7 @@ def steady_clock():
     re-arm its timer thread on every ``/clock`` message: ~30 us per lockstep step at
     256 Hz with ``/clock`` every 10 ms (``bench/bench_ros.py``, one process). Timers
     whose period does not have to be simulated time (diagnostics, stale checks that
-    judge ages on the node clock, flushes) run on this one instead.
+    judge ages on the node clock) run on this one instead.
 
     Returns
     -------

@@ -222,3 +222,14 @@ def test_jointstate_reader_equals_the_message_object_path():
     # not a JointState at all
     ns, y, problem = r.decode(b"\x00\x01\x00\x00\x07")
     assert ns is None and y is None and "not a serialized JointState" in problem
+
+
+def test_all_finite_matches_isfinite():
+    """One dot product in the common case, the element check otherwise: same answers,
+    huge values whose square overflows included."""
+    from quad_msgs_tools.messages import all_finite
+    cases = [np.zeros(6), np.arange(6.0), np.full(6, 1e200), np.full(24, -1e300),
+             np.array([0.0, np.nan, 0, 0, 0, 0]), np.array([np.inf] + [0.0] * 5),
+             np.array([1e200, -np.inf, 0, 0, 0, 0]), np.array([np.nan]), np.zeros(0)]
+    for v in cases:
+        assert all_finite(v) is bool(np.isfinite(v).all()), v

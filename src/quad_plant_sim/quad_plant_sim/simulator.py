@@ -32,11 +32,10 @@ impulse response (the ZOH discretisation is exact for the free motion). ``'step'
 a force (or torque) [N, N m] held from sample ``k`` on until :meth:`clear_steps`.
 """
 
-import math
-
 import numpy as np
 
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, suspoint_channels
+from quad_msgs_tools.messages import all_finite
 from quad_plant_sim import noise as qnoise
 
 __all__ = ["PlantSimulator", "KICK_KINDS", "OSEM_REFERENCES"]
@@ -45,9 +44,6 @@ __all__ = ["PlantSimulator", "KICK_KINDS", "OSEM_REFERENCES"]
 KICK_KINDS = ("impulse", "step")
 #: What the OSEM readings are referred to.
 OSEM_REFERENCES = ("cage", "inertial")
-
-_ONES6 = np.ones(6)
-
 
 def _rows_times(V, M):
     """``V @ M.T`` for V (m, j) and M (i, j), summed over j in order [same units as the
@@ -381,8 +377,8 @@ class PlantSimulator:
 
     def _check_drive(self, coil_forces):
         if type(coil_forces) is np.ndarray and coil_forces.shape == (6,) and \
-                coil_forces.dtype == np.float64 and math.isfinite(coil_forces.dot(_ONES6)):
-            return coil_forces   # the common case in one reduction: a finite sum has no NaN/Inf
+                coil_forces.dtype == np.float64 and all_finite(coil_forces):
+            return coil_forces   # the common case, decided in one reduction
         try:
             u = np.asarray(coil_forces, dtype=float)
         except (TypeError, ValueError):

@@ -247,6 +247,41 @@ def test_settings_after_reset_count_for_the_start(fixture_model, geo):
     np.testing.assert_allclose(sim.state, 2.0 * ref, rtol=1e-12)
 
 
+def test_disturbance_changes_mid_block_take_effect_at_once(fixture_model, geo):
+    """The ground and noise terms are computed per noise block; a change in the middle
+    of a block (setters, set_disturbance, step kicks) applies from the next sample,
+    exactly as with a block of one sample (terms recomputed every sample)."""
+    runs = []
+    for block in (1, 256):
+        sim = PlantSimulator(fixture_model, geo, FS, seed=5, noise_block=block)
+        Y, X = [], []
+        for k in range(700):
+            if k == 100:
+                sim.sensor_noise_scale = 3.0
+            if k == 200:
+                sim.set_disturbance(ground=False)
+            if k == 300:
+                sim.kick("P", 1e-3, "step")
+            if k == 400:
+                sim.set_disturbance(ground=True, ground_scale=0.5, sensor_noise=False)
+            if k == 500:
+                sim.clear_steps()
+            y, x = sim.output()
+            Y.append(y)
+            X.append(x)
+            sim.step(np.full(6, 1e-4))
+        runs.append((np.array(Y), np.array(X)))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
+    # the first change shows in the very sample it was made at, not at the block's end
+    ref = PlantSimulator(fixture_model, geo, FS, seed=5)
+    Y_ref = np.array([ref.run_closed_loop(SimpleNamespace(step=lambda y: np.full(6, 1e-4)),
+                                          101)[0]])[0]
+    Y = runs[1][0]
+    np.testing.assert_array_equal(Y[:100], Y_ref[:100])
+    assert np.all(Y[100] != Y_ref[100])
+
+
 def test_ground_switch_keeps_streams_aligned(fixture_model, geo):
     a = PlantSimulator(fixture_model, geo, FS, seed=3)
     b = PlantSimulator(fixture_model, geo, FS, seed=3)
