@@ -40,7 +40,8 @@ def ros_run(tmp_path, law, extra=()):
             "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
             "-p", "exit_when_done:=true"])
         ok = h.spin_until(lambda: log.events("events", "run_complete"), 240)
-        assert ok, procs.output("sim") + procs.output("damping")
+        assert ok, (f"running: {procs.alive()}\n{log.summary()}\n[sim]\n{procs.output('sim')}"
+                    f"\n[damping]\n{procs.output('damping')}")
         h.spin_for(0.5)
         done = log.events("events", "run_complete")[0]
         assert done["missed_cycles"] == 0, "a lockstep miss breaks the equivalence"

@@ -30,7 +30,7 @@ __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
-    "publish_status", "raw_publish", "steady_clock",
+    "publish_status", "raw_publish", "steady_clock", "flush_publishers",
 ]
 
 def publish_status(node, publisher, status):
@@ -85,6 +85,43 @@ def steady_clock():
     """
     from rclpy.clock import Clock, ClockType
     return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def flush_publishers(nodes, timeout_s=5.0):
+    """Wait until the matched readers have acknowledged what ``nodes`` published.
+
+    For a node that ends by itself (``exit_when_done``): its last words, such as the
+    simulator's ``run_complete`` event, go out just before the process tears down. A
+    reader in another process that was still busy with the per-sample topics had its
+    transport buffer full and lost that last message; the repair comes with the
+    writer's next heartbeat, and the writer was gone by then. Seen in 2 of ~30 runs of
+    ``test_ros_lockstep_equivalence``: every sample arrived, ``run_complete`` did not.
+    Waiting for the acknowledgements (reliable QoS) closes that gap; Fast DDS sends a
+    heartbeat every 3 s, hence the bound. Best-effort publishers and publishers without
+    readers return at once.
+
+    Parameters
+    ----------
+    nodes : sequence of rclpy.node.Node
+    timeout_s : float
+        Longest total wait [s], shared by all publishers.
+
+    Returns
+    -------
+    bool
+        True when everything was acknowledged in time.
+    """
+    from rclpy.duration import Duration
+    deadline = time.monotonic() + timeout_s
+    ok = True
+    for node in nodes:
+        for pub in list(node.publishers):
+            left = max(0.0, deadline - time.monotonic())
+            try:
+                ok = bool(pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))) and ok
+            except Exception:  # noqa: BLE001 -- teardown, best effort
+                ok = False
+    return ok
 
 
 #: Executor kinds accepted by :func:`make_executor`.
@@ -402,14 +439,15 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
     executor = None
     nodes = []
     code = 0
+    ended = None
     try:
         built = node_factory(context)
         nodes = list(built) if isinstance(built, (list, tuple)) else [built]
         executor = make_executor(executor_kind, context=context)
         for node in nodes:
             executor.add_node(node)
-        spin_loop(executor, stop, timeout_s=spin_timeout_s,
-                  until=lambda: any(getattr(n, "finished", False) for n in nodes))
+        ended = spin_loop(executor, stop, timeout_s=spin_timeout_s,
+                          until=lambda: any(getattr(n, "finished", False) for n in nodes))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as exc:  # a node that cannot start: say why, exit non-zero
@@ -432,6 +470,10 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
                 except Exception as exc:  # noqa: BLE001 -- report, keep tearing down
                     print(f"[quad] {node.get_name()}: shutdown hook failed: {exc}",
                           file=sys.stderr)
+        if ended == "until":
+            # a node ended by itself: its last messages must reach their readers (a
+            # stop by signal tears down at once)
+            flush_publishers(nodes)
         # rclpy's shutdown (and its exit-time clean-up after this returns) may reset
         # SIGINT to the default disposition: a late stop signal would then kill the
         # process (exit -2) after a clean teardown. The stop is done, so the stop signals

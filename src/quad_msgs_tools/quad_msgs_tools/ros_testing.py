@@ -246,3 +246,11 @@ class TopicLog:
     def events(self, topic, kind):
         """JSON objects of one ``type`` received on ``topic``."""
         return [e for e in self.json[topic] if isinstance(e, dict) and e.get("type") == kind]
+
+    def summary(self):
+        """One line per topic: messages received and the last stamp (for failure messages)."""
+        lines = [f"{t}: {len(v)} samples, last stamp {self.stamps[t][-1] if v else None}"
+                 for t, v in self.arrays.items()]
+        lines += [f"{t}: " + ", ".join(str(e.get("type")) if isinstance(e, dict) else repr(e)
+                                      for e in v) for t, v in self.json.items()]
+        return "\n".join(lines)

@@ -348,6 +348,7 @@ class SimNode(Node):
         self._awaiting = None
         self._event({"type": "run_complete", "samples": self.k, "missed_cycles": self.missed})
         self.publish_diagnostics()
+        self.get_logger().info(f"run complete: {self.k} samples, {self.missed} missed cycles")
         if self._timer is not None:
             self._timer.cancel()
         if self.exit_when_done:
@@ -427,6 +428,10 @@ class SimNode(Node):
         self.started = True
         self._t_start_wall = time.perf_counter()
         self._event({"type": "run_start", "mode": self.mode, "sample_rate_hz": self.fs})
+        self.get_logger().info(
+            f"{self.mode} run started at {self.fs:g} Hz with "
+            f"{self.count_publishers(self.sub_drive.topic_name)} drive publisher(s) and "
+            f"{self.pub_osem.get_subscription_count()} osem subscriber(s)")
         self._publish_sample()
 
     # --------------------------------------------------------------- realtime
