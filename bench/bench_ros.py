@@ -11,7 +11,7 @@ All in one run, so the ratios hold on a noisy machine:
    next tick.
 2. The suite's closed loop: the simulator node (real PlantSimulator) and the damping node
    (real law, ``--law``), in lockstep -> steps per second and the ratio to (1) (the
-   median over the rounds of each round's suite run over the bare run just before it);
+   median over the rounds of each round's suite run over that round's bare run);
    in realtime at 256, 512, 1024, 2048 Hz -> osem-to-drive latency p50/p99 and the
    fraction of cycles whose drive missed the next sample.
 
@@ -505,7 +505,7 @@ def main(argv=None):
         b = res["bare"][setup]["lockstep_steps_per_s"]
         for key in ("suite", "suite_decimated"):
             r = res[key][setup]
-            # paired: each round's suite run against the bare run just before it (the
+            # paired: each round's suite run against that round's bare run, seconds earlier (the
             # same machine state); the target is judged on the median of these
             paired = [s_ / b_ for s_, b_ in zip(r["lockstep_rounds_steps_per_s"],
                                                  res["bare"][setup]["lockstep_rounds_steps_per_s"])]

@@ -91,11 +91,11 @@ def flush_publishers(nodes, timeout_s=5.0):
     """Wait until the matched readers have acknowledged what ``nodes`` published.
 
     For a node that ends by itself (``exit_when_done``): its last words, such as the
-    simulator's ``run_complete`` event, go out just before the process tears down. A
-    reader in another process that was still busy with the per-sample topics had its
-    transport buffer full and lost that last message; the repair comes with the
-    writer's next heartbeat, and the writer was gone by then. Seen in 2 of ~30 runs of
-    ``test_ros_lockstep_equivalence``: every sample arrived, ``run_complete`` did not.
+    simulator's ``run_complete`` event, go out just before the process tears down.
+    Seen in 2 of ~30 runs of ``test_ros_lockstep_equivalence``: every sample arrived,
+    ``run_complete`` did not. Most likely (inferred, not traced) the reader, still busy
+    with the per-sample topics, dropped it, and the repair, which comes with the
+    writer's next heartbeat, never came because the writer was gone.
     Waiting for the acknowledgements (reliable QoS) closes that gap; Fast DDS sends a
     heartbeat every 3 s, hence the bound. Best-effort publishers and publishers without
     readers return at once.
