@@ -208,7 +208,9 @@ def all_finite(v):
     One dot product decides the common case (a finite ``v . v`` has no NaN or Inf in
     it); only when it is not finite -- a bad value, or a huge one whose square
     overflows -- are the elements checked one by one. ~0.5 us against ~1.8 us for
-    ``np.isfinite(v).all()`` on 6 values, measured here, and the same answer.
+    ``np.isfinite(v).all()`` on 6 values, measured here, and the same answer. A value
+    above ~1e154 makes the square overflow, which numpy reports as a RuntimeWarning
+    (once per process under Python's default warning filter); the answer is still right.
 
     Parameters
     ----------

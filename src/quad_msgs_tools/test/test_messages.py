@@ -231,5 +231,7 @@ def test_all_finite_matches_isfinite():
     cases = [np.zeros(6), np.arange(6.0), np.full(6, 1e200), np.full(24, -1e300),
              np.array([0.0, np.nan, 0, 0, 0, 0]), np.array([np.inf] + [0.0] * 5),
              np.array([1e200, -np.inf, 0, 0, 0, 0]), np.array([np.nan]), np.zeros(0)]
-    for v in cases:
-        assert all_finite(v) is bool(np.isfinite(v).all()), v
+    # the squares of the huge cases overflow on purpose: numpy would warn about it
+    with np.errstate(over="ignore"):
+        for v in cases:
+            assert all_finite(v) is bool(np.isfinite(v).all()), v
