@@ -20,8 +20,9 @@ FAULT_ON, FAULT_OFF = 40.0, 44.0
 # The trip's saturated burst (~0.12 s of +-0.1 N before the cut) excites the lowest L, V
 # and T modes, whose 1/e times with the default `simple` law are 42-55 s (docs/multimode.md).
 # Back in DAMPING at ~56 s, the OSEM BLRMS took 54-140 s to settle below settle_rms_m in
-# five runs: the spread follows the ~10 ms (lockstep, wall-time) jitter of when the fault
-# and the supervisor's cut land. 300 s leaves over 100 s (two 1/e times) beyond the slowest.
+# eight timed runs (two 160 s runs ended before it did): the spread follows the ~10 ms
+# (lockstep, wall-time) jitter of when the fault and the supervisor's cut land. 300 s
+# leaves over 100 s (two 1/e times) beyond the slowest.
 DURATION = 300.0
 
 
