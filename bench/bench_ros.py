@@ -452,7 +452,6 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.child:
         return _child(a.child, a.ns, None, None)
-    from quad_msgs_tools.node_runtime import PeriodicThread  # noqa: F401 -- the suite's clock
     from quad_msgs_tools.ros_testing import unique_domain_id
     domain = a.domain_id if a.domain_id is not None else unique_domain_id(7)
     # steps per lockstep run: one process runs ~10x faster, so 2 s there as well

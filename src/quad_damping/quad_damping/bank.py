@@ -31,7 +31,7 @@ import scipy.signal as sig
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.messages import all_finite
 
-from .filters import FilterError, SosFilter
+from .filters import SosFilter
 
 __all__ = ["FilterBank", "BankError"]
 
