@@ -453,11 +453,11 @@ class SimNode(Node):
         if not self._got_reply:
             self.missed += 1
         self._advance()
-        self.late_ticks += late
         for _ in range(late):          # periods the thread slept through: stepped, unpublished
-            if self.done:
+            if self.done:              # (periods past the run's end are not counted)
                 break
             self.missed += 1
+            self.late_ticks += 1
             self._advance()
         if self.done:
             return False

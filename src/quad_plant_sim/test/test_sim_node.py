@@ -196,3 +196,22 @@ def test_realtime_mode_publishes_at_the_sample_rate_and_injects_faults(clock):
         np.testing.assert_allclose(y[:, 5], expected, atol=1e-12)
         p50, p99, _ = sim.latency_stats()
         assert p50 is not None and 0 < p50 < 0.05
+
+
+def test_late_ticks_count_only_the_periods_stepped():
+    """A realtime clock that wakes up late near the end of the run: only the periods the
+    simulator stepped through count as late (and missed), not those past the run's end."""
+    with RosHarness() as h:
+        sim = h.add(SimNode(plant=FakePlant(), context=h.context, namespace="/quad",
+                            parameter_overrides=params(mode="realtime", realtime_clock="thread",
+                                                       duration_s=0.5)))
+        with sim._lock:
+            sim._start()
+        while sim.cycles < 125:
+            assert sim._thread_tick(0)
+        missed = sim.missed
+        # 10 periods late with 3 samples left: the due sample, then 2 of the 10, then the end
+        assert sim._thread_tick(10) is False
+        assert sim.done and sim.cycles == 128
+        assert sim.late_ticks == 2
+        assert sim.missed - missed == 3     # no reply to sample 125 came, nor to the 2 skipped
