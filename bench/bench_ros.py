@@ -153,7 +153,8 @@ class _Pinger:
             return False
         if not self.replied:
             self.missed += 1
-        self.missed += late
+        late = min(late, self.n - self.k - 1)   # periods past the run's end do not count
+        self.missed += late                       # (as in the simulator's thread clock)
         self.late_ticks += late
         self.k += 1 + late
         if self.k >= self.n:
