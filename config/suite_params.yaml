@@ -98,6 +98,13 @@
     trip_saturation_fraction: 0.5 # watchdog: averaged fraction of saturated samples above it
     clear_fraction: 0.7           # watchdog clears below 0.7 x its thresholds (hysteresis)
     trip_holdoff_s: 5.0           # s the watchdog must stay clear before TRIPPED -> DAMPING
+    saturation_grace_s: 15.0      # s after engaging (SAFE/TRIPPED -> damping) during which drive
+                                  #   saturation cannot trip (the BLRMS watchdog still can).
+                                  #   Design choice: the damping node pre-rolls the law for one
+                                  #   ramp_time_s (5 s) and cross-fades it in over another (5 s);
+                                  #   offline, re-engaging after a trip whose cut came 1.6 s late
+                                  #   saturated the drive (above the clear level) for up to 9.5 s,
+                                  #   and a saturation trip there left the suspension undamped
     engage_after_s: 2.0           # s after start SAFE -> DAMPING; -1 = only on request
     initial_state: SAFE
     auto_recover: true

@@ -49,7 +49,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         procs.start("sim", "quad_plant_sim.sim_node", ros_args=ns + [
             "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}", "-p", "seed:=2",
             "-p", f"duration_s:={DURATION}", "-p", "kicks:=['5.0:L:1e-3']",
-            "-p", "wait_for_subscribers:=3", "-p", "exit_when_done:=true",
+            "-p", "wait_for_subscribers:=2", "-p", "exit_when_done:=true",
             "-p", "fault_channel:=F1", "-p", "fault_frequency_hz:=3.0"])
         assert sim_params.wait_for_services(timeout_sec=60), procs.output("sim")
         assert h.spin_until(lambda: clock["t"] >= FAULT_ON, 240), procs.output("supervisor")

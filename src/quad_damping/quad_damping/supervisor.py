@@ -16,6 +16,12 @@ Modelled on the automation that runs LIGO's suspensions. States:
     has stayed clear (rms below ``clear_fraction * trip_rms_m`` and saturation below
     ``clear_fraction * trip_saturation_fraction``) for ``trip_holdoff_s``.
 
+The saturation half of the watchdog is held off for ``saturation_grace_s`` after damping
+is engaged (SAFE or TRIPPED -> DAMPING or DAMPED): a suspension that rang undamped while
+TRIPPED saturates the drive legitimately while the ramped-in law takes its energy out,
+and a saturation trip then would only leave it undamped again. The BLRMS half is never
+held off, so a sensor fault in the watchdog band still cuts the drive at once.
+
 Band-limited rms: each OSEM channel is band-passed (Butterworth, ``band_hz``) and its
 square averaged by a one-pole low-pass of time constant ``rms_time_s`` (settling) and,
 for the watchdog, of the shorter ``watchdog_time_s`` (a sensor fault must cut the drive
@@ -76,6 +82,9 @@ class SupervisorConfig:
         Hysteresis: the watchdog clears below this fraction of its thresholds, in (0, 1].
     trip_holdoff_s : float
         How long the watchdog must stay clear before TRIPPED -> DAMPING [s].
+    saturation_grace_s : float
+        How long after damping is engaged drive saturation cannot trip [s] (0: never
+        held off).
     engage_after_s : float
         SAFE -> DAMPING automatically this long after start [s] (``inf``: only on request).
     initial_state : str
@@ -98,6 +107,7 @@ class SupervisorConfig:
     trip_saturation_fraction: float = 0.5
     clear_fraction: float = 0.5
     trip_holdoff_s: float = 5.0
+    saturation_grace_s: float = 0.0
     engage_after_s: float = 1.0
     initial_state: str = "SAFE"
     auto_recover: bool = True
@@ -119,7 +129,7 @@ class SupervisorConfig:
             positive(name)
         for name in ("redamp_rms_m", "engage_after_s"):
             positive(name, allow_inf=True)
-        for name in ("settle_hold_s", "trip_holdoff_s"):
+        for name in ("settle_hold_s", "trip_holdoff_s", "saturation_grace_s"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -217,6 +227,7 @@ class Supervisor:
         self._state_since = None
         self._below_since = None            # settle criterion true since [s]
         self._clear_since = None            # watchdog clear since [s]
+        self._engaged_at = None             # last SAFE/TRIPPED -> damping transition [s]
         self._time_in = {s: 0.0 for s in STATES}
         self._trips = []
         self._switches = []
@@ -372,6 +383,8 @@ class Supervisor:
         tr = Transition(t, self.state, new, reason)
         self._transitions.append(tr)
         out.append(tr)
+        if tr.from_state in ("SAFE", "TRIPPED") and new in ("DAMPING", "DAMPED"):
+            self._engaged_at = t
         self.state = new
         self._state_since = t
         self._clear_since = None
@@ -403,7 +416,8 @@ class Supervisor:
         worst = int(np.argmax(wrms))
         if np.any(wrms > c.trip_rms_m):
             watchdog = ("osem_blrms", self.channels[worst], float(wrms[worst]))
-        elif self._sat > c.trip_saturation_fraction:
+        elif self._sat > c.trip_saturation_fraction and (
+                self._engaged_at is None or t - self._engaged_at >= c.saturation_grace_s):
             watchdog = ("drive_saturation", None, float(self._sat))
 
         if self.state in ("DAMPING", "DAMPED") and watchdog is not None:

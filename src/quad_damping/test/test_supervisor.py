@@ -129,6 +129,33 @@ def test_trip_on_drive_saturation():
     assert 8.3 <= trips[0].t <= 8.7
 
 
+def test_saturation_grace_holds_off_only_the_saturation_trip_after_engaging():
+    """A drive saturated from the start: without a grace the watchdog trips as soon as
+    damping engages (t = 1 s); with 6 s it trips at the end of the grace. A BLRMS fault
+    inside the grace still trips at once."""
+    t = times(0, 20)
+    Y = np.zeros((t.size, 6))
+    U = np.full((t.size, 6), 1.0)          # at the output limit throughout
+    kw = dict(trip_saturation_fraction=0.3, watchdog_time_s=1.0)
+    # (the state machine runs once per 0.25 s block: engage and trip are a block apart)
+    changes = feed(Supervisor(cfg(**kw)), t, Y, U)
+    assert changes[0].to_state == "DAMPING" and 1.0 <= changes[0].t <= 1.3
+    assert changes[1].to_state == "TRIPPED" and changes[1].reason == "drive_saturation"
+    assert changes[1].t <= changes[0].t + 0.3
+    changes = feed(Supervisor(cfg(saturation_grace_s=6.0, **kw)), t, Y, U)
+    assert changes[0].to_state == "DAMPING" and 1.0 <= changes[0].t <= 1.3
+    trips = [tr for tr in changes if tr.to_state == "TRIPPED"]
+    assert trips[0].reason == "drive_saturation"
+    assert changes[0].t + 6.0 <= trips[0].t <= changes[0].t + 6.3
+    # the BLRMS half is not held off: a 1e-3 m fault at 3 s trips within the grace
+    Yf = Y.copy()
+    on = t >= 3.0
+    Yf[on, 2] = 1e-3 * np.sin(2 * np.pi * 3.0 * t[on])
+    trips = [tr for tr in feed(Supervisor(cfg(saturation_grace_s=6.0, **kw)), t, Yf, U)
+             if tr.to_state == "TRIPPED"]
+    assert trips[0].reason == "osem_blrms" and 3.0 <= trips[0].t <= 3.5
+
+
 def test_watchdog_average_is_faster_than_the_settling_average():
     # a 1e-3 m fault at 3 Hz: BLRMS 7.1e-4 m; the watchdog's mean square (tau 0.25 s)
     # crosses trip_rms_m = 1e-4 m after 0.25 ln(1 / (1 - 0.02)) = 5 ms, the settling one
@@ -198,6 +225,7 @@ def test_bad_blocks_are_rejected_and_change_nothing():
     (dict(settle_rms_m=1e-3, trip_rms_m=1e-4), "below trip_rms_m"),
     (dict(trip_saturation_fraction=1.5), "trip_saturation_fraction"),
     (dict(settle_hold_s=float("nan")), "settle_hold_s"),
+    (dict(saturation_grace_s=-1.0), "saturation_grace_s"),
     (dict(initial_state="ON"), "initial_state"),
 ])
 def test_config_validation(kw, match):
