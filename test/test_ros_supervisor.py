@@ -62,6 +62,11 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         assert h.spin_until(lambda: log.events("events", "run_complete"), 400)
         h.spin_for(1.0)
         states = log.json["supervisor/state"]
+        # when the damping node applied each enable / cut, and when the fault changed
+        # (simulated time): what a failure needs to tell load-dependent delays apart
+        timeline = [(e.get("type"), e.get("t"), e.get("value", e.get("amplitude_m")))
+                    for e in log.json["events"]
+                    if e.get("type") in ("damping_enabled", "fault", "trip")]
         codes = procs.stop()
         logs = {n: procs.output(n) for n in procs.procs}
     assert codes == {"damping": 0, "supervisor": 0, "sim": 0}, logs
@@ -69,6 +74,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
     m = json.loads(summary.read_text())
     brief = {k: m[k] for k in ("state", "t", "time_in_state_s", "trips", "osem_blrms_m",
                                "transitions")}
+    brief["timeline"] = timeline
     assert seq[:3] == ["SAFE", "DAMPING", "DAMPED"], (seq, logs["supervisor"])
     assert states_before[-1] == "DAMPED"
     assert seq[3:] == ["TRIPPED", "DAMPING", "DAMPED"], (seq, brief)
