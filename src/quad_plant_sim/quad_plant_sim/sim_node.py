@@ -11,7 +11,9 @@ Modes (parameter ``mode``, read-only):
     ``drive`` stamped k / fs; apply it over [k, k+1) and go on at once. If it has not
     come after ``lockstep_timeout_s`` (wall clock), count a miss and apply the last
     drive. Deterministic, faster than real time. Starts when ``lockstep_peers``
-    publishers of ``drive`` are matched (or after ``start_wait_s``).
+    publishers of ``drive`` are matched (or after ``start_wait_s``). Only the drive is
+    waited for: changes made through the parameter services (the supervisor's, a
+    user's) land after their wall-time latency times the run's speed (docs/nodes.md).
 ``realtime``
     A wall-clock timer at ``sample_rate_hz``; each tick applies the latest drive and
     publishes the next sample. A tick whose drive for the previous sample has not
