@@ -60,3 +60,38 @@ def test_bad_arguments_fail_before_anything_starts(argv, match, capsys):
         parse_args(argv)
     assert e.value.code == 2
     assert match in capsys.readouterr().err
+
+
+def test_the_sim_waits_for_every_events_reader_and_writes_its_summary(tmp_path):
+    plan, info = build_plan(parse_args([]), tmp_path)
+    sim = " ".join(plan[0].ros_args)
+    # bring-up's monitor, the supervisor and the recorder read events
+    assert "wait_for_event_readers:=3" in sim
+    assert f"summary_path:={tmp_path / 'sim_summary.json'}" in sim
+    plan, _ = build_plan(parse_args(["--no-bag", "--no-supervisor"]), tmp_path)
+    assert "wait_for_event_readers:=1" in " ".join(plan[0].ros_args)
+
+
+def test_a_run_whose_last_event_is_lost_still_completes(tmp_path):
+    """The simulator exited 0 but run_complete never arrived: bring-up calls the run
+    complete and takes its figures from the simulator's summary file."""
+    import json
+    import types
+    from quad_damping import bringup
+    from quad_msgs_tools.node_runtime import StopFlag
+    a = parse_args(["--quiet"])
+    _, info = build_plan(a, tmp_path)
+
+    class Idle:                                   # an executor with nothing to run
+        def spin_once(self, timeout_sec=None):
+            pass
+    mon = types.SimpleNamespace(run_complete=None, t_sim=0.0, states=[], metrics=None,
+                                diag={}, events=[], switch_results=[])
+    exited = []
+    reason = bringup._wait_run(a, Idle(), mon, StopFlag(), 30.0, alive=lambda: "",
+                               sim_done=lambda: bool(exited.append(1) or len(exited) > 3))
+    assert reason == "complete"
+    with open(info["sim_summary"], "w") as f:
+        json.dump({"type": "run_complete", "samples": 40960, "missed_cycles": 2}, f)
+    s = bringup._summary(a, info, mon, reason, 10.0, {"sim": 0}, {})
+    assert s["ok"] and s["samples"] == 40960 and s["missed_cycles"] == 2

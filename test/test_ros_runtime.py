@@ -72,18 +72,36 @@ def test_periodic_thread_keeps_a_drift_free_grid():
 
 def test_a_process_that_ends_by_itself_delivers_its_last_event(tmp_path):
     """run_complete is published just before the simulator exits (exit_when_done); a
-    reader in another process still gets it (bring-up and the tests rely on it). Three
-    runs in a row."""
+    reader that was matched when the run started gets it, in another process. Five runs
+    in a row (twenty in the flake hunt, docs/testing.md).
+
+    What was lost before (2 of 12 runs here): the simulator's events writer had not
+    matched the probe's reader when it published (its subscription count was 0; DDS
+    discovery of a new participant takes a variable few hundred ms, and the run was
+    0.5 s), so nothing was sent and the process was gone before discovery could hand
+    over the transient-local copy. ``wait_for_event_readers`` makes the match a
+    precondition of the run; the acknowledgement wait at exit (node_runtime.
+    flush_publishers) then guarantees the delivery. The summary file is the path that
+    needs no delivery at all (bring-up reads it when the event does not come).
+    """
+    import json
     from quad_msgs_tools.ros_testing import TopicLog
     domain = unique_domain_id(34)
     with RosHarness(domain) as h:
         log = TopicLog(h.node("probe", namespace="/fin")).strings("events")
-        for i in range(3):
+        for i in range(5):
+            summary = tmp_path / f"sim_summary_{i}.json"
             with ProcessGroup(domain, log_dir=str(tmp_path / str(i))) as procs:
                 procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
                     "-r", "__ns:=/fin", "-p", "mode:=realtime", "-p", "lockstep_peers:=0",
-                    "-p", "wait_for_subscribers:=0", "-p", "duration_s:=0.5",
+                    "-p", "wait_for_subscribers:=0", "-p", "wait_for_event_readers:=1",
+                    "-p", "duration_s:=0.5", "-p", f"summary_path:={summary}",
                     "-p", "sample_rate_hz:=128.0", "-p", "exit_when_done:=true"])
                 assert procs.wait("sim", 60) == 0, procs.output("sim")
+                # the writer waited for the acknowledgement before exiting: the event is
+                # here already or in this process's queue, not on the wire
                 assert h.spin_until(lambda: len(log.events("events", "run_complete")) > i,
-                                    10), procs.output("sim")
+                                    2.0), procs.output("sim")
+                got = json.loads(summary.read_text())
+                assert got["samples"] == 64 and got["type"] == "run_complete"
+                assert log.events("events", "run_complete")[i]["samples"] == 64

@@ -603,3 +603,33 @@ def discrete_closed_loop_poles(model, controller, geometry=None):
     G = np.diag(bank.applied_gains)
     A = np.block([[Ad + Bd @ Act @ G @ Dc @ S @ Cd, Bd @ Act @ G @ Cc], [Bc @ S @ Cd, Ac]])
     return np.linalg.eigvals(A)
+
+
+def match_poles(got, want):
+    """Pair two pole sets one to one so that the total distance is smallest.
+
+    Sorting is not a matching: ``np.sort_complex`` orders by real part first, so two
+    sets that agree to 1e-12 but hold conjugate or repeated pairs whose real parts
+    differ in the last bits (as between BLAS kernels) are sorted into different
+    pairings. The assignment on ``|got_i - want_j|`` (scipy's Hungarian solver) is
+    independent of such ties.
+
+    Parameters
+    ----------
+    got, want : array_like of complex, shape (n,)
+        Two pole sets of the same size (s- or z-plane).
+
+    Returns
+    -------
+    got_matched, want_matched : numpy.ndarray of complex, shape (n,)
+        ``want`` in its given order and ``got`` reordered to match it.
+    """
+    from scipy.optimize import linear_sum_assignment
+    got = np.asarray(got, complex).ravel()
+    want = np.asarray(want, complex).ravel()
+    if got.shape != want.shape:
+        raise ValueError(f"pole sets differ in size: {got.size} vs {want.size}")
+    rows, cols = linear_sum_assignment(np.abs(got[:, None] - want[None, :]))
+    order = np.empty(want.size, int)
+    order[cols] = rows
+    return got[order], want

@@ -178,6 +178,7 @@ def build_plan(a, out_dir):
     rate = a.rate or float(file_params.get("sim", {}).get("sample_rate_hz", 256.0))
     bag = None if a.no_bag else str(Path(a.bag) if a.bag else Path(out_dir) / "bag")
     summary_path = str(Path(out_dir) / "supervisor_summary.json")
+    sim_summary = str(Path(out_dir) / "sim_summary.json")
     law = a.law or file_params.get("damping", {}).get("control_law", "simple")
     lockstep = a.mode == "lockstep"
     common = ["-r", f"__ns:={a.namespace}", "--params-file", str(params_file)]
@@ -185,12 +186,16 @@ def build_plan(a, out_dir):
         common += ["-r", f"/clock:={a.clock_topic}"]
     sim_time = ["-p", f"use_sim_time:={_ros_value(lockstep)}"]
     n_listeners = 1 + (0 if a.no_supervisor else 1) + (0 if a.no_bag else 1)
+    # events readers: bring-up's monitor, the supervisor, the recorder
+    n_event_readers = 1 + (0 if a.no_supervisor else 1) + (0 if a.no_bag else 1)
     p = lambda name, v: ["-p", f"{name}:={_ros_value(v)}"]  # noqa: E731
     plan = [
         NodeSpec("sim", NODES["sim"][0], common + ["-r", "__node:=sim"]
                  + p("sample_rate_hz", rate) + p("mode", a.mode) + p("seed", a.seed)
                  + p("duration_s", a.duration) + p("exit_when_done", True)
                  + p("wait_for_subscribers", n_listeners)
+                 + p("wait_for_event_readers", n_event_readers)
+                 + p("summary_path", sim_summary)
                  + (p("kicks", [f"{k.t!r}:{k.dof}:{k.size!r}:{k.kind}" for k in a.kicks])
                     if a.kicks else [])),
         NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
@@ -208,6 +213,7 @@ def build_plan(a, out_dir):
     info = {"rate_hz": rate, "mode": a.mode, "law": law, "bag": bag,
             "params_file": str(params_file), "namespace": a.namespace,
             "supervisor_summary": None if a.no_supervisor else summary_path,
+            "sim_summary": sim_summary,
             "duration_s": a.duration, "seed": a.seed,
             "kicks": [k.to_event() for k in a.kicks],
             "switches": [{"t": t, "law": law_} for t, law_ in a.switches],
@@ -318,15 +324,21 @@ def _log(a, text):
         print(f"[bringup] {text}", flush=True)
 
 
-def _wait_run(a, ex, mon, stop, timeout_s, alive=None):
-    """Spin the monitor until the run completes, a process dies, a stop or the timeout."""
+def _wait_run(a, ex, mon, stop, timeout_s, alive=None, sim_done=None):
+    """Spin the monitor until the run completes, a process dies, a stop or the timeout.
+
+    The run is complete when the simulator's ``run_complete`` event arrives or when
+    ``sim_done()`` says the simulator ended its run by itself (exit code 0): the event
+    is the fast path, not a dependency, since DDS cannot deliver it to a reader that
+    discovery had not matched before the simulator's process went away.
+    """
     deadline = time.monotonic() + timeout_s
     last = time.monotonic()
     reason = None
     while reason is None:
         ex.spin_once(timeout_sec=0.05)
         now = time.monotonic()
-        if mon.run_complete is not None:
+        if mon.run_complete is not None or (sim_done is not None and sim_done()):
             reason = "complete"
         elif stop.is_set():
             reason = stop.reason or "stopped"
@@ -370,8 +382,11 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
             gone = [n for n, p in procs.procs.items() if p.poll() is not None
                     and not (n == "sim" and p.returncode == 0)]
             return ", ".join(f"{n} (exit {procs.procs[n].returncode})" for n in gone)
+        def sim_done():
+            p = procs.procs["sim"]
+            return p.poll() is not None and p.returncode == 0
         t0 = time.monotonic()
-        reason = _wait_run(a, ex, mon, stop, timeout_s, alive=dead)
+        reason = _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
         wall = time.monotonic() - t0
         procs.wait("sim", 5.0)
         codes = procs.stop()
@@ -409,7 +424,7 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
         mon = _Monitor(ctx, a, info)
         ex.add_node(mon.node)
         t0 = time.monotonic()
-        reason = _wait_run(a, ex, mon, stop, timeout_s)
+        reason = _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done)
         wall = time.monotonic() - t0
         for name, n in nodes.items():
             hook = getattr(n, "on_shutdown", None)
@@ -425,16 +440,21 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     return mon, reason, wall, codes, {}
 
 
-def _summary(a, info, mon, reason, wall, codes, logs):
-    sup = None
-    path = info.get("supervisor_summary")
-    if path and os.path.isfile(path):
+def _read_json(path):
+    """The JSON object in ``path``, or None when there is none (or it does not parse)."""
+    if not path or not os.path.isfile(path):
+        return None
+    try:
         with open(path) as f:
-            sup = json.load(f)
-    elif mon.metrics is not None:
-        sup = mon.metrics
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def _summary(a, info, mon, reason, wall, codes, logs):
+    sup = _read_json(info.get("supervisor_summary")) or mon.metrics
     sim_diag = mon.diag.get("sim", ({}, ""))[0]
-    rc = mon.run_complete or {}
+    rc = mon.run_complete or _read_json(info.get("sim_summary")) or {}
     samples = rc.get("samples", int(float(sim_diag.get("cycles", 0) or 0)))
     states = [s for _, s in mon.states]
     # collapse repeats (transient-local re-deliveries)

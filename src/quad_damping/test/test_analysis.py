@@ -54,7 +54,9 @@ def test_velocity_damped_oscillator_poles_and_decay():
     p = cl.poles()
     osc = p[np.abs(p.imag) > 0]
     expect = np.roots([m, c, k])
-    np.testing.assert_allclose(np.sort_complex(osc), np.sort_complex(expect), rtol=2e-3)
+    # the 1000 rad/s derivative pole adds a 1/1000 lag, hence 2e-3 (not round-off)
+    g, w = an.match_poles(osc, expect)
+    np.testing.assert_allclose(g, w, rtol=2e-3)
     met = an.impulse_metrics(cl, 1, 0, t_end=60, dt=0.01)
     assert met["decay_time_s"] == pytest.approx(2 * m / c, rel=3e-3)
     # the envelope of c s x: decays as exp(-t / tau); 2 % of the peak after ~ tau ln 50
@@ -139,3 +141,16 @@ def test_discrete_poles_predict_the_simulated_decay(model):
     # well-damped pole allows and stay finite
     assert np.all(np.isfinite(x)) and np.max(np.abs(x[-256:])) < 0.05 * np.max(np.abs(x))
     assert np.max(np.abs(p)) < 1.0
+
+
+def test_match_poles_pairs_sets_that_sorting_mispairs():
+    # the same set with the real parts of a conjugate and a near-repeated pair perturbed
+    # in the last bits: sort_complex pairs -1+2j with -1-2j, the matching does not
+    want = np.array([-1 + 2j, -1 - 2j, -0.5 + 1j, -0.5 + 1j + 1e-13, -3.0])
+    got = np.array([-3.0, -1 - 2j + 1e-15, -0.5 + 1j + 1e-13, -1 + 2j - 1e-15, -0.5 + 1j])
+    assert np.max(np.abs(np.sort_complex(got) - np.sort_complex(want))) > 1.0
+    g, w = an.match_poles(got, want)
+    np.testing.assert_array_equal(w, want)
+    assert np.max(np.abs(g - w)) < 1e-12
+    with pytest.raises(ValueError, match="differ in size"):
+        an.match_poles(got[:3], want)

@@ -9,6 +9,7 @@ import scipy.signal
 from quad_msgs_tools.conventions import DOFS
 from quad_damping import laws, modal, robustness
 from quad_damping import modal_study as ms
+from quad_damping.analysis import match_poles
 from quad_damping.filters import Cascade, FilterModule
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
@@ -76,12 +77,13 @@ def test_counts_are_reproducible_for_a_seed(quad, design):
 
 def test_perturbed_plant_and_sensing_error_change_the_poles(quad, design):
     c = design.closed_controller_ss()
-    p0 = np.sort_complex(robustness.closed_loop_poles(quad, c))
-    p1 = np.sort_complex(robustness.closed_loop_poles(quad.perturbed(3), c))
-    assert np.max(np.abs(p0 - p1)) > 1e-3
+    # matched one to one, the closest pairing still moves by more than 1e-3 rad/s
+    p0 = robustness.closed_loop_poles(quad, c)
+    p1, q0 = match_poles(robustness.closed_loop_poles(quad.perturbed(3), c), p0)
+    assert np.max(np.abs(p1 - q0)) > 1e-3
     S = np.eye(6) + 0.1 * np.random.default_rng(0).uniform(-1, 1, (6, 6))
-    p2 = np.sort_complex(robustness.closed_loop_poles(quad, c, sens_map=S))
-    assert np.max(np.abs(p0 - p2)) > 1e-3
+    p2, q0 = match_poles(robustness.closed_loop_poles(quad, c, sens_map=S), p0)
+    assert np.max(np.abs(p2 - q0)) > 1e-3
 
 
 @pytest.mark.slow
@@ -147,4 +149,11 @@ def test_euler_side_sensing_error_is_identity_plus_error(quad, design):
     E = uniform_matrix_error(robustness.trial_rngs(5, 3, 1)[0], 0.1)
     want = robustness.closed_loop_poles(quad, design.closed_controller_ss(), sens_map=np.eye(6) + E)
     got = res["poles"]["sensing_errors_euler"]["modal"][0]
-    assert np.allclose(np.sort_complex(got), np.sort_complex(want), rtol=1e-9, atol=1e-9)
+    # The same matrix is built on both paths, so the poles differ by eigensolver
+    # round-off only: LAPACK's backward error is ~n eps ||A|| (n ~ 100 states,
+    # ||A|| ~ 1e3 rad/s here), i.e. ~1e-11 absolute, and the poles of this loop are
+    # well separated except for conjugates and near-repeated pairs, which the matching
+    # pairs correctly whatever their last bits. 1e-9 is 100x that bound and still
+    # 1e6x below the 1e-3 by which a sensing error moves them (the test above).
+    g, w = match_poles(got, want)
+    np.testing.assert_allclose(g, w, rtol=1e-9, atol=1e-9)

@@ -22,7 +22,8 @@ Modes (parameter ``mode``, read-only):
 Parameters: ``sample_rate_hz``, ``mode``, ``seed``, ``suspension_config``,
 ``osem_config``, ``duration_s`` (simulated, 0 = forever), ``kicks`` (schedule,
 ``"T:DOF:SIZE[:KIND]"``), ``lockstep_timeout_s``, ``lockstep_peers``, ``start_wait_s``,
-``publish_truth``, ``truth_decimation``, ``exit_when_done`` -- read-only; runtime:
+``wait_for_subscribers``, ``wait_for_event_readers``, ``publish_truth``,
+``truth_decimation``, ``exit_when_done``, ``summary_path`` -- read-only; runtime:
 ``kick`` (``"DOF:SIZE[:KIND]"``, applied at the next sample), ``ground``,
 ``sensor_noise``, ``fault_channel`` / ``fault_amplitude_m`` / ``fault_frequency_hz``
 (an injected sinusoidal OSEM fault, added to the published reading only).
@@ -30,7 +31,9 @@ Parameters: ``sample_rate_hz``, ``mode``, ``seed``, ``suspension_config``,
 
 import contextlib
 import itertools
+import json
 import math
+import os
 import threading
 import time
 from collections import deque
@@ -69,12 +72,16 @@ _READ_ONLY = {
     "lockstep_timeout_s": (0.5, "wall time to wait for a drive before counting a miss [s]"),
     "lockstep_peers": (1, "drive publishers to wait for before lockstep starts"),
     "wait_for_subscribers": (0, "osem subscribers to wait for before the run starts"),
+    "wait_for_event_readers": (0, "events subscribers to wait for before the run starts "
+                                  "(a reader matched at the start gets run_complete)"),
     "start_wait_s": (20.0, "longest wall time to wait for the peers [s]"),
     "clock_period_s": (0.0, "lockstep: publish /clock every this much simulated time [s] "
                             "(0 = every sample)"),
     "publish_truth": (True, "publish every stage's Euler displacement on truth"),
     "truth_decimation": (1, "publish truth every N-th sample"),
     "exit_when_done": (False, "end the process when duration_s is reached"),
+    "summary_path": ("", "JSON run summary (samples, missed cycles) written when the run "
+                         "completes ('' = none)"),
 }
 _RUNTIME = {
     "kick": ("", "kick at the next sample: 'DOF:SIZE[:KIND]' (N s or N)"),
@@ -136,6 +143,8 @@ class SimNode(Node):
         self.timeout_s = float(p["lockstep_timeout_s"])
         self.peers = int(p["lockstep_peers"])
         self.listeners = int(p["wait_for_subscribers"])
+        self.event_readers = int(p["wait_for_event_readers"])
+        self.summary_path = p["summary_path"]
         self.start_wait_s = float(p["start_wait_s"])
         self.publish_truth = bool(p["publish_truth"])
         self.truth_decimation = int(p["truth_decimation"])
@@ -196,7 +205,7 @@ class SimNode(Node):
         self._t_start_wall = None
         self._t_created = time.monotonic()
         self._t_ready = None
-        self.settle_s = 0.3 if (self.peers or self.listeners) else 0.0
+        self.settle_s = 0.3 if (self.peers or self.listeners or self.event_readers) else 0.0
         self._warned = set()
 
         if self.mode == "lockstep":
@@ -230,6 +239,9 @@ class SimNode(Node):
                 return f"{name} must be finite and > 0 s, got {p[name]!r}"
         if not math.isfinite(p["clock_period_s"]) or p["clock_period_s"] < 0:
             return f"clock_period_s must be finite and >= 0 s, got {p['clock_period_s']!r}"
+        for name in ("lockstep_peers", "wait_for_subscribers", "wait_for_event_readers"):
+            if p[name] < 0:
+                return f"{name} must be >= 0, got {p[name]}"
         if p["truth_decimation"] < 1:
             return f"truth_decimation must be >= 1, got {p['truth_decimation']}"
         try:
@@ -347,13 +359,30 @@ class SimNode(Node):
             return
         self.done = True
         self._awaiting = None
-        self._event({"type": "run_complete", "samples": self.k, "missed_cycles": self.missed})
+        result = {"type": "run_complete", "samples": self.k, "missed_cycles": self.missed,
+                  "late_ticks": self.late_ticks, "late_drives": self.late,
+                  "bad_drives": self.bad_drives}
+        if self.summary_path:
+            # Written before the event: a supervising process that sees this node exit
+            # by itself learns the result from the file, whether or not the event reached
+            # it (a reader that DDS discovery had not matched yet never gets it).
+            self._write_summary({**result, "t": self.k / self.fs})
+        self._event(result)
         self.publish_diagnostics()
         self.get_logger().info(f"run complete: {self.k} samples, {self.missed} missed cycles")
         if self._timer is not None:
             self._timer.cancel()
         if self.exit_when_done:
             self.finished = True
+
+    def _write_summary(self, obj):
+        tmp = f"{self.summary_path}.tmp"
+        try:
+            with open(tmp, "w") as f:
+                json.dump(obj, f, indent=2)
+            os.replace(tmp, self.summary_path)   # atomic: a reader never sees half a file
+        except OSError as exc:
+            self.get_logger().error(f"cannot write the run summary {self.summary_path}: {exc}")
 
     def _event(self, obj):
         obj = dict(obj)
@@ -413,7 +442,8 @@ class SimNode(Node):
         """True once the drive publishers and osem subscribers are matched (or waited out)."""
         n = self.count_publishers(self.sub_drive.topic_name)
         m = self.pub_osem.get_subscription_count()
-        if n >= self.peers and m >= self.listeners:
+        e = self.pub_events.get_subscription_count()
+        if n >= self.peers and m >= self.listeners and e >= self.event_readers:
             if self._t_ready is None:
                 self._t_ready = time.monotonic()
             # Discovery is matched on our side; give the other side a moment too.
@@ -421,8 +451,9 @@ class SimNode(Node):
         if time.monotonic() - self._t_created < self.start_wait_s:
             return False
         self.get_logger().warning(
-            f"starting with {n} of {self.peers} drive publishers and {m} of "
-            f"{self.listeners} osem subscribers after {self.start_wait_s} s")
+            f"starting with {n} of {self.peers} drive publishers, {m} of "
+            f"{self.listeners} osem subscribers and {e} of {self.event_readers} events "
+            f"readers after {self.start_wait_s} s")
         return True
 
     def _start(self):
