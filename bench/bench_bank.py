@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import scipy.signal as sig
 
-from quad_damping.bank import FilterBank
-from quad_damping.filters import Cascade, FilterModule, discretize
+from quad_damping.control.bank import FilterBank
+from quad_damping.control.filters import Cascade, FilterModule, discretize
 
 FS = 256.0
 N_SAMPLES = 20000

@@ -1,6 +1,6 @@
 """Wall time of designing every multi-mode law for every DOF (issue 3 benchmark).
 
-Runs ``quad_damping.multimode_study.design_all`` (4 laws x 6 DOFs plus the velocity
+Runs ``quad_damping.design.multimode_study.design_all`` (4 laws x 6 DOFs plus the velocity
 law) on the nominal model, without writing the design file, checks that the result is
 the saved design (reproducibility), and writes ``bench/results/design.json``.
 Target (issue 3): <= 10 s.
@@ -13,8 +13,8 @@ import resource
 import time
 from pathlib import Path
 
-from quad_damping import multimode_study as ms
-from quad_damping.laws import load_design
+from quad_damping.design import multimode_study as ms
+from quad_damping.control import load_design
 
 TARGET_S = 10.0
 

@@ -24,21 +24,23 @@ from pathlib import Path
 import numpy as np
 import scipy.signal
 
-from quad_damping import modal, robustness
+from quad_damping.control import modal
+
+from quad_damping.design import robustness
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
 
 
 def _multimode(fs):
     """The registry's interrupted law if its design exists, else velocity damping."""
-    from quad_damping import laws
+    from quad_damping.control import Controller
     try:
         return "interrupted", robustness.registry_multimode_ss("interrupted", "damping")
     except Exception as exc:  # design or gain-state file not there yet
         from quad_msgs_tools.conventions import DOFS
-        from quad_damping.filters import Cascade, FilterModule
+        from quad_damping.control.filters import Cascade, FilterModule
         cas = [Cascade([FilterModule(zeros=[0.0], poles=[30.0])]) for _ in DOFS]
-        c = laws.Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
+        c = Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
                             sensing=np.eye(6), actuation=np.eye(6))
         return f"velocity (stand-in: {exc})", robustness.multimode_continuous_ss(c)
 

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from quad_damping import report
+from quad_damping.design import report
 
 
 def _run(mode, trials):

@@ -310,8 +310,8 @@ def compute_floor(law, n=5000):
     (+ truth) serialization, decoding, the input guard, the law, the output guard, drive
     (+ wrench) serialization, decoding, the plant step.
     """
-    from quad_damping.drive_guard import DriveGuard
-    from quad_damping.node_laws import build_switcher
+    from quad_damping.control.drive_guard import DriveGuard
+    from quad_damping.control.stack import build_switcher
     from quad_msgs_tools import messages as qm
     from quad_msgs_tools.conventions import OSEM_NAMES, euler_channels
     from quad_plant_sim.sim_node import _build_plant
@@ -376,7 +376,7 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup"
     """The suite's closed loop (sim + damping node) for one setup (no lockstep run if
     ``n_lockstep`` is 0)."""
     from quad_plant_sim.sim_node import SimNode
-    from quad_damping.damping_node import DampingNode
+    from quad_damping.nodes.damping_node import DampingNode
 
     tel = TELEMETRY[telemetry]
     out = {"law": law, "telemetry": telemetry, **tel, "realtime_clock": realtime_clock}
@@ -397,7 +397,7 @@ def suite(setup, domain, law, n_lockstep, rt_seconds, rates, telemetry="bringup"
             damping = None
             try:
                 if setup == "processes":
-                    proc = _spawn(["-m", "quad_damping.damping_node", "--ros-args",
+                    proc = _spawn(["-m", "quad_damping.nodes.damping_node", "--ros-args",
                                    *damping_args], domain)
                 else:
                     damping = h.add(DampingNode(context=h.context,

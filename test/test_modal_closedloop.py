@@ -10,8 +10,10 @@ import pytest
 import scipy.linalg
 import scipy.signal
 
-from quad_damping import closedloop, modal
-from quad_damping import modal_study as ms
+from quad_damping.design import closedloop
+
+from quad_damping.control import modal
+from quad_damping.design import modal_study as ms
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
 

@@ -32,7 +32,7 @@ at all and compared with one linear time-invariant closed loop:
 The review must find the kick, the law switch (event and ``/parameter_events``) and the
 supervisor's state changes at their commanded times, and its 2 %-of-peak-envelope
 settling time of L3.L after the kick must agree within 10 % with the continuous MIMO
-closed loop (``quad_damping.analysis``) of the law and gain state active then, driven by
+closed loop (``quad_damping.design.analysis``) of the law and gain state active then, driven by
 the same M0 force impulse (in both cases). ``test/test_ros_review_bringup.py`` covers
 the default-time kick, a velocity switch, sample counts and latency of a noisy run; this
 file does not repeat those.
@@ -54,7 +54,7 @@ from quad_msgs_tools.paths import config_path
 
 BIN = Path(sys.executable).parent
 FS = 256.0                   # Hz, the suite's default rate (config/suite_params.yaml)
-KICK_DOF, KICK_SIZE = "L", 1e-3   # the default kick (quad_damping.bringup.DEFAULT_KICKS)
+KICK_DOF, KICK_SIZE = "L", 1e-3   # the default kick (quad_damping.nodes.bringup.DEFAULT_KICKS)
                                   #   [DOF, N s]
 AFTER_FADE_S = 5.0           # s between the end of the switch's cross-fade and the kick
 RUN_AFTER_KICK_S = 35.0      # s recorded after the kick (design settling ~25 s + 2 s quiet)
@@ -75,7 +75,7 @@ def _multimode_blocks(ctrl, dofs):
     Returns ``(Ak, Bk, Ck, Dk)`` with ``x' = Ak x + Bk u``, ``y = Ck x + Dk u`` (u, y in
     the Euler basis, (6,)); the Euler force is ``-y`` (the laws' negative feedback).
     """
-    from quad_damping.analysis import _controller_ss
+    from quad_damping.design.analysis import _controller_ss
     blocks = []
     for i, d in enumerate(DOFS):
         casc, g = ctrl.continuous(d)
@@ -94,7 +94,7 @@ def _multimode_blocks(ctrl, dofs):
 def force_impulse_loop(law, gain_state, fs=FS):
     """Continuous closed loop of a registry law, input = M0 Euler force impulses.
 
-    ``quad_damping.analysis.mimo_closed_loop`` takes sensor-noise inputs; a kick is a
+    ``quad_damping.design.analysis.mimo_closed_loop`` takes sensor-noise inputs; a kick is a
     force on M0, so the input matrix is replaced by the plant's force columns (the
     controller states are not kicked). The hybrid law (modal L estimator fed the total
     applied Euler force + a multi-mode law for the other DOFs) has no continuous loop in
@@ -110,13 +110,13 @@ def force_impulse_loop(law, gain_state, fs=FS):
 
     Returns
     -------
-    quad_damping.analysis.ClosedLoop
+    quad_damping.design.analysis.ClosedLoop
         Inputs ``F.M0.L ... F.M0.Y`` [N, N m] (an impulse input is a unit N s kick),
         outputs every coordinate ``M0.L ... L3.Y`` [m, rad].
     """
-    from quad_damping import analysis as an
-    from quad_damping.laws import make_controller
-    from quad_damping.modal import HybridController, ModalController
+    from quad_damping.design import analysis as an
+    from quad_damping.control import make_controller
+    from quad_damping.control.modal import HybridController, ModalController
     model, geo = _plant_and_geometry()
     ss = model.state_space(inputs=[f"M0.{d}" for d in DOFS], outputs=list(model.dof_names))
     Ap, Bp, Cp = ss.A, ss.B, ss.C
@@ -156,7 +156,7 @@ def force_impulse_loop(law, gain_state, fs=FS):
 def design_settling(law, gain_state, dof=KICK_DOF, t_end=300.0, dt=0.01):
     """Design-study settling of ``L3.<dof>`` after a unit M0.<dof> force impulse.
 
-    ``quad_damping.analysis.envelope_metrics``: time after which the modal envelope
+    ``quad_damping.design.analysis.envelope_metrics``: time after which the modal envelope
     stays below 2 % of the response peak.
 
     Returns
@@ -165,7 +165,7 @@ def design_settling(law, gain_state, dof=KICK_DOF, t_end=300.0, dt=0.01):
         ``settling_time_s`` [s], ``decay_time_s`` [s], ``peak_per_ns`` [m per N s],
         ``stable`` (bool), ``loop`` (the ClosedLoop).
     """
-    from quad_damping import analysis as an
+    from quad_damping.design import analysis as an
     cl = force_impulse_loop(law, gain_state)
     t = np.arange(0.0, t_end + dt / 2, dt)
     ts, tau, peak = an.envelope_metrics(cl, cl.output_names.index(f"L3.{dof}"),
@@ -182,8 +182,8 @@ def test_force_impulse_loop_matches_the_offline_closed_loop(law, gain_state):
     (``closedloop.simulate``: PlantSimulator + LawSwitcher, no disturbances) after a
     1e-3 N s kick follows it within 3 % of the peak (256 Hz sampling, one-sample modal
     prediction and bilinear filters make up the difference)."""
-    from quad_damping import analysis as an
-    from quad_damping.closedloop import simulate
+    from quad_damping.design import analysis as an
+    from quad_damping.design.closedloop import simulate
     cl = force_impulse_loop(law, gain_state)
     assert cl.stable()
     dur = 30.0
@@ -204,7 +204,7 @@ def test_force_impulse_loop_matches_the_offline_closed_loop(law, gain_state):
 
 
 def test_force_impulse_loop_rejects_an_unknown_law():
-    from quad_damping.laws import ControllerError
+    from quad_damping.control import ControllerError
     with pytest.raises(ControllerError, match="valid"):
         force_impulse_loop("fastest", "damping")
 
@@ -237,7 +237,7 @@ CASES = {"ground_off": (False, 1e-3)}
 @pytest.mark.ros
 @pytest.mark.parametrize("case", list(CASES))
 def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
-    from quad_damping.bringup import DEFAULT_SWITCHES
+    from quad_damping.nodes.bringup import DEFAULT_SWITCHES
     from quad_msgs_tools.review import load_review_config, review_bag
     from quad_plant_sim.scenario import parse_switch
 
@@ -343,7 +343,7 @@ def test_review_of_the_default_scenario_agrees_with_the_design_study(tmp_path):
     switch and the states at their commanded times, and the settling of the post-switch
     kick (the one large enough to stand above the ground motion) agrees with the design
     study of the law and gain state active then within 10 %."""
-    from quad_damping.bringup import DEFAULT_KICKS, DEFAULT_SWITCHES
+    from quad_damping.nodes.bringup import DEFAULT_KICKS, DEFAULT_SWITCHES
     from quad_msgs_tools.review import review_bag
     from quad_plant_sim.scenario import parse_switch
 

@@ -29,7 +29,7 @@ def test_bad_osem_input_is_survived(tmp_path):
         diags = []
         probe.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 50)
         pub = probe.create_publisher(JointState, "osem", sample_qos())
-        procs.start("damping", "quad_damping.damping_node", ros_args=[
+        procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", "control_law:=simple",
             "-p", f"output_limit_n:={LIMIT}", "-p", "stale_timeout_s:=0.3",
             "-p", "ramp_time_s:=0.5"])

@@ -21,7 +21,7 @@ SCENARIO = ["--duration", "50", "--kick", "3:L:1e-3", "--switch-at", "30:hybrid"
 
 
 def bringup(out, domain, *extra, timeout=420):
-    cmd = [sys.executable, "-m", "quad_damping.bringup", "--out", str(out),
+    cmd = [sys.executable, "-m", "quad_damping.nodes.bringup", "--out", str(out),
            "--domain-id", str(domain), *SCENARIO, *extra]
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=True)

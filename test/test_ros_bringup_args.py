@@ -2,7 +2,7 @@
 
 import pytest
 
-from quad_damping.bringup import build_plan, parse_args
+from quad_damping.nodes.bringup import build_plan, parse_args
 
 
 def test_defaults_are_the_readme_scenario(tmp_path):
@@ -77,7 +77,7 @@ def test_a_run_whose_last_event_is_lost_still_completes(tmp_path):
     complete and takes its figures from the simulator's summary file."""
     import json
     import types
-    from quad_damping import bringup
+    from quad_damping.nodes import bringup
     from quad_msgs_tools.node_runtime import StopFlag
     a = parse_args(["--quiet"])
     _, info = build_plan(a, tmp_path)

@@ -53,7 +53,8 @@ def test_launch_arguments_are_declared_and_params_file_exists():
 
 def test_launch_param_names_are_declared_by_the_nodes():
     from quad_plant_sim import sim_node
-    from quad_damping import damping_node, supervisor_node
+    from quad_damping.nodes import damping_node
+    from quad_damping.nodes import supervisor_node
     known = {
         "sim": set(sim_node._READ_ONLY) | set(sim_node._RUNTIME),
         "damping": set(damping_node._READ_ONLY) | set(damping_node._RUNTIME)

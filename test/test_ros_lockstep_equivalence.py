@@ -27,7 +27,7 @@ def ros_run(tmp_path, law, extra=()):
         # the probe's osem subscription is one of the two the simulator waits for
         log.joint_states("truth", euler_channels()).strings("events")
         log.joint_states("osem", OSEM_NAMES).joint_states("drive", OSEM_NAMES, "effort")
-        procs.start("damping", "quad_damping.damping_node", ros_args=[
+        procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={law}",
             "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0", *extra])
         # the probe must hear the damping node before the run starts (no lost drives)
@@ -57,7 +57,7 @@ def ros_run(tmp_path, law, extra=()):
 
 
 def offline_run(law, **kw):
-    from quad_damping import closedloop
+    from quad_damping.design import closedloop
     t, dof, size, kind = KICK
     return closedloop.simulate(law, DURATION, FS, seed=SEED,
                                kick={"dof": dof, "size": size, "kind": kind, "t_s": t}, **kw)

@@ -40,10 +40,10 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
             t=m.clock.sec + 1e-9 * m.clock.nanosec), sample_qos())
         sim_params = AsyncParameterClient(probe, "sim")
         ns = ["-r", f"__ns:={NS}"] + params
-        procs.start("damping", "quad_damping.damping_node", ros_args=ns + [
+        procs.start("damping", "quad_damping.nodes.damping_node", ros_args=ns + [
             "-p", f"sample_rate_hz:={FS}", "-p", "use_sim_time:=true",
             "-p", "damping_enabled:=false"])
-        procs.start("supervisor", "quad_damping.supervisor_node", ros_args=ns + [
+        procs.start("supervisor", "quad_damping.nodes.supervisor_node", ros_args=ns + [
             "-p", f"fs:={FS}", "-p", "use_sim_time:=true", "-p", f"summary_path:={summary}",
             "-p", "metrics_period_s:=2.0"])
         procs.start("sim", "quad_plant_sim.sim_node", ros_args=ns + [

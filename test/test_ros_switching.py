@@ -14,7 +14,7 @@ is replayed up to the switch, then run on without the switch and with an immedia
 ``a`` is then read off the ROS drive itself (least squares per sample) -- it must rise
 monotonically from 0 to 1 -- and the largest step must stay below 1 % of each coil's
 drive rms. The whole ROS drive must also equal the offline closed loop with the same
-switches (``quad_damping.closedloop.simulate``), to 1e-9.
+switches (``quad_damping.design.closedloop.simulate``), to 1e-9.
 """
 
 import copy
@@ -52,7 +52,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
             clock["t"] = m.clock.sec + 1e-9 * m.clock.nanosec
         probe.create_subscription(Clock, "/clock", on_clock, sample_qos())
         client = AsyncParameterClient(probe, "damping")
-        procs.start("damping", "quad_damping.damping_node", ros_args=[
+        procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={START_LAW}",
             "-p", f"ramp_time_s:={RAMP}", "-p", "use_sim_time:=true",
             "-p", "output_limit_n:=100.0"])
@@ -114,7 +114,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
     laws = [law for _, law in SCHEDULE]
 
     def offline(n_switches):
-        from quad_damping import closedloop
+        from quad_damping.design import closedloop
         return closedloop.simulate(
             START_LAW, DURATION, FS, seed=5, gain_state="damping",
             kick=[{"dof": "L", "size": 1e-3, "t_s": 1.0}, {"dof": "Y", "size": 1e-4, "t_s": 1.0}],
@@ -124,7 +124,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
     full = offline(3)
     np.testing.assert_allclose(U, full, rtol=0, atol=1e-9 * np.abs(full).max())
 
-    from quad_damping.switching import LawSwitcher
+    from quad_damping.control.switching import LawSwitcher
     sw = LawSwitcher(fs=FS, ramp_time_s=RAMP, law=START_LAW, gain_state="damping")
     n_fade = int(round(RAMP * FS))
     n_pre = n_fade                        # the switcher's default pre-roll: one ramp time

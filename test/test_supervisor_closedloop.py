@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_damping.closedloop import build_plant
+from quad_damping.design.closedloop import build_plant
 from quad_damping.supervisor import Supervisor, SupervisorConfig
-from quad_damping.switching import LawSwitcher
+from quad_damping.control.switching import LawSwitcher
 
 FS = 256.0
 PARAMS = Path(__file__).resolve().parents[1] / "config" / "suite_params.yaml"

@@ -34,10 +34,10 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'quad-design = quad_damping.design_cli:main',
-            'quad-damping = quad_damping.damping_node:main',
-            'quad-supervisor = quad_damping.supervisor_node:main',
-            'quad-bringup = quad_damping.bringup:main',
+            'quad-design = quad_damping.design.cli:main',
+            'quad-damping = quad_damping.nodes.damping_node:main',
+            'quad-supervisor = quad_damping.nodes.supervisor_node:main',
+            'quad-bringup = quad_damping.nodes.bringup:main',
         ],
     },
 )

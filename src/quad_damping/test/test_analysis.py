@@ -1,14 +1,14 @@
-"""Loop analysis and closed-loop metrics (quad_damping.analysis)."""
+"""Loop analysis and closed-loop metrics (quad_damping.design.analysis)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from quad_damping import analysis as an
-from quad_damping.filters import Cascade, FilterModule
-from quad_damping.laws import load_design
-from quad_damping.multimode_study import evaluate_mimo
+from quad_damping.design import analysis as an
+from quad_damping.control.filters import Cascade, FilterModule
+from quad_damping.control import load_design
+from quad_damping.design.multimode_study import evaluate_mimo
 
 
 @pytest.fixture(scope="module")
@@ -122,15 +122,15 @@ def test_nominal_designs_are_stable_with_all_six_loops_closed(model, law):
 def test_nominal_designs_are_stable_when_sampled_at_256_hz(model, law, gain_state):
     # the loop the node and closedloop.simulate run: ZOH plant + the discrete bank;
     # the undamped plant modes (Q ~ 1e6, e.g. the 8.8 Hz bounce) sit at |z| = 1 - 1e-7
-    from quad_damping.laws import make_controller
+    from quad_damping.control import make_controller
     p = an.discrete_closed_loop_poles(model, make_controller(law, 256.0, gain_state=gain_state))
     assert np.max(np.abs(p)) < 1.0
 
 
 def test_discrete_poles_predict_the_simulated_decay(model):
     # velocity damping only on L: the slowest L mode's |z| gives the decay of a kick
-    from quad_damping.closedloop import simulate
-    from quad_damping.laws import make_controller
+    from quad_damping.design.closedloop import simulate
+    from quad_damping.control import make_controller
     ov = {"L": 1.0, "T": 0.0, "V": 0.0, "R": 0.0, "P": 0.0, "Y": 0.0}
     c = make_controller("velocity", 256.0, overrides=ov)
     p = an.discrete_closed_loop_poles(model, c)

@@ -1,11 +1,11 @@
-"""Six-channel filter bank (quad_damping.bank)."""
+"""Six-channel filter bank (quad_damping.control.bank)."""
 
 import numpy as np
 import pytest
 import scipy.signal as sig
 
-from quad_damping.bank import BankError, FilterBank
-from quad_damping.filters import Cascade, FilterModule, discretize
+from quad_damping.control.bank import BankError, FilterBank
+from quad_damping.control.filters import Cascade, FilterModule, discretize
 
 FS = 256.0
 LP = FilterModule(zeros=[[9.5, 3], [9.8, 3], [9.8, 3]], poles=[[6, 3], [7, 4.5], [7.7, 7]], gain_at_hz=0.0)

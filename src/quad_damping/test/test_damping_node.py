@@ -1,6 +1,6 @@
 """The damping node with real rclpy nodes in one process, over a small fake law stack.
 
-The fake stack has the interface the node drives (check / switch / step / reset /
+The fake stack has the interface the node drives (prepare / switch / step / reset /
 euler_output) and a closed form (drive = -k y, k cross-faded linearly), so message
 handling, bad input, stale data, limits and parameter validation are tested here on
 their own; the real laws are exercised by the ROS integration tests.
@@ -21,7 +21,8 @@ from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES
 from quad_msgs_tools.node_runtime import event_qos, sample_qos
 from quad_msgs_tools.ros_testing import RosHarness
-from quad_damping.damping_node import LAW_NAMES, DampingNode
+from quad_damping.control import LAW_NAMES, ControllerError
+from quad_damping.nodes.damping_node import DampingNode
 
 pytestmark = pytest.mark.ros
 
@@ -38,12 +39,13 @@ class FakeSwitcher:
         self.euler_output = np.zeros(6)
         self.resets = 0
 
-    def check(self, law, gain_state, gains):
+    def prepare(self, law, gain_state, gains):
         if gain_state not in GAIN_STATES:
-            return f"unknown gain_state {gain_state!r}"
-        return None
+            raise ControllerError(f"unknown gain_state {gain_state!r}")
+        return (law, gain_state, dict(gains))
 
-    def switch(self, law, gain_state, gains, ramp_time_s):
+    def switch(self, request, ramp_time_s):
+        law, gain_state, gains = request
         target = LAW_GAIN[law] * GAIN_STATES[gain_state] * np.array(
             [gains[d] for d in "LTVRPY"])
         self._from, self._to = self.current(), target

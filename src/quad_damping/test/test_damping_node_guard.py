@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quad_damping.drive_guard import DriveGuard, GuardIssue
+from quad_damping.control.drive_guard import DriveGuard, GuardIssue
 
 
 def test_identity_in_normal_operation():

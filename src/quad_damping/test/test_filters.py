@@ -1,4 +1,4 @@
-"""Filter modules, cascades and their discrete realisation (quad_damping.filters)."""
+"""Filter modules, cascades and their discrete realisation (quad_damping.control.filters)."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.signal as sig
 
-from quad_damping.filters import Cascade, FilterError, FilterModule, SosFilter, discretize
+from quad_damping.control.filters import Cascade, FilterError, FilterModule, SosFilter, discretize
 
 W = lambda f: 2 * math.pi * f  # noqa: E731
 

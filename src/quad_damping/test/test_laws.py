@@ -1,13 +1,13 @@
-"""Damping laws and the controller registry (quad_damping.laws)."""
+"""Damping laws and the controller registry (quad_damping.control.laws)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from quad_damping import laws
-from quad_damping.laws import ControllerError, LAW_NAMES, load_design, make_controller
-from quad_damping.multimode_study import law_module, load_inputs
+from quad_damping.control import gain_state_multipliers, law_cascade
+from quad_damping.control import ControllerError, LAW_NAMES, load_design, make_controller
+from quad_damping.design.multimode_study import law_module, load_inputs
 
 FS = 256.0
 W = lambda f: 2 * math.pi * f  # noqa: E731
@@ -43,12 +43,12 @@ def test_paper_lowpass_of_the_interrupted_law_is_used_for_yaw():
     f = np.geomspace(0.1, 30, 200)
     s = s_of(f)
     expect = (pair(s, 9.5, 3) * pair(s, 9.8, 3) ** 2) / (pair(s, 6, 3) * pair(s, 7, 4.5) * pair(s, 7.7, 7))
-    c, g = laws.law_cascade("interrupted", "Y")
+    c, g = law_cascade("interrupted", "Y")
     np.testing.assert_allclose(c.freqresp(f), ANALYTIC["interrupted"](s) * expect, rtol=1e-10)
 
 
 def test_velocity_law_is_a_rolled_off_derivative():
-    c, g = laws.law_cascade("velocity", "L")
+    c, g = law_cascade("velocity", "L")
     f = np.geomspace(0.01, 5, 50)
     s = s_of(f)
     np.testing.assert_allclose(c.freqresp(f), s / (1 + s / W(50.0)), rtol=1e-12)
@@ -75,25 +75,10 @@ def test_unknown_name_lists_the_valid_ones():
         assert n in str(exc.value)
 
 
-def test_modal_names_are_delegated_lazily(monkeypatch):
-    import types
-    calls = {}
-    fake = types.ModuleType("quad_damping.modal")
-    fake.make_modal_controller = lambda **kw: calls.setdefault("modal", kw) and "M"
-    fake.make_hybrid_controller = lambda **kw: calls.setdefault("hybrid", kw) and "H"
-    monkeypatch.setitem(__import__("sys").modules, "quad_damping.modal", fake)
-    import quad_damping
-    monkeypatch.setattr(quad_damping, "modal", fake, raising=False)
-    assert make_controller("modal", FS, gain_state="damped") == "M"
-    assert make_controller("hybrid", FS) == "H"
-    assert calls["modal"]["gain_state"] == "damped" and calls["modal"]["fs"] == FS
-    assert set(calls["hybrid"]) >= {"fs", "gain_state", "overrides", "design", "sensing", "actuation"}
-
-
 def test_gain_is_design_times_state_times_override():
     c = make_controller("interrupted", FS, gain_state="damped", overrides={"L": 2, "T": 1, "V": 1, "R": 1, "P": 1, "Y": 0.5})
-    m = laws.gain_state_multipliers("damped")
-    design = np.array([laws.law_cascade("interrupted", d)[1] for d in "LTVRPY"])
+    m = gain_state_multipliers("damped")
+    design = np.array([law_cascade("interrupted", d)[1] for d in "LTVRPY"])
     np.testing.assert_allclose(c.total_gains(), design * m * [2, 1, 1, 1, 1, 0.5])
     np.testing.assert_allclose(c.bank.applied_gains, -c.total_gains())
 
@@ -108,7 +93,7 @@ def test_negative_feedback_sign():
         x[0] = 1e-6 * k / FS          # moving in +L at 1 um/s
         c.step(T @ x)
     assert c.euler_output[0] < 0
-    assert c.euler_output[0] == pytest.approx(-laws.law_cascade("velocity", "L")[1] * 1e-6, rel=0.05)
+    assert c.euler_output[0] == pytest.approx(-law_cascade("velocity", "L")[1] * 1e-6, rel=0.05)
 
 
 def test_safe_state_gives_zero_drive():

@@ -1,4 +1,4 @@
-"""Tests of quad_damping.modal: Eq. (7), modal decomposition, families, estimator, controllers."""
+"""Tests of quad_damping.control.modal: Eq. (7), modal decomposition, families, estimator, controllers."""
 
 import copy
 import warnings
@@ -9,8 +9,8 @@ import pytest
 import scipy.signal
 
 from quad_msgs_tools.conventions import DOFS, euler_channels
-from quad_damping import modal
-from quad_damping import modal_study as ms
+from quad_damping.control import modal
+from quad_damping.design import modal_study as ms
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
 
@@ -364,7 +364,7 @@ def test_controller_rejects_bad_input_and_keeps_state(design):
 def test_gain_ramp_is_linear_and_reaches_the_target(design):
     c = modal.ModalController(design, 100.0, np.eye(6), np.eye(6), ramp_time_s=0.5)
     c.set_gains([2.0, 1, 1, 1, 1, 0.0])
-    assert c.ramping and c.bank.ramping
+    assert c.ramping
     seen = []
     for _ in range(60):
         c.step(np.full(6, 1e-7))
@@ -463,10 +463,10 @@ def test_factory_keywords_and_errors(design, cfg):
 
 
 def _velocity_law(fs):
-    from quad_damping import laws
-    from quad_damping.filters import Cascade, FilterModule
+    from quad_damping.control import Controller, make_controller
+    from quad_damping.control.filters import Cascade, FilterModule
     cas = [Cascade([FilterModule(zeros=[0.0], poles=[30.0])]) for _ in DOFS]
-    return laws.Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
+    return Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
                            sensing=np.eye(6), actuation=np.eye(6))
 
 
@@ -485,7 +485,7 @@ def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
     np.testing.assert_array_equal(hy.block(Y), U)        # reset restores the same run
     # closed loop with the quad: modal L family + velocity damping elsewhere is stable
     from quad_plant_sim.model import build_quad_model
-    from quad_damping import robustness
+    from quad_damping.design import robustness
     m = build_quad_model()
     p = ms.plant_ss(m)
     Ad, Bd = modal._zoh(p["A"], p["B_top"], 1.0 / fs)
@@ -501,10 +501,10 @@ def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
 
 
 def test_registry_builds_modal_and_the_switcher_cross_fades_to_it(design):
-    from quad_damping import laws
-    from quad_damping.switching import LawSwitcher
+    from quad_damping.control import Controller, make_controller
+    from quad_damping.control.switching import LawSwitcher
     fs = 256.0
-    c = laws.make_controller("modal", fs, gain_state=[1.0] * 6, design=design,
+    c = make_controller("modal", fs, gain_state=[1.0] * 6, design=design,
                              sensing=np.eye(6), actuation=np.eye(6))
     assert isinstance(c, modal.ModalController)
     ones = (1.0,) * 6
@@ -526,7 +526,7 @@ def test_registry_builds_modal_and_the_switcher_cross_fades_to_it(design):
 
 
 def test_triple_example_config_designs_a_stable_loop():
-    from quad_damping import robustness
+    from quad_damping.design import robustness
     cfg = modal.load_modal_config("modal_design_triple.yaml")
     d = modal.design_modal(cfg=cfg)
     assert d.decomp.n == 18 and d.damped_modes.size == 18

@@ -1,4 +1,4 @@
-"""Tests of quad_damping.modal_study: cost function, sweep, x result, spectrum, CLI."""
+"""Tests of quad_damping.design.modal_study: cost function, sweep, x result, spectrum, CLI."""
 
 import argparse
 import json
@@ -9,8 +9,8 @@ import pytest
 import scipy.signal
 import yaml
 
-from quad_damping import modal
-from quad_damping import modal_study as ms
+from quad_damping.control import modal
+from quad_damping.design import modal_study as ms
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
 

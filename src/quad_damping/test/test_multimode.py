@@ -1,4 +1,4 @@
-"""Multi-mode design studies and the quad-design CLI (quad_damping.multimode_study, design_cli)."""
+"""Multi-mode design studies and the quad-design CLI (quad_damping.design.multimode_study, design_cli)."""
 
 import importlib
 import json
@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from quad_damping import design_cli
-from quad_damping import multimode_study as ms
-from quad_damping.laws import MULTIMODE_LAWS, load_design
+from quad_damping.design import cli as design_cli
+from quad_damping.design import multimode_study as ms
+from quad_damping.control import MULTIMODE_LAWS, load_design
 from quad_msgs_tools.conventions import DOFS
 
 
@@ -110,7 +110,7 @@ def test_extensions_are_optional_but_real_errors_propagate(monkeypatch):
     assert p.parse_args(["velocity-sweep"]).command == "velocity-sweep"
 
     def broken(name, *a):
-        if name == "quad_damping.report":
+        if name == "quad_damping.design.report":
             raise ModuleNotFoundError("No module named 'matplotlib.nope'", name="matplotlib.nope")
         return missing(name, *a)
 
@@ -122,14 +122,14 @@ def test_extensions_are_optional_but_real_errors_propagate(monkeypatch):
 def test_extension_subcommands_are_added(monkeypatch):
     import argparse
     import types
-    fake = types.ModuleType("quad_damping.report")
+    fake = types.ModuleType("quad_damping.design.report")
     fake.add_subcommands = lambda sub: sub.add_parser("fake-report")
     real = importlib.import_module
 
     def imp(name, *a):
-        if name == "quad_damping.report":
+        if name == "quad_damping.design.report":
             return fake
-        if name == "quad_damping.modal_study":
+        if name == "quad_damping.design.modal_study":
             raise ModuleNotFoundError("x", name=name)
         return real(name, *a)
 
@@ -145,7 +145,7 @@ def test_velocity_plot(sweep, tmp_path):
 
 
 def test_damped_multipliers_match_the_gain_state_file(model):
-    from quad_damping.laws import gain_state_multipliers
+    from quad_damping.control import gain_state_multipliers
     got = ms.damped_multipliers(model)
     saved = gain_state_multipliers("damped")
     assert [got[d]["multiplier"] for d in DOFS] == pytest.approx(list(saved))

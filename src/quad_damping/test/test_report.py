@@ -1,4 +1,4 @@
-"""Tests of ``quad-design report`` (quad_damping.report).
+"""Tests of ``quad-design report`` (quad_damping.design.report).
 
 Fast tests drive the comparison table and the writers with small hand-made study results
 (schemas of the study modules); the slow test runs the real studies in quick mode.
@@ -14,7 +14,7 @@ import pytest
 
 from quad_msgs_tools.html_check import find_chromium, render_image_check
 
-from quad_damping import report
+from quad_damping.design import report
 
 
 # ------------------------------------------------------------------------------ fixtures
@@ -133,9 +133,9 @@ def test_reference_file_holds_the_papers_numbers():
 
 
 def test_table_I_agrees_with_the_design_configs():
-    from quad_damping import modal
+    from quad_damping.control import modal
     ref = report.load_paper_reference()["table_I"]["limits_at_10hz"]
-    from quad_damping.multimode_study import load_inputs
+    from quad_damping.design.multimode_study import load_inputs
     cfg = modal.load_modal_config()["study"]["limits_at_10hz"]
     assert {k: float(v) for k, v in cfg.items()} == ref
     mm = load_inputs()["targets"]["noise_limits"]
@@ -427,7 +427,7 @@ def test_cli_writes_everything_and_exits_1_when_a_study_fails(tmp_path, monkeypa
 
 
 def test_subcommand_is_registered_in_quad_design():
-    from quad_damping import design_cli
+    from quad_damping.design import cli as design_cli
     parser = design_cli.build_parser()
     args = parser.parse_args(["report", "out", "--quick", "--trials", "3", "--seed", "7"])
     assert args.func is report.run_report
@@ -437,7 +437,7 @@ def test_subcommand_is_registered_in_quad_design():
 # ---------------------------------------------------------------------- the real studies
 @pytest.mark.slow
 def test_quick_report_end_to_end(tmp_path):
-    from quad_damping import design_cli
+    from quad_damping.design import cli as design_cli
     out = tmp_path / "rep"
     rc = design_cli.main(["report", str(out), "--quick", "--trials", "4", "--quiet"])
     doc = json.loads((out / "report.json").read_text())

@@ -1,4 +1,4 @@
-"""Tests of quad_damping.robustness: seeded Monte Carlo, continuous multi-mode form, counts."""
+"""Tests of quad_damping.design.robustness: seeded Monte Carlo, continuous multi-mode form, counts."""
 
 import warnings
 
@@ -7,10 +7,12 @@ import pytest
 import scipy.signal
 
 from quad_msgs_tools.conventions import DOFS
-from quad_damping import laws, modal, robustness
-from quad_damping import modal_study as ms
-from quad_damping.analysis import match_poles
-from quad_damping.filters import Cascade, FilterModule
+from quad_damping.control import Controller, make_controller
+from quad_damping.control import modal
+from quad_damping.design import robustness
+from quad_damping.design import modal_study as ms
+from quad_damping.design.analysis import match_poles
+from quad_damping.control.filters import Cascade, FilterModule
 
 warnings.filterwarnings("ignore", category=scipy.signal.BadCoefficients)
 
@@ -27,10 +29,10 @@ def design(quad):
 
 
 def velocity_law(fs=256.0, gains=(30.0, 30.0, 30.0, 2.0, 2.0, 2.0), pole_hz=30.0):
-    """Velocity damping on every channel as a laws.Controller (no design file needed)."""
+    """Velocity damping on every channel as a Controller (no design file needed)."""
     cascades = [Cascade([FilterModule(zeros=[0.0], poles=[pole_hz], name="velocity")])
                 for _ in DOFS]
-    return laws.Controller("velocity", fs, cascades, np.array(gains), np.ones(6),
+    return Controller("velocity", fs, cascades, np.array(gains), np.ones(6),
                            sensing=np.eye(6), actuation=np.eye(6))
 
 
@@ -120,9 +122,9 @@ def test_cli_robustness_json(capsys, tmp_path):
 
 
 def test_registry_form_equals_the_built_controller():
-    from quad_damping import laws
+    from quad_damping.control import Controller, make_controller
     a = robustness.registry_multimode_ss("interrupted", "damped")
-    b = robustness.multimode_continuous_ss(laws.make_controller("interrupted", 256.0,
+    b = robustness.multimode_continuous_ss(make_controller("interrupted", 256.0,
                                                                 gain_state="damped"))
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x, y)

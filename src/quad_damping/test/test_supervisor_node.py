@@ -18,7 +18,7 @@ from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES
 from quad_msgs_tools.node_runtime import event_qos, sample_qos
 from quad_msgs_tools.ros_testing import RosHarness
-from quad_damping.supervisor_node import SupervisorNode
+from quad_damping.nodes.supervisor_node import SupervisorNode
 
 pytestmark = pytest.mark.ros
 

@@ -1,11 +1,11 @@
-"""Bumpless switching of laws and gain states (quad_damping.switching), in closed loop."""
+"""Bumpless switching of laws and gain states (quad_damping.control.switching), in closed loop."""
 
 import numpy as np
 import pytest
 
-from quad_damping.closedloop import build_plant, simulate
-from quad_damping.laws import make_controller
-from quad_damping.switching import LawSwitcher, SwitchError
+from quad_damping.design.closedloop import build_plant, simulate
+from quad_damping.control import make_controller
+from quad_damping.control.switching import LawSwitcher, SwitchError
 
 FS = 256.0
 
@@ -116,7 +116,7 @@ def test_interrupting_a_cross_fade_keeps_the_drive_continuous():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"law": "bogus"}, "unknown law 'bogus'"),
+    ({"law": "bogus"}, "unknown control law 'bogus'"),
     ({"gain_state": "turbo"}, "unknown gain state"),
     ({"law": "velocity", "ramp_time_s": -1}, "ramp time"),
     ({"law": "velocity", "new_state": "warm"}, "new_state"),

@@ -311,7 +311,7 @@ class SimNode(Node):
     def _publish_sample(self):
         k = self.k
         ns = self.stamp_ns(k)
-        # Events of sample k come first, then its readings (quad_damping.closedloop's
+        # Events of sample k come first, then its readings (quad_damping.design.closedloop's
         # order): a kick at k is visible in the outputs of k.
         if self._pending_kicks or not self._no_kicks:
             for kick in self.schedule.due(k) + self._pending_kicks:

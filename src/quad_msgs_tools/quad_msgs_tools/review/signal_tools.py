@@ -324,7 +324,7 @@ def envelope_settling_time(t, y, t0, fraction=0.02, baseline=0.0, t_end=None, mi
     (``scipy.signal.find_peaks``), geometrically (linear in log), and the time is where it
     falls below ``fraction`` times the peak for good. For an exponentially decaying
     oscillation this is the crossing of its exponential envelope, which is what the
-    design studies' modal envelope measures (``quad_damping.analysis``), whereas
+    design studies' modal envelope measures (``quad_damping.design.analysis``), whereas
     :func:`settling_times` returns the last oscillation peak above the threshold (up to
     half a period earlier). (A Hilbert envelope is not used: the Hilbert transform of a
     causal transient has a 1/t tail from its mean that biases late times.)

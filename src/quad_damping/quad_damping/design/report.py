@@ -3,13 +3,13 @@
 The report re-runs, through their public functions, the design studies of the suite:
 
 * ``plant`` -- the mode list of the nominal quad (:func:`quad_plant_sim.model.build_quad_model`);
-* ``velocity`` -- the Fig. 7 velocity-damping sweep (:func:`quad_damping.multimode_study.velocity_sweep`);
+* ``velocity`` -- the Fig. 7 velocity-damping sweep (:func:`quad_damping.design.multimode_study.velocity_sweep`);
 * ``multimode`` -- the multi-mode law designs for every DOF and their Table II style
-  evaluation (:func:`~quad_damping.multimode_study.design_all`,
-  :func:`~quad_damping.multimode_study.multimode_report`), Figs. 8-9;
+  evaluation (:func:`~quad_damping.design.multimode_study.design_all`,
+  :func:`~quad_damping.design.multimode_study.multimode_report`), Figs. 8-9;
 * ``modal`` -- the modal design and the Eq. (12) sweep of ``R`` per estimator family
-  (:mod:`quad_damping.modal_study`), Figs. 3-5;
-* ``robustness`` -- the two Monte Carlo tests of both methods (:func:`quad_damping.robustness.run_study`),
+  (:mod:`quad_damping.design.modal_study`), Figs. 3-5;
+* ``robustness`` -- the two Monte Carlo tests of both methods (:func:`quad_damping.design.robustness.run_study`),
   Fig. 6.
 
 and writes into ``DIR``: ``report.html`` (one self-contained page, figures embedded as
@@ -218,7 +218,7 @@ def _study_plant(ctx):
 
 
 def _study_velocity(ctx):
-    from quad_damping import multimode_study as mm
+    from quad_damping.design import multimode_study as mm
     res = mm.velocity_sweep(ctx["model"])
     out = ctx["outdir"]
     mm.plot_velocity_sweep(res, str(Path(out) / "fig7_velocity_sweep.png"))
@@ -231,8 +231,8 @@ def _study_velocity(ctx):
 
 
 def _study_multimode(ctx):
-    from quad_damping import multimode_study as mm
-    from quad_damping.laws import load_design
+    from quad_damping.design import multimode_study as mm
+    from quad_damping.control import load_design
     model = ctx["model"]
     saved = load_design()
     inputs = saved["design_inputs"]
@@ -271,8 +271,8 @@ def _study_multimode(ctx):
 
 
 def _study_modal(ctx):
-    from quad_damping import modal
-    from quad_damping import modal_study as ms
+    from quad_damping.control import modal
+    from quad_damping.design import modal_study as ms
     out = ctx["outdir"]
     sctx = ms.StudyContext(model=ctx["model"])
     design = modal.design_modal(sctx.model, sctx.cfg)
@@ -319,13 +319,13 @@ def _study_modal(ctx):
 
 
 def _study_robustness(ctx):
-    from quad_damping import robustness
-    from quad_damping import laws
+    from quad_damping.design import robustness
+    from quad_damping.control import make_controller
     out = ctx["outdir"]
     law = "interrupted"             # the multi-mode law the suite's robustness study tests
     doc = ctx.get("multimode_doc")
     if doc is not None:
-        mm_ss = robustness.multimode_continuous_ss(laws.make_controller(law, _LAW_FS_HZ, design=doc))
+        mm_ss = robustness.multimode_continuous_ss(make_controller(law, _LAW_FS_HZ, design=doc))
         mm_from = f"the {law} law of this report's multi-mode study: {ctx['multimode_how']}"
     else:
         mm_ss = None
@@ -1483,7 +1483,7 @@ def run_report(args):
 
 
 def main(argv=None):
-    """Stand-alone entry point (``python -m quad_damping.report DIR ...``)."""
+    """Stand-alone entry point (``python -m quad_damping.design.report DIR ...``)."""
     import argparse
     parser = argparse.ArgumentParser(prog="quad-design")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -1,16 +1,15 @@
-"""Damping laws and the controller registry.
+"""Filter-bank damping laws: ``off``, ``velocity`` and the four multi-mode laws.
 
-Every law is a :class:`Controller`: six SISO channels (L, T, V, R, P, Y) between the
+Every law here is a :class:`Controller`: six SISO channels (L, T, V, R, P, Y) between the
 sensing matrix (OSEM -> Euler) and the actuation matrix (Euler -> coils), realised by a
-:class:`quad_damping.bank.FilterBank`. Channel ``d`` computes the Euler force/torque::
+:class:`quad_damping.control.bank.FilterBank`. Channel ``d`` computes the Euler
+force/torque::
 
     e_d = -g_d * K_d(s) * u_d,   g_d = design gain x gain-state multiplier x override
 
 with ``u_d`` the Euler displacement [m, rad] and ``K_d`` the law's filter cascade
 (damping law then low-pass). The minus sign makes it negative feedback: a positive
 displacement is pushed back.
-
-Laws (``make_controller`` names):
 
 ``off``
     zero drive.
@@ -21,39 +20,39 @@ Laws (``make_controller`` names):
 ``simple``, ``truncated``, ``interrupted``, ``resonant``
     the four multi-mode laws of Sec. VI, each followed by a low-pass of the paper's
     generic type; designs in ``config/multimode_design.yaml``.
-``modal``, ``hybrid``
-    provided by :mod:`quad_damping.modal` (imported lazily).
+
+:func:`make_filter_law` builds any of them; the registry
+(:mod:`quad_damping.control.registry`) names them.
 """
 
 import math
 from pathlib import Path
 
 import numpy as np
+import scipy.signal
 import yaml
 
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.paths import config_path
+from quad_plant_sim.osem import load_osem_geometry
 
-from .bank import BankError, FilterBank
-from .filters import Cascade, FilterError, FilterModule, discretize
+from quad_damping.control.bank import BankError, FilterBank
+from quad_damping.control.filters import Cascade, FilterError, FilterModule, discretize
+from quad_damping.control.gain_states import (gain_state_multipliers, load_gain_states,
+                                              multipliers_from_mapping)
+from quad_damping.control.law import ControllerError
 
 __all__ = [
-    "LAW_NAMES", "MULTIMODE_LAWS", "Controller", "make_controller", "load_design",
-    "load_gain_states", "gain_state_multipliers", "law_cascade", "ControllerError",
-    "DESIGN_FILE", "GAIN_STATES_FILE",
+    "MULTIMODE_LAWS", "FILTER_LAWS", "Controller", "make_filter_law", "load_design",
+    "law_cascade", "entry_cascade", "default_matrices", "DESIGN_FILE",
 ]
 
-#: Laws of this module.
+#: The multi-mode laws of Sec. VI.
 MULTIMODE_LAWS = ("simple", "truncated", "interrupted", "resonant")
-#: Every name the registry accepts.
-LAW_NAMES = ("off", "velocity") + MULTIMODE_LAWS + ("modal", "hybrid")
+#: Every law this module builds.
+FILTER_LAWS = ("off", "velocity") + MULTIMODE_LAWS
 
 DESIGN_FILE = "multimode_design.yaml"
-GAIN_STATES_FILE = "gain_states.yaml"
-
-
-class ControllerError(ValueError):
-    """Invalid controller request or configuration (with the reason)."""
 
 
 def load_design(path=None):
@@ -86,66 +85,6 @@ def load_design(path=None):
         raise ControllerError("design file must be a mapping with a 'design_inputs' section")
     d.setdefault("designs", {})
     return d
-
-
-def load_gain_states(path=None):
-    """Load ``config/gain_states.yaml``: ``{state: {dof: multiplier}}`` plus settings.
-
-    Returns
-    -------
-    dict
-        ``{'gain_states': {...}, 'output_limit_n': float, 'ramp_time_s': float}``.
-    """
-    if isinstance(path, dict):
-        d = path
-    else:
-        p = config_path(path or GAIN_STATES_FILE)
-        if not Path(p).is_file():
-            raise ControllerError(f"gain-state file {p} not found")
-        with open(p) as fh:
-            d = yaml.safe_load(fh)
-    if not isinstance(d, dict) or not isinstance(d.get("gain_states"), dict):
-        raise ControllerError("gain-state file must have a 'gain_states' mapping")
-    for name, m in d["gain_states"].items():
-        _multipliers_from_mapping(m, f"gain state {name!r}")
-    return d
-
-
-def _multipliers_from_mapping(m, what):
-    if isinstance(m, dict):
-        unknown = set(m) - set(DOFS)
-        if unknown:
-            raise ControllerError(f"{what}: unknown DOFs {sorted(unknown)}; valid: {', '.join(DOFS)}")
-        missing = [d for d in DOFS if d not in m]
-        if missing:
-            raise ControllerError(f"{what}: missing DOFs {missing}")
-        v = np.array([m[d] for d in DOFS], dtype=float)
-    else:
-        v = np.asarray(m, dtype=float)
-        if v.ndim == 0:
-            v = np.full(6, float(v))
-    if v.shape != (6,) or not np.all(np.isfinite(v)):
-        raise ControllerError(f"{what}: need six finite multipliers (L, T, V, R, P, Y), got {m!r}")
-    return v
-
-
-def gain_state_multipliers(gain_state, states=None):
-    """Per-DOF multipliers (6,) of a named gain state, or of explicit multipliers.
-
-    Parameters
-    ----------
-    gain_state : str, dict or array_like
-        A state name of ``gain_states.yaml`` or ``{dof: m}`` / six numbers.
-    states : dict, optional
-        Loaded gain-state config (default: the file).
-    """
-    if isinstance(gain_state, str):
-        cfg = load_gain_states(states)
-        table = cfg["gain_states"]
-        if gain_state not in table:
-            raise ControllerError(f"unknown gain state {gain_state!r}; valid: {', '.join(table)}")
-        return _multipliers_from_mapping(table[gain_state], f"gain state {gain_state!r}")
-    return _multipliers_from_mapping(gain_state, "gain state")
 
 
 def law_cascade(law, dof, design=None):
@@ -226,7 +165,7 @@ class Controller:
             raise ControllerError(f"need 6 cascades, got {len(self.cascades)}")
         self.design_gains = np.asarray(design_gains, dtype=float).copy()
         self.multipliers = np.asarray(multipliers, dtype=float).copy()
-        self.overrides = np.ones(6) if overrides is None else _multipliers_from_mapping(overrides, "overrides")
+        self.overrides = np.ones(6) if overrides is None else multipliers_from_mapping(overrides, "overrides")
         self.gain_state = gain_state_name
         filters = []
         for d, c in zip(DOFS, self.cascades):
@@ -248,7 +187,7 @@ class Controller:
         """Per-DOF g_d = design x multiplier x override, shape (6,)."""
         return self.design_gains * self.multipliers * self.overrides
 
-    # -- interface of docs/architecture.md -------------------------------------------
+    # -- the Law interface (quad_damping.control.law) ----------------------------------
     def reset(self):
         """Zero all filter states and outputs."""
         self.bank.reset()
@@ -281,6 +220,11 @@ class Controller:
         """(6,) bool: channels that held their output at the last sample (non-finite input)."""
         return self.bank.faults
 
+    @property
+    def ramping(self):
+        """True while a gain change is ramped in the bank."""
+        return bool(self.bank.ramping)
+
     # -- gain changes --------------------------------------------------------------
     def set_gain_state(self, gain_state, ramp_time_s=None, states=None):
         """Ramp to another gain state (name or six multipliers) over ``ramp_time_s``."""
@@ -291,7 +235,7 @@ class Controller:
 
     def set_overrides(self, overrides, ramp_time_s=None):
         """Ramp to new per-DOF override multipliers."""
-        self.overrides = _multipliers_from_mapping(overrides, "overrides")
+        self.overrides = multipliers_from_mapping(overrides, "overrides")
         self.bank.set_gains(-self.total_gains(), ramp_time_s=ramp_time_s)
 
     def settle_to(self, u_euler=None):
@@ -300,12 +244,10 @@ class Controller:
         Used when a law is switched in with ``new_state='steady'``: a DC offset in the
         OSEM readings then causes no start-up transient.
         """
-        import scipy.signal as sig
         u = self.bank.euler_input if u_euler is None else np.asarray(u_euler, float)
         u = np.where(np.isfinite(u), u, 0.0)
         for i, f in enumerate(self.bank.filters):
-            zi = sig.sosfilt_zi(f.sos) * u[i]
-            self.bank._core.set_state(i, zi)
+            self.bank.set_channel_state(i, scipy.signal.sosfilt_zi(f.sos) * u[i])
 
     def continuous(self, dof):
         """(Cascade, g_d) of one channel, for loop analysis; Cascade None if off."""
@@ -316,26 +258,27 @@ class Controller:
         return f"Controller({self.name!r}, fs={self.fs}, gains={self.total_gains().tolist()})"
 
 
-def _default_matrices(sensing, actuation):
+def default_matrices(sensing=None, actuation=None):
+    """Sensing (OSEM -> Euler) and actuation (Euler -> coil) matrices, (6, 6) each;
+    the nominal ones of ``config/quad_osems.yaml`` for those not given."""
     if sensing is not None and actuation is not None:
         return sensing, actuation
-    from quad_plant_sim.osem import load_osem_geometry
     geo = load_osem_geometry()
     return (geo.sensing_matrix() if sensing is None else sensing,
             geo.actuation_matrix() if actuation is None else actuation)
 
 
-def make_controller(name, fs, gain_state="damping", overrides=None, design=None,
+def make_filter_law(name, fs, gain_state="damping", overrides=None, design=None,
                     sensing=None, actuation=None, output_limit_n=None, ramp_time_s=0.0,
                     gain_states=None):
-    """Build a damping law by name (the registry of docs/architecture.md).
+    """Build one of ``FILTER_LAWS`` (the registry's factory for them).
 
     Parameters
     ----------
     name : str
-        One of ``LAW_NAMES``.
+        One of ``FILTER_LAWS``.
     fs : float
-        Sample rate [Hz].
+        Sample rate [Hz], finite and > 0 (the registry checks it).
     gain_state : str, dict or (6,)
         Named state of ``config/gain_states.yaml`` or explicit multipliers.
     overrides : dict or (6,), optional
@@ -345,7 +288,7 @@ def make_controller(name, fs, gain_state="damping", overrides=None, design=None,
     sensing, actuation : (6, 6), optional
         Matrices; default the nominal ones of ``config/quad_osems.yaml``.
     output_limit_n : float, optional
-        Coil force limit [N]; default from ``gain_states.yaml``.
+        Coil force limit [N]; default from the gain-state file.
     ramp_time_s : float
         Default ramp of gain changes inside the controller [s].
     gain_states : dict or path, optional
@@ -358,24 +301,16 @@ def make_controller(name, fs, gain_state="damping", overrides=None, design=None,
     Raises
     ------
     ControllerError
-        For an unknown name (the message lists the valid ones), a missing design or a
-        filter the sample rate cannot realise.
+        A name not in ``FILTER_LAWS``, a missing design or a filter the sample rate
+        cannot realise.
     """
-    if not isinstance(name, str) or name not in LAW_NAMES:
-        raise ControllerError(f"unknown control law {name!r}; valid names: {', '.join(LAW_NAMES)}")
-    fs = float(fs)
-    if not (math.isfinite(fs) and fs > 0):
-        raise ControllerError(f"fs must be a positive sample rate [Hz], got {fs!r}")
-    if name in ("modal", "hybrid"):
-        from . import modal  # lazy: modal laws are another module's work
-        maker = modal.make_modal_controller if name == "modal" else modal.make_hybrid_controller
-        return maker(fs=fs, gain_state=gain_state, overrides=overrides, design=design,
-                     sensing=sensing, actuation=actuation)
+    if name not in FILTER_LAWS:
+        raise ControllerError(f"{name!r} is not a filter-bank law; these are {', '.join(FILTER_LAWS)}")
     gcfg = load_gain_states(gain_states)
     if output_limit_n is None:
         output_limit_n = float(gcfg.get("output_limit_n", math.inf))
     mult = gain_state_multipliers(gain_state, gcfg)
-    sensing, actuation = _default_matrices(sensing, actuation)
+    sensing, actuation = default_matrices(sensing, actuation)
     if name == "off":
         cascades = [None] * 6
         gains = np.zeros(6)

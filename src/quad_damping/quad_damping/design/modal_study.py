@@ -1,7 +1,7 @@
 """Modal-damping design study: closed loops, the R sweep of Eqs. (12)-(13), figures, CLI.
 
 The closed loop is continuous time: the plant ``M x'' + C x' + K x = F + G x_sp`` (all
-stages, all DOFs) with the continuous modal controller of :class:`quad_damping.modal.ModalDesign`
+stages, all DOFs) with the continuous modal controller of :class:`quad_damping.control.modal.ModalDesign`
 (the node runs its exact ZOH / bilinear discretisation, whose poles at the node's rates
 match these to well below the margins that matter here).
 
@@ -9,7 +9,7 @@ Per family, for each trial ``R``:
 
 - ``Ts`` -- the stage-4 (test-mass) 1/e decay time after a unit impulse at the Euler
   sensor input of each of the family's DOFs, observed in the same DOF at the test mass
-  (:func:`quad_damping.analysis.impulse_metrics`, the suite's common definition), the max
+  (:func:`quad_damping.design.analysis.impulse_metrics`, the suite's common definition), the max
   over DOFs, divided by the 10 s goal;
 - ``N`` -- the OSEM sensor-noise contribution to the test-mass ASD at 10 Hz, per DOF with
   a Table I limit, divided by that limit, the max over DOFs;
@@ -28,7 +28,7 @@ import numpy as np
 import scipy.optimize
 
 from quad_msgs_tools.conventions import DOFS
-from quad_damping import modal
+from quad_damping.control import modal
 
 __all__ = [
     "plant_ss", "closed_loop", "analysis_loop", "noise_asd", "StudyContext",
@@ -182,13 +182,13 @@ class StudyContext:
 
 
 def analysis_loop(cl, dof_names):
-    """The closed loop as a :class:`quad_damping.analysis.ClosedLoop`.
+    """The closed loop as a :class:`quad_damping.design.analysis.ClosedLoop`.
 
     Inputs: Euler sensor noise ``n.L .. n.Y`` (added to the controller's Euler signals);
     outputs: every coordinate. This is the loop the multi-mode analysis uses, so both
     laws are measured with the same impulse metrics.
     """
-    from quad_damping.analysis import ClosedLoop
+    from quad_damping.design.analysis import ClosedLoop
     return ClosedLoop(cl["A"], cl["B_noise"], cl["C_pos"], [f"n.{d}" for d in DOFS],
                       list(dof_names))
 
@@ -196,7 +196,7 @@ def analysis_loop(cl, dof_names):
 def evaluate(design, ctx, family, gains=None):
     """Settling, decay and 10 Hz noise of one family's DOFs with all of ``design`` closed.
 
-    Decay and settling times are those of :func:`quad_damping.analysis.impulse_metrics`
+    Decay and settling times are those of :func:`quad_damping.design.analysis.impulse_metrics`
     (unit impulse at the Euler sensor input of the DOF, observed at the test mass in the
     same DOF: 2 % envelope settling time, and the 1/e time of the slowest pole carrying
     at least 2 % of the response). The 10 Hz noise is the test-mass ASD from the six
@@ -209,7 +209,7 @@ def evaluate(design, ctx, family, gains=None):
         ``decay_time_s``, ``settling_time_s``, ``noise_at_10hz`` per DOF name,
         ``settling_cost`` (Ts^2), ``noise_cost`` (N^2), ``cost``, ``stable``.
     """
-    from quad_damping.analysis import impulse_metrics
+    from quad_damping.design.analysis import impulse_metrics
     cl = closed_loop(ctx.plant, design.closed_controller_ss(gains))
     acl = analysis_loop(cl, ctx.model.dof_names)
     dofs = ctx.family_dofs(family)
@@ -514,7 +514,7 @@ def run_modal(args):
     if fam != "all" and fam not in names:
         print(f"error: unknown family {fam!r}; choose from {names} or 'all'", file=sys.stderr)
         return 2
-    from quad_damping.robustness import single_threaded_blas
+    from quad_damping.design.robustness import single_threaded_blas
     t0 = time.perf_counter()
     ctx = StudyContext(cfg=cfg)
     design = modal.design_modal(ctx.model, cfg)
@@ -548,11 +548,11 @@ def run_modal(args):
 def run_robustness(args):
     """``quad-design robustness``: returns the exit code."""
     import sys
-    from quad_damping import robustness
+    from quad_damping.design import robustness
     if args.trials < 1:
         print(f"error: --trials must be >= 1, got {args.trials}", file=sys.stderr)
         return 2
-    from quad_damping.laws import MULTIMODE_LAWS
+    from quad_damping.control import MULTIMODE_LAWS
     if args.multimode not in MULTIMODE_LAWS + ("velocity",):
         print(f"error: --multimode must be one of {MULTIMODE_LAWS + ('velocity',)}, "
               f"got {args.multimode!r}", file=sys.stderr)

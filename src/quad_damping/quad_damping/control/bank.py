@@ -8,7 +8,7 @@ Signal flow of one sample (what a LIGO front end does for the top-mass damping):
 
 The six SISO filters are realised together as one block-diagonal discrete state space
 whose state is the stacked direct-form-II-transposed state of every second-order
-section (:meth:`quad_damping.filters.SosFilter.ss_matrices`), so a single
+section (:meth:`quad_damping.control.filters.SosFilter.ss_matrices`), so a single
 matrix-vector product advances all channels; this is what keeps the per-sample cost of
 a bank with 12 sections per channel near 10 us in Python.
 
@@ -31,7 +31,7 @@ import scipy.signal as sig
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.messages import all_finite
 
-from .filters import SosFilter
+from quad_damping.control.filters import SosFilter
 
 __all__ = ["FilterBank", "BankError"]
 
@@ -367,6 +367,29 @@ class FilterBank:
     def channel_state(self, dof):
         """DF2T state of one channel, (n_sections, 2)."""
         return self._core.state(self._index(dof))
+
+    def set_channel_state(self, dof, zi):
+        """Set the DF2T state of one channel (``dof`` name or index), (n_sections, 2)."""
+        i = self._index(dof)
+        zi = np.asarray(zi, float)
+        if zi.size != self._core.offsets[i + 1] - self._core.offsets[i] or not np.all(np.isfinite(zi)):
+            raise BankError(f"channel {DOFS[i]}: state must be {self._core.filters[i].n_sections}"
+                            f" x 2 finite numbers, got shape {zi.shape}")
+        self._core.set_state(i, zi)
+
+    def state_space(self):
+        """The six filters as one discrete state space (before gains and matrices).
+
+        Returns
+        -------
+        A, B, C, D : numpy.ndarray
+            ``z[k+1] = A z[k] + B u[k]``, ``v[k] = C z[k] + D u[k]`` with ``u`` the
+            Euler input (6,) and ``v`` the unit-gain filter outputs (6,): the arithmetic
+            :meth:`step` runs, block diagonal by channel. Shapes (N, N), (N, 6), (6, N),
+            (6, 6) with N the total state size.
+        """
+        N, M = self._core.N, self._core.M
+        return (M[:N, :N].copy(), M[:N, N:].copy(), M[N:, :N].copy(), M[N:, N:].copy())
 
     # --------------------------------------------------------------------- processing
     def step(self, y):

@@ -45,7 +45,7 @@ from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_main, sample_qos,
                                           steady_clock)
 
-from .supervisor import Supervisor, SupervisorConfig
+from quad_damping.supervisor import Supervisor, SupervisorConfig
 
 __all__ = ["SupervisorNode", "main"]
 

@@ -11,7 +11,7 @@
   partner loop of a coupled family (L/P, T/R) closed; every design is then checked with
   all six loops closed at once on the full model (:func:`evaluate_mimo`).
 * :func:`write_design` -- saves designs to ``config/multimode_design.yaml`` (below the
-  marker line, keeping the hand-written inputs), which :mod:`quad_damping.laws` loads.
+  marker line, keeping the hand-written inputs), which :mod:`quad_damping.control.multimode` loads.
 * :func:`plot_velocity_sweep`, :func:`plot_open_loops`, :func:`plot_noise` -- Figs. 7-9.
 """
 
@@ -27,9 +27,9 @@ import yaml
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.paths import config_path
 
-from . import analysis as an
-from .filters import Cascade, FilterModule
-from .laws import DESIGN_FILE, MULTIMODE_LAWS, entry_cascade, load_design
+from quad_damping.design import analysis as an
+from quad_damping.control.filters import Cascade, FilterModule
+from quad_damping.control import DESIGN_FILE, MULTIMODE_LAWS, entry_cascade, load_design
 
 __all__ = [
     "load_inputs", "law_module", "lowpass_module", "velocity_module", "velocity_sweep",

@@ -38,8 +38,8 @@ __all__ = ["main", "parse_args", "build_plan", "NodeSpec"]
 #: The suite's nodes: name -> (module run with ``python -m``, console script).
 NODES = {
     "sim": ("quad_plant_sim.sim_node", "quad-sim"),
-    "damping": ("quad_damping.damping_node", "quad-damping"),
-    "supervisor": ("quad_damping.supervisor_node", "quad-supervisor"),
+    "damping": ("quad_damping.nodes.damping_node", "quad-damping"),
+    "supervisor": ("quad_damping.nodes.supervisor_node", "quad-supervisor"),
     "recorder": ("quad_msgs_tools.recorder_node", "quad-record"),
 }
 
@@ -137,7 +137,8 @@ def parse_args(argv=None):
         a.switches = sorted((parse_switch(s) for s in switches), key=lambda x: x[0])
     except ValueError as exc:
         fail(str(exc))
-    from .damping_node import LAW_NAMES
+    from quad_damping.control.registry import law_names
+    LAW_NAMES = law_names()
     for _, law in a.switches:
         if law not in LAW_NAMES:
             fail(f"unknown law {law!r} in --switch-at; expected one of {LAW_NAMES}")
@@ -402,8 +403,8 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     import rclpy
     from quad_msgs_tools.node_runtime import init_context
     from quad_plant_sim.sim_node import SimNode
-    from .damping_node import DampingNode
-    from .supervisor_node import SupervisorNode
+    from quad_damping.nodes.damping_node import DampingNode
+    from quad_damping.nodes.supervisor_node import SupervisorNode
 
     domain = a.domain_id if a.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
     ctx = rclpy.Context()

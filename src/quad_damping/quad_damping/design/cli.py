@@ -8,8 +8,8 @@ Subcommands of this module:
     Table II for a DOF (or all) from the saved designs; ``--write`` re-runs the design
     and saves it to ``config/multimode_design.yaml`` first.
 
-Other modules add their own subcommands: ``quad_damping.modal_study`` and
-``quad_damping.report`` are imported if present and their ``add_subcommands(subparsers)``
+Other modules add their own subcommands: ``quad_damping.design.modal_study`` and
+``quad_damping.design.report`` are imported if present and their ``add_subcommands(subparsers)``
 is called (a missing module is skipped; any other error propagates).
 """
 
@@ -25,7 +25,7 @@ from quad_msgs_tools.conventions import DOFS
 
 __all__ = ["main", "build_parser"]
 
-EXTENSIONS = ("quad_damping.modal_study", "quad_damping.report")
+EXTENSIONS = ("quad_damping.design.modal_study", "quad_damping.design.report")
 
 
 def _jsonable(x):
@@ -41,7 +41,7 @@ def _jsonable(x):
 
 
 def _velocity_sweep(args):
-    from . import multimode_study as ms
+    from quad_damping.design import multimode_study as ms
     res = ms.velocity_sweep()
     if args.plots:
         d = Path(args.plots)
@@ -61,8 +61,8 @@ def _velocity_sweep(args):
 
 
 def _multimode(args):
-    from . import multimode_study as ms
-    from .laws import load_design
+    from quad_damping.design import multimode_study as ms
+    from quad_damping.control import load_design
     dofs = list(DOFS) if args.dof == "all" else [args.dof]
     if args.write:
         t0 = time.perf_counter()

@@ -580,7 +580,7 @@ def discrete_closed_loop_poles(model, controller, geometry=None):
 
     The plant is ``model.discretize(fs)`` driven by the coil forces through the true
     OSEM geometry and read through it; the controller is the bank's own state space
-    (the exact arithmetic of :meth:`quad_damping.bank.FilterBank.step`, no limits).
+    (the exact arithmetic of :meth:`quad_damping.control.bank.FilterBank.step`, no limits).
     Sample k is read, the drive computed from it is held over [k, k+1).
 
     Returns

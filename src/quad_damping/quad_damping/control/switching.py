@@ -21,7 +21,9 @@ import math
 
 import numpy as np
 
-from .laws import ControllerError, LAW_NAMES, gain_state_multipliers, make_controller
+from quad_damping.control.gain_states import gain_state_multipliers
+from quad_damping.control.law import ControllerError
+from quad_damping.control.registry import make_controller
 
 __all__ = ["LawSwitcher", "SwitchError"]
 
@@ -63,7 +65,7 @@ class LawSwitcher:
     factory : callable or dict
         ``factory(name, gain_state) -> Controller``, or a dict ``{name: Controller}``
         of prebuilt laws (gain states are then applied with ``set_gain_state``).
-        Default: :func:`quad_damping.laws.make_controller` at ``fs``.
+        Default: :func:`quad_damping.control.registry.make_controller` at ``fs``.
     fs : float
         Sample rate [Hz].
     ramp_time_s : float
@@ -136,8 +138,6 @@ class LawSwitcher:
                 raise SwitchError(str(exc)) from None
             c.reset()
             return c
-        if name not in LAW_NAMES:
-            raise SwitchError(f"unknown law {name!r}; valid names: {', '.join(LAW_NAMES)}")
         try:
             return self._factory(name, gain_state)
         except ControllerError as exc:
@@ -152,7 +152,7 @@ class LawSwitcher:
     @property
     def ramping(self):
         """True while a law cross-fade or a gain ramp is in progress."""
-        return self._left > 0 or self._pre > 0 or self._active.bank.ramping
+        return self._left > 0 or self._pre > 0 or bool(self._active.ramping)
 
     @property
     def fade(self):
@@ -179,7 +179,7 @@ class LawSwitcher:
         return f if self._old is None else (f | self._old.faults)
 
     # ---------------------------------------------------------------- switching
-    def switch(self, law=None, gain_state=None, ramp_time_s=None, new_state=None):
+    def switch(self, law=None, gain_state=None, ramp_time_s=None, new_state=None, controller=None):
         """Switch law and/or gain state, bumplessly over ``ramp_time_s``.
 
         Parameters
@@ -192,6 +192,10 @@ class LawSwitcher:
             Ramp duration [s] (default: the switcher's).
         new_state : {'reset', 'steady'}, optional
             Start of the incoming law's filters.
+        controller : Law, optional
+            The incoming law already built for ``law`` and ``gain_state`` (by
+            :class:`quad_damping.control.stack.NodeLawStack.prepare`); built by the
+            factory if omitted.
 
         Raises
         ------
@@ -217,7 +221,7 @@ class LawSwitcher:
                 self.gain_state = gs
                 self.switch_count += 1
             return
-        new = self._build(law, gs)     # raises before anything changes
+        new = controller if controller is not None else self._build(law, gs)  # raises before anything changes
         if ns == "steady":
             new.settle_to(self._active.euler_input)
         if n <= 0:

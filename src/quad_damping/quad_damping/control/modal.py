@@ -34,14 +34,16 @@ import scipy.signal
 import yaml
 
 from quad_msgs_tools.conventions import DOFS
-from quad_damping.filters import Cascade, FilterModule, discretize
+from quad_damping.control.filters import Cascade, FilterModule, discretize
+from quad_damping.control.gain_states import gain_state_multipliers, load_gain_states
+from quad_damping.control.multimode import make_filter_law
 
 __all__ = [
     "ModalDecomposition", "modal_decomposition", "dof_coupling_groups", "find_families",
     "damping_filter_module", "damping_filter_zpk", "damping_filter_tf", "mode_gain_for_damping",
     "design_estimator_gain", "FamilyDesign", "ModalDesign", "design_modal",
     "load_modal_config", "validate_modal_config", "model_of", "ModalController", "HybridController",
-    "make_modal_controller", "make_hybrid_controller",
+    "make_modal_controller", "make_hybrid_controller", "make_modal_law", "make_hybrid_law",
 ]
 
 _TWO_PI = 2.0 * np.pi
@@ -292,7 +294,7 @@ def find_families(decomp, grouping, n_undamped=2):
 # --------------------------------------------------------------------------------------
 def damping_filter_module(f_mode, k=1.0, lp_ratio=2.5, lp_angle_deg=10.0, notch_hz=10.0,
                           notch_depth=10.0, notch_q=10.0):
-    """The per-mode damping filter as a :class:`quad_damping.filters.FilterModule`.
+    """The per-mode damping filter as a :class:`quad_damping.control.filters.FilterModule`.
 
     ``G(s) = k s (s^2 + 2 w_n z_z s + w_n^2) / ((s^2 + 2 w_lp sin(a) s + w_lp^2)
     (s^2 + 2 w_n z_p s + w_n^2))`` with ``w_lp = 2 pi lp_ratio f_mode``, ``z_z = 1/(2 Q)``
@@ -842,8 +844,7 @@ def _gain_vector(gain_state, states=None):
     if gain_state is None:
         return np.ones(6)
     if isinstance(gain_state, str):
-        from quad_damping import laws
-        return np.asarray(laws.gain_state_multipliers(gain_state, states), float)
+        return np.asarray(gain_state_multipliers(gain_state, states), float)
     if isinstance(gain_state, dict):
         bad = set(gain_state) - set(DOFS)
         if bad:
@@ -854,18 +855,6 @@ def _gain_vector(gain_state, states=None):
     if g.shape != (6,) or not np.all(np.isfinite(g)):
         raise ValueError(f"gain multipliers must be 6 finite numbers, got {g}")
     return g
-
-
-class _RampView:
-    """What :class:`quad_damping.switching.LawSwitcher` reads as ``controller.bank``."""
-
-    def __init__(self, owner):
-        self._owner = owner
-
-    @property
-    def ramping(self):
-        """True while the owner's gains ramp."""
-        return self._owner.ramping
 
 
 def _block_by_steps(step, Y):
@@ -945,7 +934,6 @@ class ModalController:
         self.faults = np.zeros(6, bool)
         self._last = np.zeros(6)
         self._uses = np.abs(self.sensing) > 0     # (Euler, OSEM) dependencies
-        self.bank = _RampView(self)
 
     # ---------------------------------------------------------------- inspection
     @property
@@ -1049,9 +1037,6 @@ class ModalController:
             raise ValueError(f"expected 6 OSEM readings, got shape {y.shape}")
         return y
 
-    def _euler_raw(self):
-        return self._C @ self._x
-
     def _limit(self, u):
         """Coil forces of Euler force ``u``, clipped; returns (coil, applied Euler force)."""
         coil = self.actuation @ u
@@ -1070,13 +1055,40 @@ class ModalController:
 
     def step(self, y_osem):
         """One sample: (6,) OSEM readings [m] -> (6,) coil forces [N]."""
+        return self.step_combined(y_osem)
+
+    def step_combined(self, y_osem, other=None, own=None):
+        """One sample with the Euler DOFs outside ``own`` driven by another law.
+
+        Parameters
+        ----------
+        y_osem : array_like, shape (6,)
+            OSEM readings [m].
+        other : callable, optional
+            ``other(y) -> (6,)`` Euler force [N, N m] of the other law for this sample;
+            called once per sample, also for a sample with a non-finite reading (so that
+            law can flag and hold its channels).
+        own : numpy.ndarray of bool, shape (6,), optional
+            Euler DOFs taken from this law (default all).
+
+        Returns
+        -------
+        numpy.ndarray, shape (6,)
+            Coil forces [N], clipped at the output limit. The estimators are fed the
+            total Euler force applied, the other law's share included.
+        """
         y = self._check_shape(y_osem)
         if not np.all(np.isfinite(y)):
             self.faults = self._uses[:, ~np.isfinite(y)].any(axis=1)
+            if other is not None:
+                other(y)
             return self._last.copy()
         self.faults = np.zeros(6, bool)
         self.euler_input = self.sensing @ y
-        coil, u = self._limit(self._g * (self._C @ self._x))
+        u = self._g * (self._C @ self._x)
+        if other is not None:
+            u = np.where(own, u, np.asarray(other(y), float))
+        coil, u = self._limit(u)
         self._advance(y, u)
         self.euler_output = u
         self._last = coil
@@ -1112,8 +1124,8 @@ class HybridController:
     ----------
     modal : ModalController
         Running the modal families to use (default: just ``'L'``).
-    multimode : quad_damping.laws.Controller
-        Any multi-mode law of :mod:`quad_damping.laws`.
+    multimode : quad_damping.control.multimode.Controller
+        Any multi-mode law of :mod:`quad_damping.control.multimode`.
     modal_dofs : sequence of str
         Euler DOFs taken from the modal law (default ``('L',)``).
     """
@@ -1130,7 +1142,6 @@ class HybridController:
         self.euler_output = np.zeros(6)
         self.saturated = np.zeros(6, bool)
         self._last = np.zeros(6)
-        self.bank = _RampView(self)
 
     @property
     def fs(self):
@@ -1140,7 +1151,7 @@ class HybridController:
     @property
     def ramping(self):
         """True while either part ramps its gains."""
-        return self.modal.ramping or bool(self.multimode.bank.ramping)
+        return self.modal.ramping or bool(self.multimode.ramping)
 
     @property
     def euler_input(self):
@@ -1183,25 +1194,15 @@ class HybridController:
         self.saturated = np.zeros(6, bool)
         self._last = np.zeros(6)
 
+    def _multimode_euler(self, y):
+        self.multimode.step(y)
+        return self.multimode.euler_output
+
     def step(self, y_osem):
         """One sample: (6,) OSEM readings [m] -> (6,) coil forces [N]."""
-        m = self.modal
-        y = m._check_shape(y_osem)
-        if not np.all(np.isfinite(y)):
-            m.faults = m._uses[:, ~np.isfinite(y)].any(axis=1)
-            self.multimode.step(y)          # lets the bank flag and hold its channels
-            return self._last.copy()
-        m.faults = np.zeros(6, bool)
-        m.euler_input = m.sensing @ y
-        u_modal = m._g * m._euler_raw()
-        self.multimode.step(y)
-        u = np.where(self._mask, u_modal, np.asarray(self.multimode.euler_output, float))
-        coil, u = m._limit(u)
-        self.saturated = m.saturated
-        m._advance(y, u)
-        self.euler_output = u
-        m.euler_output = u
-        self._last = coil
+        coil = self.modal.step_combined(y_osem, self._multimode_euler, self._mask)
+        self.saturated = self.modal.saturated
+        self.euler_output = self.modal.euler_output
         return coil
 
     def block(self, Y):
@@ -1250,14 +1251,11 @@ def _design_overrides(overrides):
     return True
 
 
-def _registry_defaults():
-    """Output limit and ramp time of ``config/gain_states.yaml`` (inf, 0 without it)."""
-    try:
-        from quad_damping import laws
-        g = laws.load_gain_states()
-        return float(g.get("output_limit_n", np.inf)), float(g.get("ramp_time_s", 0.0))
-    except Exception:  # no gain-state file: no limit, instant gain changes
-        return np.inf, 0.0
+def _registry_defaults(gain_states=None):
+    """Output limit [N] and gain-ramp time [s] of the gain-state file (inf and 0 where
+    the file gives none)."""
+    g = load_gain_states(gain_states)
+    return float(g.get("output_limit_n", np.inf)), float(g.get("ramp_time_s", 0.0))
 
 
 def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
@@ -1298,7 +1296,7 @@ def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None
     """The registry's ``'hybrid'`` law: modal L family, multi-mode elsewhere.
 
     Same keywords as :func:`make_modal_controller`, plus ``multimode``: the name of the
-    multi-mode law of :mod:`quad_damping.laws` for the other DOFs (default
+    multi-mode law of :mod:`quad_damping.control.multimode` for the other DOFs (default
     ``'interrupted'``).
     """
     d = _design_from(design, overrides)
@@ -1309,10 +1307,19 @@ def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None
     modal_part = ModalController(d, fs, S, A, gains=_gain_vector(gain_state), families=["L"],
                                  output_limit_n=limit, ramp_time_s=ramp)
     modal_part.gain_state = gain_state if isinstance(gain_state, str) else None
-    from quad_damping import laws
     gain_overrides = overrides if (overrides is not None and not _design_overrides(overrides)) else None
-    mm = laws.make_controller(multimode, fs, gain_state=gain_state, overrides=gain_overrides,
-                              sensing=S, actuation=A, output_limit_n=np.inf)
+    mm = make_filter_law(multimode, fs, gain_state=gain_state, overrides=gain_overrides,
+                         sensing=S, actuation=A, output_limit_n=np.inf)
     if gain_overrides is not None:
         modal_part.set_overrides(gain_overrides, ramp_time_s=0.0)
     return HybridController(modal_part, mm)
+
+
+def make_modal_law(name, fs, **options):
+    """Registry factory of ``'modal'``: :func:`make_modal_controller`."""
+    return make_modal_controller(fs, **options)
+
+
+def make_hybrid_law(name, fs, **options):
+    """Registry factory of ``'hybrid'``: :func:`make_hybrid_controller`."""
+    return make_hybrid_controller(fs, **options)

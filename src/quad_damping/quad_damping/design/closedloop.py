@@ -1,7 +1,7 @@
 """Offline time-domain closed loop: plant simulator + the discrete controllers of the node.
 
 The plant is :class:`quad_plant_sim.simulator.PlantSimulator`; the controller is a
-:class:`quad_damping.switching.LawSwitcher` around the same discrete laws the damping
+:class:`quad_damping.control.switching.LawSwitcher` around the same discrete laws the damping
 node runs, and the call order is that of ``docs/architecture.md``: at sample ``k`` the
 scheduled events (kicks, law or gain-state switches) are applied, the OSEM readings of
 ``k`` are read, the controller computes the drive from them, and the drive is held over
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .switching import LawSwitcher
+from quad_damping.control.switching import LawSwitcher
 
 __all__ = ["simulate", "ClosedLoopResult", "build_plant"]
 

@@ -23,9 +23,9 @@ changed; applied in the post-set callback):
 ``gain_states_file`` ...     design files, read-only
 ============================ ========================================================
 
-The control law itself lives in ``quad_damping.laws`` / ``quad_damping.switching``;
-the input/output guard in :mod:`quad_damping.drive_guard`. This module only converts
-messages and parameters.
+The control law itself lives in :mod:`quad_damping.control` (registry, law stack,
+switcher); the input/output guard in :mod:`quad_damping.control.drive_guard`. This
+module only converts messages and parameters.
 """
 
 import math
@@ -45,13 +45,12 @@ from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
                                           sample_qos, steady_clock)
 
-from .drive_guard import DriveGuard, GuardIssue
+from quad_damping.control.drive_guard import DriveGuard, GuardIssue
+from quad_damping.control.law import ControllerError
+from quad_damping.control.registry import law_names
+from quad_damping.control.stack import build_switcher
 
-__all__ = ["DampingNode", "main", "LAW_NAMES"]
-
-#: Control-law names the node accepts (docs/architecture.md).
-LAW_NAMES = ("off", "velocity", "simple", "truncated", "interrupted", "resonant", "modal",
-             "hybrid")
+__all__ = ["DampingNode", "main"]
 
 _READ_ONLY = {
     "sample_rate_hz": (256.0, "sample rate of the osem stream and the laws [Hz]"),
@@ -63,7 +62,7 @@ _READ_ONLY = {
     "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the steady (wall) clock"),
 }
 _RUNTIME = {
-    "control_law": ("simple", "control law: " + ", ".join(LAW_NAMES)),
+    "control_law": ("simple", "control law: " + ", ".join(law_names())),
     "gain_state": ("damping", "named set of gains (gain_states_file)"),
     "damping_enabled": (True, "false ramps the drive to zero"),
     "ramp_time_s": (1.0, "cross-fade time of law / gain / enable changes [s]"),
@@ -85,10 +84,11 @@ class DampingNode(Node):
     Parameters
     ----------
     switcher : object, optional
-        Controller stack with ``step(y) -> u``, ``euler_output``, ``reset()``,
-        ``check(law, gain_state, gains) -> reason or None`` and
-        ``switch(law, gain_state, gains, ramp_time_s)``; built from
-        ``quad_damping.switching`` if omitted (:func:`build_switcher`).
+        Law stack with ``step(y) -> u``, ``euler_output``, ``reset()``,
+        ``prepare(law, gain_state, gains) -> request`` (raises ControllerError with the
+        reason) and ``switch(request, ramp_time_s)``: the interface of
+        :class:`quad_damping.control.stack.NodeLawStack`, built from the parameters if
+        omitted.
     node_name : str
     **kwargs
         Passed to ``rclpy.node.Node``.
@@ -109,18 +109,17 @@ class DampingNode(Node):
             raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
         self._wrench_every = int(p["wrench_decimation"])
         if switcher is None:
-            from .node_laws import build_switcher
             switcher = build_switcher(self.fs, p)
         self.switcher = switcher
         self._settings = {k: p[k] for k in {**_RUNTIME, **_GAINS}}
+        self._request = None
         reason = self._check(self._settings)
         if reason:
             raise ValueError(reason)
         self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=p["output_limit_n"],
                                 stale_timeout_s=p["stale_timeout_s"],
                                 ramp_time_s=p["ramp_time_s"])
-        self.switcher.switch(self._effective_law(self._settings), p["gain_state"],
-                             self._gains(self._settings), ramp_time_s=0.0)
+        self.switcher.switch(self._request, ramp_time_s=0.0)
         self.switcher.reset()
 
         qos = sample_qos()
@@ -169,8 +168,9 @@ class DampingNode(Node):
         return {d: float(s[f"gain.{d}"]) for d in DOFS}
 
     def _check(self, s):
-        if s["control_law"] not in LAW_NAMES:
-            return f"unknown control_law {s['control_law']!r}; expected one of {LAW_NAMES}"
+        """Reason why settings ``s`` cannot run, or None; keeps the prepared law request
+        for :meth:`_apply` (rclpy calls the two callbacks back to back for one change)."""
+        self._request = None
         for d in DOFS:
             g = s[f"gain.{d}"]
             if not _finite(g) or g < 0:
@@ -182,7 +182,14 @@ class DampingNode(Node):
         if not _finite(s["disable_ramp_time_s"]) or s["disable_ramp_time_s"] < 0:
             return (f"disable_ramp_time_s must be a finite number >= 0 s, got "
                     f"{s['disable_ramp_time_s']!r}")
-        return self.switcher.check(self._effective_law(s), s["gain_state"], self._gains(s))
+        if s["control_law"] not in law_names():     # checked also while damping is disabled
+            return f"unknown control_law {s['control_law']!r}; expected one of {law_names()}"
+        try:
+            self._request = self.switcher.prepare(self._effective_law(s), s["gain_state"],
+                                                  self._gains(s))
+        except ControllerError as exc:
+            return str(exc)
+        return None
 
     def _validate(self, params):
         s = dict(self._settings)
@@ -205,8 +212,7 @@ class DampingNode(Node):
         if law_changed or gains_changed:
             ramp = float(s["disable_ramp_time_s"] if old["damping_enabled"] and
                          not s["damping_enabled"] else s["ramp_time_s"])
-            self.switcher.switch(self._effective_law(s), s["gain_state"], self._gains(s),
-                                 ramp_time_s=ramp)
+            self.switcher.switch(self._request, ramp_time_s=ramp)
             self.switches += 1
         t = None if self.last_stamp_ns is None else self.last_stamp_ns * 1e-9
         if s["control_law"] != old["control_law"]:

@@ -27,8 +27,8 @@ import time
 
 import numpy as np
 
-from quad_damping import modal
-from quad_damping import modal_study as ms
+from quad_damping.control import modal
+from quad_damping.design import modal_study as ms
 
 __all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "registry_multimode_ss", "single_threaded_blas", "run_study",
            "summary", "plot_pole_map"]
@@ -83,7 +83,7 @@ def closed_loop_poles(model, controller, sens_map=None):
 def multimode_continuous_ss(ctrl):
     """Continuous ``(A, B, C, D)`` of a multi-mode law, Euler signals -> Euler force.
 
-    Channel ``d`` applies ``-g_d K_d(s)`` (:meth:`quad_damping.laws.Controller.continuous`
+    Channel ``d`` applies ``-g_d K_d(s)`` (:meth:`quad_damping.control.multimode.Controller.continuous`
     gives the cascade ``K_d`` and the total gain ``g_d``); channels that are off are left
     out.
     """
@@ -114,23 +114,23 @@ class _Channels:
     """``continuous(dof)`` of a registry law without building its discrete bank."""
 
     def __init__(self, law, gain_state):
-        from quad_damping import laws
+        from quad_damping.control import Controller, gain_state_multipliers, law_cascade, load_design, make_controller
         from quad_msgs_tools.conventions import DOFS
-        design = laws.load_design()            # read the YAML once, not once per DOF
-        mult = laws.gain_state_multipliers(gain_state)
+        design = load_design()            # read the YAML once, not once per DOF
+        mult = gain_state_multipliers(gain_state)
         self._ch = {}
         for i, d in enumerate(DOFS):
-            cascade, g = laws.law_cascade(law, d, design)
+            cascade, g = law_cascade(law, d, design)
             self._ch[d] = (cascade, g * float(mult[i]))
 
     def continuous(self, dof):
-        """(Cascade, total gain) of one channel, as ``laws.Controller.continuous``."""
+        """(Cascade, total gain) of one channel, as ``Controller.continuous``."""
         return self._ch[dof]
 
 
 def registry_multimode_ss(law="interrupted", gain_state="damping"):
     """Continuous form of a registry multi-mode law at a gain state (see
-    :func:`multimode_continuous_ss`); the same channels ``laws.make_controller`` builds."""
+    :func:`multimode_continuous_ss`); the same channels ``make_controller`` builds."""
     return multimode_continuous_ss(_Channels(law, gain_state))
 
 
@@ -157,7 +157,7 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
         Seed of everything random.
     model : nominal suspension model (default the quad).
     design : ModalDesign, optional
-        Nominal modal design (default :func:`quad_damping.modal.design_modal` of ``model``).
+        Nominal modal design (default :func:`quad_damping.control.modal.design_modal` of ``model``).
     multimode : tuple ``(A, B, C, D)``, optional
         Continuous multi-mode controller (default the registry's ``multimode_law``).
     peak : float
