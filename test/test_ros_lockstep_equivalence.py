@@ -16,6 +16,11 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 FS = 256.0
 SEED = 3
 DURATION = 12.0
+# Lockstep paces on the damping node only: the probe may lag behind the run, and a
+# reliable keep-last writer or reader drops its oldest samples once a reader lags by more
+# than its depth (a loaded CI run lost 1422 of 16896 drives at depth 1000). Every sample
+# of the run is compared, so both sides keep the whole run.
+DEPTH = int(DURATION * FS) + 16
 KICK = (2.0, "L", 1e-3, "impulse")
 NS = "/eq"
 
@@ -23,13 +28,14 @@ NS = "/eq"
 def ros_run(tmp_path, law, extra=()):
     domain = unique_domain_id(41)
     with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
-        log = TopicLog(h.node("probe", namespace=NS))
+        log = TopicLog(h.node("probe", namespace=NS), depth=DEPTH)
         # the probe's osem subscription is one of the two the simulator waits for
         log.joint_states("truth", euler_channels()).strings("events")
         log.joint_states("osem", OSEM_NAMES).joint_states("drive", OSEM_NAMES, "effort")
         procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={law}",
-            "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0", *extra])
+            "-p", "use_sim_time:=true", "-p", "output_limit_n:=100.0",
+            "-p", f"history_depth:={DEPTH}", *extra])
         # the probe must hear the damping node before the run starts (no lost drives)
         assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
             procs.output("damping")
@@ -38,6 +44,7 @@ def ros_run(tmp_path, law, extra=()):
             "-p", f"seed:={SEED}", "-p", f"duration_s:={DURATION}",
             "-p", f"kicks:=['{KICK[0]}:{KICK[1]}:{KICK[2]}:{KICK[3]}']",
             "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
             "-p", "exit_when_done:=true"])
         ok = h.spin_until(lambda: log.events("events", "run_complete"), 240)
         assert ok, (f"running: {procs.alive()}\n{log.summary()}\n[sim]\n{procs.output('sim')}"

@@ -37,6 +37,11 @@ NS = "/sw"
 RAMP = 8.0
 SCHEDULE = [(12.0, "modal"), (30.0, "hybrid"), (48.0, "off")]
 DURATION = 66.0
+# Lockstep paces on the damping node only: the probe may lag behind the run, and a
+# reliable keep-last writer or reader drops its oldest samples once a reader lags by more
+# than its depth (a loaded CI run lost 1422 of 16896 drives at depth 1000). Every sample
+# of the run is compared, so both sides keep the whole run.
+DEPTH = int(DURATION * FS) + 16
 START_LAW = "simple"
 
 
@@ -44,7 +49,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
     domain = unique_domain_id(51)
     with ProcessGroup(domain, log_dir=str(tmp_path)) as procs, RosHarness(domain) as h:
         probe = h.node("probe", namespace=NS)
-        log = TopicLog(probe).joint_states("drive", OSEM_NAMES, "effort").strings("events")
+        log = TopicLog(probe, depth=DEPTH).joint_states("drive", OSEM_NAMES, "effort").strings("events")
         log.joint_states("osem", OSEM_NAMES)
         clock = {"t": 0.0}
 
@@ -55,7 +60,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={START_LAW}",
             "-p", f"ramp_time_s:={RAMP}", "-p", "use_sim_time:=true",
-            "-p", "output_limit_n:=100.0"])
+            "-p", "output_limit_n:=100.0", "-p", f"history_depth:={DEPTH}"])
         # the probe must hear the damping node before the run starts (no lost drives)
         assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
             procs.output("damping")
@@ -63,6 +68,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
             "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
             "-p", "seed:=5", "-p", f"duration_s:={DURATION}", "-p", "kicks:=['1.0:L:1e-3', '1.0:Y:1e-4']",
             "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
             "-p", "exit_when_done:=true"])
         assert client.wait_for_services(timeout_sec=60), procs.output("damping")
 

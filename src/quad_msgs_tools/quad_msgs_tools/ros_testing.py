@@ -201,10 +201,16 @@ class TopicLog:
     ----------
     node : rclpy.node.Node
         A helper node (e.g. ``RosHarness.node(...)``) in the namespace of interest.
+    depth : int
+        History depth of the per-sample subscriptions: a test that must see every sample
+        of a lockstep run gives at least the run's length (and the publishers the same
+        ``history_depth``), since a reliable keep-last reader or writer drops the oldest
+        samples once the probe lags by more.
     """
 
-    def __init__(self, node):
+    def __init__(self, node, depth=1000):
         self.node = node
+        self.depth = int(depth)
         self.arrays = {}
         self.stamps = {}
         self.json = {}
@@ -220,7 +226,7 @@ class TopicLog:
         def cb(msg):
             self.arrays[topic].append(qm.jointstate_to_array(msg, names, field))
             self.stamps[topic].append(qm.stamp_to_ns(msg.header.stamp))
-        self.node.create_subscription(JointState, topic, cb, sample_qos())
+        self.node.create_subscription(JointState, topic, cb, sample_qos(self.depth))
         return self
 
     def strings(self, topic, transient=True):

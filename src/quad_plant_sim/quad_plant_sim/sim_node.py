@@ -77,6 +77,8 @@ _READ_ONLY = {
     "start_wait_s": (20.0, "longest wall time to wait for the peers [s]"),
     "clock_period_s": (0.0, "lockstep: publish /clock every this much simulated time [s] "
                             "(0 = every sample)"),
+    "history_depth": (1000, "history of the per-sample publishers (osem, truth, /clock) "
+                            "[samples]: a reliable reader lagging by more loses samples"),
     "publish_truth": (True, "publish every stage's Euler displacement on truth"),
     "truth_decimation": (1, "publish truth every N-th sample"),
     "exit_when_done": (False, "end the process when duration_s is reached"),
@@ -159,7 +161,7 @@ class SimNode(Node):
                        float(p["fault_frequency_hz"]))
         self._pending_kicks = []
 
-        qos = sample_qos()
+        qos = sample_qos(int(p["history_depth"]))
         self.pub_osem = self.create_publisher(JointState, TOPICS["osem"], qos)
         self.pub_truth = self.create_publisher(JointState, TOPICS["truth"], qos)
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
@@ -242,6 +244,8 @@ class SimNode(Node):
         for name in ("lockstep_peers", "wait_for_subscribers", "wait_for_event_readers"):
             if p[name] < 0:
                 return f"{name} must be >= 0, got {p[name]}"
+        if p["history_depth"] < 1:
+            return f"history_depth must be >= 1, got {p['history_depth']}"
         if p["truth_decimation"] < 1:
             return f"truth_decimation must be >= 1, got {p['truth_decimation']}"
         try:

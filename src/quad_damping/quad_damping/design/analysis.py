@@ -595,10 +595,7 @@ def discrete_closed_loop_poles(model, controller, geometry=None):
     forces = [f"{model.stages[0]}.{d}" for d in DOFS]
     dss = model.discretize(bank.fs, inputs=forces, outputs=forces)
     Ad, Bd, Cd = dss.A, dss.B @ T.T, T @ dss.C
-    core = bank._core
-    N = core.N
-    M = core.M
-    Ac, Bc, Cc, Dc = M[:N, :N], M[:N, N:], M[N:, :N], M[N:, N:]
+    Ac, Bc, Cc, Dc = bank.state_space()
     S, Act = bank.sensing, bank.actuation
     G = np.diag(bank.applied_gains)
     A = np.block([[Ad + Bd @ Act @ G @ Dc @ S @ Cd, Bd @ Act @ G @ Cc], [Bc @ S @ Cd, Ac]])

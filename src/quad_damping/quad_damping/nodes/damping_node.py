@@ -58,6 +58,8 @@ _READ_ONLY = {
     "multimode_design": ("multimode_design.yaml", "multi-mode law design file"),
     "modal_design": ("modal_design.yaml", "modal law design file"),
     "publish_wrench": (True, "publish damping/wrench"),
+    "history_depth": (1000, "history of the drive and wrench publishers [samples]: a "
+                            "reliable reader lagging by more loses samples"),
     "wrench_decimation": (1, "publish damping/wrench for every N-th answered sample"),
     "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the steady (wall) clock"),
 }
@@ -122,7 +124,9 @@ class DampingNode(Node):
         self.switcher.switch(self._request, ramp_time_s=0.0)
         self.switcher.reset()
 
-        qos = sample_qos()
+        if p["history_depth"] < 1:
+            raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
+        qos = sample_qos(int(p["history_depth"]))
         self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos)
         self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos)
                            if p["publish_wrench"] else None)
