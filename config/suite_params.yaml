@@ -25,6 +25,11 @@
                                   #   (stale check, diagnostics) and the bring-up times its
                                   #   switches by it, 10 ms is plenty; +15 % steps/s measured
     publish_truth: true           # publish every stage's Euler displacement on `truth`
+    history_depth: 1000           # samples kept by the osem/truth//clock publishers for a
+                                  #   reliable reader that lags (design choice: ~4 s at 256 Hz)
+    wait_for_event_readers: 0     # events readers to wait for before the run (bring-up sets it)
+    summary_path: ""              # JSON run summary at the end ('' = none; bring-up sets it)
+    exit_when_done: false         # end the process at duration_s (bring-up sets it)
     truth_decimation: 1           # publish truth every N-th sample (1 = all)
     ground: true                  # suspension-point motion on (config/noise.yaml spectra)
     sensor_noise: true            # OSEM noise on (config/noise.yaml, 7e-11 m/sqrt(Hz) at 10 Hz)
@@ -67,6 +72,9 @@
     multimode_design: multimode_design.yaml   # config/ file, read-only
     modal_design: modal_design.yaml           # config/ file, read-only
     publish_wrench: true          # publish damping/wrench (the law's Euler output)
+    history_depth: 1000           # samples kept by the drive/wrench publishers for a reliable
+                                  #   reader that lags (design choice: ~4 s at 256 Hz; a
+                                  #   reader lagging by more loses samples)
     wrench_decimation: 1          # publish it for every N-th answered sample (1 = all)
     diagnostics_period_s: 1.0     # s wall (steady clock; the stale check runs on it too)
 

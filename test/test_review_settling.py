@@ -237,7 +237,7 @@ CASES = {"ground_off": (False, 1e-3)}
 @pytest.mark.ros
 @pytest.mark.parametrize("case", list(CASES))
 def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
-    from quad_damping.nodes.bringup import DEFAULT_SWITCHES
+    from quad_damping.nodes.bringup_plan import DEFAULT_SWITCHES
     from quad_msgs_tools.review import load_review_config, review_bag
     from quad_plant_sim.scenario import parse_switch
 
@@ -343,7 +343,7 @@ def test_review_of_the_default_scenario_agrees_with_the_design_study(tmp_path):
     switch and the states at their commanded times, and the settling of the post-switch
     kick (the one large enough to stand above the ground motion) agrees with the design
     study of the law and gain state active then within 10 %."""
-    from quad_damping.nodes.bringup import DEFAULT_KICKS, DEFAULT_SWITCHES
+    from quad_damping.nodes.bringup_plan import DEFAULT_KICKS, DEFAULT_SWITCHES
     from quad_msgs_tools.review import review_bag
     from quad_plant_sim.scenario import parse_switch
 

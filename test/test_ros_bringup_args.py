@@ -77,7 +77,7 @@ def test_a_run_whose_last_event_is_lost_still_completes(tmp_path):
     complete and takes its figures from the simulator's summary file."""
     import json
     import types
-    from quad_damping.nodes import bringup
+    from quad_damping.nodes import bringup, bringup_plan
     from quad_msgs_tools.node_runtime import StopFlag
     a = parse_args(["--quiet"])
     _, info = build_plan(a, tmp_path)
@@ -93,5 +93,47 @@ def test_a_run_whose_last_event_is_lost_still_completes(tmp_path):
     assert reason == "complete"
     with open(info["sim_summary"], "w") as f:
         json.dump({"type": "run_complete", "samples": 40960, "missed_cycles": 2}, f)
-    s = bringup._summary(a, info, mon, reason, 10.0, {"sim": 0}, {})
+    s = bringup_plan.summarize(a, info, mon, reason, 10.0, {"sim": 0}, {})
     assert s["ok"] and s["samples"] == 40960 and s["missed_cycles"] == 2
+
+
+def _params_copy(tmp_path, edit):
+    import yaml
+    from quad_msgs_tools.paths import config_path
+    data = yaml.safe_load(open(config_path("suite_params.yaml")))
+    edit(data)
+    p = tmp_path / "params.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return str(p)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d["/**/damping"]["ros__parameters"].pop("output_limit_n"),
+     r"'damping' must set \['output_limit_n'\]"),
+    (lambda d: d["/**/damping"]["ros__parameters"].update(
+        output_limit_N=d["/**/damping"]["ros__parameters"].pop("output_limit_n")),
+     r"'damping' has no parameter\(s\) \['output_limit_N'\]"),
+    (lambda d: d["/**/supervisor"]["ros__parameters"].pop("trip_rms_m"),
+     r"'supervisor' must set \['trip_rms_m'\]"),
+    (lambda d: d.pop("/**/damping"), r"'damping' must set"),
+])
+def test_a_params_file_without_a_safety_parameter_is_refused(tmp_path, capsys, edit, match):
+    """A missing or misspelled safety parameter used to run at the code default (1 N,
+    10x the configured 0.1 N) without a word; now bring-up refuses before starting."""
+    import re
+    from quad_damping.nodes import bringup
+    path = _params_copy(tmp_path, edit)
+    assert bringup.main(["--params", path, "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(match, err), err
+    assert len(err.strip().splitlines()) == 1          # one line, no traceback
+
+
+def test_the_shipped_params_file_is_the_nodes_defaults():
+    from quad_damping.nodes import damping_node, supervisor_node
+    from quad_msgs_tools.node_params import load_params_file
+    from quad_msgs_tools.paths import config_path
+    shipped = load_params_file(config_path("suite_params.yaml"))
+    assert shipped["damping"] == damping_node.DEFAULTS
+    assert shipped["supervisor"] == supervisor_node.DEFAULTS
+    assert shipped["damping"]["output_limit_n"] == 0.1     # the configured limit, not 1 N

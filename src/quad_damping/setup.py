@@ -10,13 +10,12 @@ data_files = [
     ('share/' + package_name, ['package.xml']),
 ]
 
-# On a colcon build the suite's config and launch files go to share/quad_damping so that
-# `ros2 run` finds them; an editable (source) install reads them from the repository.
+# The launch files go to share/quad_damping/launch (paths relative to this file: colcon
+# refuses absolute data_files); the configuration is installed by quad_msgs_tools.
 _here = os.path.dirname(os.path.abspath(__file__))
-_cfg = os.path.join(_here, '..', '..', 'config')
 data_files += [
-    ('share/' + package_name + '/config', sorted(glob(os.path.join(_cfg, '*.yaml')))),
-    ('share/' + package_name + '/launch', sorted(glob(os.path.join(_here, 'launch', '*.xml')))),
+    ('share/' + package_name + '/launch',
+     sorted(os.path.relpath(f, _here) for f in glob(os.path.join(_here, 'launch', '*.xml')))),
 ]
 
 setup(

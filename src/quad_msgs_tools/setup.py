@@ -10,6 +10,15 @@ data_files = [
     ('share/' + package_name, ['package.xml']),
 ]
 
+# The suite's configuration is installed by this, the bottom package, to
+# share/quad_msgs_tools/config, where quad_msgs_tools.paths finds it through the ament
+# index. Paths relative to this file: colcon refuses absolute data_files.
+_here = os.path.dirname(os.path.abspath(__file__))
+data_files += [
+    ('share/' + package_name + '/config',
+     sorted(os.path.relpath(f, _here) for f in glob(os.path.join(_here, '..', '..', 'config', '*.yaml')))),
+]
+
 setup(
     name=package_name,
     version='0.1.0',

@@ -10,7 +10,9 @@ data_files = [
     ('share/' + package_name, ['package.xml']),
 ]
 
-data_files += [('share/' + package_name + '/data', sorted(glob(os.path.join(os.path.dirname(os.path.abspath(__file__)), package_name, 'data', '*'))))]
+_here = os.path.dirname(os.path.abspath(__file__))
+data_files += [('share/' + package_name + '/data',   # relative paths: colcon refuses absolute ones
+                sorted(os.path.relpath(f, _here) for f in glob(os.path.join(_here, package_name, 'data', '*'))))]
 
 setup(
     name=package_name,

@@ -25,8 +25,20 @@ pytestmark = pytest.mark.ros
 FS = 128.0
 
 
+def _core_settings():
+    """SupervisorConfig's own defaults as node parameters (the node's come from
+    config/suite_params.yaml; these tests are written for the core's reference set)."""
+    import math
+    from quad_damping.supervisor import SupervisorConfig
+    out = {}
+    for k, v in vars(SupervisorConfig()).items():
+        out[k] = [float(x) for x in v] if isinstance(v, tuple) else (
+            -1.0 if isinstance(v, float) and math.isinf(v) else v)
+    return out
+
+
 def make_rig(h, tmp_path, **over):
-    params = dict(fs=FS, band_hz=[0.1, 10.0], rms_time_s=0.5, settle_rms_m=1e-6,
+    params = dict(_core_settings(), fs=FS, band_hz=[0.1, 10.0], rms_time_s=0.5, settle_rms_m=1e-6,
                   settle_hold_s=1.0, trip_rms_m=1e-4, trip_holdoff_s=1.0, engage_after_s=0.5,
                   evaluate_period_s=0.125, summary_path=str(tmp_path / "summary.json"))
     params.update(over)

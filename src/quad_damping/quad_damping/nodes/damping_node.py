@@ -42,6 +42,7 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
+from quad_msgs_tools.node_params import shipped_defaults
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
                                           sample_qos, steady_clock)
 
@@ -50,30 +51,34 @@ from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import build_switcher
 
-__all__ = ["DampingNode", "main"]
+__all__ = ["DampingNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
 _READ_ONLY = {
-    "sample_rate_hz": (256.0, "sample rate of the osem stream and the laws [Hz]"),
-    "gain_states_file": ("gain_states.yaml", "named gain sets (name in config/ or path)"),
-    "multimode_design": ("multimode_design.yaml", "multi-mode law design file"),
-    "modal_design": ("modal_design.yaml", "modal law design file"),
-    "publish_wrench": (True, "publish damping/wrench"),
-    "history_depth": (1000, "history of the drive and wrench publishers [samples]: a "
-                            "reliable reader lagging by more loses samples"),
-    "wrench_decimation": (1, "publish damping/wrench for every N-th answered sample"),
-    "diagnostics_period_s": (1.0, "period of /diagnostics [s] on the steady (wall) clock"),
+    "sample_rate_hz": "sample rate of the osem stream and the laws [Hz]",
+    "gain_states_file": "named gain sets (name in config/ or path)",
+    "multimode_design": "multi-mode law design file",
+    "modal_design": "modal law design file",
+    "publish_wrench": "publish damping/wrench",
+    "history_depth": ("history of the drive and wrench publishers [samples]: a reliable "
+                      "reader lagging by more loses samples"),
+    "wrench_decimation": "publish damping/wrench for every N-th answered sample",
+    "diagnostics_period_s": "period of /diagnostics [s] on the steady (wall) clock",
 }
 _RUNTIME = {
-    "control_law": ("simple", "control law: " + ", ".join(law_names())),
-    "gain_state": ("damping", "named set of gains (gain_states_file)"),
-    "damping_enabled": (True, "false ramps the drive to zero"),
-    "ramp_time_s": (1.0, "cross-fade time of law / gain / enable changes [s]"),
-    "disable_ramp_time_s": (0.1, "ramp to zero when damping_enabled turns false [s] "
-                                 "(short: a watchdog trip must cut the drive fast)"),
-    "output_limit_n": (1.0, "coil force limit [N]"),
-    "stale_timeout_s": (0.5, "osem silence after which drives ramp to zero [s]"),
+    "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
+    "gain_state": "named set of gains (gain_states_file)",
+    "damping_enabled": "false ramps the drive to zero",
+    "ramp_time_s": "cross-fade time of law / gain / enable changes [s]",
+    "disable_ramp_time_s": ("ramp to zero when damping_enabled turns false [s] (short: a "
+                            "watchdog trip must cut the drive fast)"),
+    "output_limit_n": "coil force limit [N]",
+    "stale_timeout_s": "osem silence after which drives ramp to zero [s]",
 }
-_GAINS = {f"gain.{d}": (1.0, f"gain multiplier of the {d} loop") for d in DOFS}
+_GAINS = {f"gain.{d}": f"gain multiplier of the {d} loop" for d in DOFS}
+#: Safety parameters: a params file given to bring-up must set them (no silent default).
+SAFETY_PARAMETERS = ("output_limit_n", "stale_timeout_s", "disable_ramp_time_s")
+#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
+DEFAULTS = shipped_defaults("damping", [*_READ_ONLY, *_RUNTIME, *_GAINS])
 
 
 def _finite(v):
@@ -98,11 +103,11 @@ class DampingNode(Node):
 
     def __init__(self, switcher=None, node_name="damping", **kwargs):
         super().__init__(node_name, **kwargs)
-        for name, (default, text) in _READ_ONLY.items():
-            self.declare_parameter(name, default, ParameterDescriptor(
+        for name, text in _READ_ONLY.items():
+            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
                 description=text, read_only=True))
-        for name, (default, text) in {**_RUNTIME, **_GAINS}.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=text))
+        for name, text in {**_RUNTIME, **_GAINS}.items():
+            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(description=text))
         p = {n: self.get_parameter(n).value for n in {**_READ_ONLY, **_RUNTIME, **_GAINS}}
         self.fs = float(p["sample_rate_hz"])
         if not (_finite(self.fs) and self.fs > 0):

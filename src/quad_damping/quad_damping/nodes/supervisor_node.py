@@ -42,35 +42,30 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
+from quad_msgs_tools.node_params import shipped_defaults
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_main, sample_qos,
                                           steady_clock)
 
 from quad_damping.supervisor import Supervisor, SupervisorConfig
 
-__all__ = ["SupervisorNode", "main"]
-
-_DEFAULTS = SupervisorConfig()
+__all__ = ["SupervisorNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
 _NODE_PARAMS = {
-    "damping_node": ("damping", "name of the damping node (relative to the namespace)"),
-    "damping_gain_state": ("damping", "gain state used in DAMPING"),
-    "damped_gain_state": ("damped", "gain state used in DAMPED"),
-    "evaluate_period_s": (0.1, "simulated time between state-machine evaluations [s]"),
-    "metrics_period_s": (5.0, "period of supervisor/metrics on the node clock [s]"),
-    "param_timeout_s": (2.0, "wall time to wait for the damping node's answer [s]"),
-    "summary_path": ("", "JSON metrics summary written at shutdown ('' = none)"),
+    "damping_node": "name of the damping node (relative to the namespace)",
+    "damping_gain_state": "gain state used in DAMPING",
+    "damped_gain_state": "gain state used in DAMPED",
+    "evaluate_period_s": "simulated time between state-machine evaluations [s]",
+    "metrics_period_s": "period of supervisor/metrics on the node clock [s]",
+    "param_timeout_s": "wall time to wait for the damping node's answer [s]",
+    "summary_path": "JSON metrics summary written at shutdown ('' = none)",
 }
-
-
-def _config_params():
-    out = {}
-    for name, value in vars(_DEFAULTS).items():
-        if isinstance(value, tuple):
-            value = [float(v) for v in value]
-        if isinstance(value, float) and math.isinf(value):
-            value = -1.0      # a ROS parameter cannot be inf: -1 stands for 'never'
-        out[name] = value
-    return out
+#: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
+_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)
+#: Safety parameters: a params file given to bring-up must set them (no silent default).
+SAFETY_PARAMETERS = ("trip_rms_m", "trip_saturation_fraction", "output_limit_n",
+                     "watchdog_time_s", "saturation_level")
+#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
+DEFAULTS = shipped_defaults("supervisor", [*_NODE_PARAMS, *_CONFIG_NAMES])
 
 
 class SupervisorNode(Node):
@@ -85,15 +80,15 @@ class SupervisorNode(Node):
 
     def __init__(self, node_name="supervisor", **kwargs):
         super().__init__(node_name, **kwargs)
-        for name, (default, text) in _NODE_PARAMS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(
+        for name, text in _NODE_PARAMS.items():
+            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
                 description=text, read_only=True))
-        for name, default in _config_params().items():
-            self.declare_parameter(name, default, ParameterDescriptor(
+        for name in _CONFIG_NAMES:
+            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
                 description=f"supervisor setting {name} (see quad_damping.supervisor; "
                             "-1 = inf for *_s and redamp_rms_m)", read_only=True))
         cfg = {}
-        for name in _config_params():
+        for name in _CONFIG_NAMES:
             v = self.get_parameter(name).value
             if isinstance(v, float) and v == -1.0 and name in ("redamp_rms_m", "engage_after_s"):
                 v = math.inf

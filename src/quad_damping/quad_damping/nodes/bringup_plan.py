@@ -1,0 +1,288 @@
+"""``quad-bringup``'s scenario: command line, the plan of nodes and arguments, the summary.
+
+Pure (no rclpy): :func:`parse_args` and :func:`build_plan` turn the command line and the
+params file into the nodes to start; :func:`summarize` and :func:`print_summary` turn
+what the run observed into the result. :mod:`quad_damping.nodes.bringup` runs it.
+"""
+
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+from quad_msgs_tools.conventions import DEFAULT_NAMESPACE, TOPICS
+from quad_msgs_tools.node_params import SUITE_PARAMS_FILE, check_params_file, load_params_file
+from quad_msgs_tools.node_runtime import EXECUTOR_KINDS
+from quad_msgs_tools.paths import config_path
+from quad_plant_sim.scenario import parse_kick, parse_switch
+
+__all__ = ["parse_args", "build_plan", "summarize", "print_summary", "NodeSpec", "NODES",
+           "DEFAULT_KICKS", "DEFAULT_SWITCHES"]
+
+#: The suite's nodes: name -> (module run with ``python -m``, console script).
+NODES = {
+    "sim": ("quad_plant_sim.sim_node", "quad-sim"),
+    "damping": ("quad_damping.nodes.damping_node", "quad-damping"),
+    "supervisor": ("quad_damping.nodes.supervisor_node", "quad-supervisor"),
+    "recorder": ("quad_msgs_tools.recorder_node", "quad-record"),
+}
+
+#: The default scenario's kicks [s : DOF : N s]. The first, during DAMPING, is what the
+#: supervisor settles before it goes DAMPED. The second comes once the 80 s switch to
+#: hybrid has finished its pre-roll and cross-fade (2 x 5 s ramp) plus 5 s, and is large
+#: enough (0.1 N s, test-mass peak ~2e-4 m) for its 2 % tail to stand above the measured
+#: ground motion, so `quad-review` can measure its settling and compare it with the
+#: design study (test/test_review_settling.py).
+DEFAULT_KICKS = ["5:L:1e-3", "95:L:0.1"]
+DEFAULT_SWITCHES = ["80:hybrid"]
+
+
+class NodeSpec:
+    """One node to start: name, module, and its ``--ros-args`` list."""
+
+    def __init__(self, name, module, ros_args):
+        self.name, self.module, self.ros_args = name, module, list(ros_args)
+
+    def __repr__(self):
+        return f"NodeSpec({self.name!r}, {self.module!r}, {self.ros_args!r})"
+
+
+# ---------------------------------------------------------------------- arguments
+
+def _ros_value(v):
+    """A value as ``-p name:=value`` text (YAML syntax, as rcl parses it)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ",".join(_ros_value(x) if not isinstance(x, str) else f"'{x}'"
+                              for x in v) + "]"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def parse_args(argv=None):
+    """Parse the command line (``argparse``); raises ``SystemExit`` on bad input.
+
+    Scenario strings are validated here so that a typo fails before anything starts.
+    """
+    ap = argparse.ArgumentParser(
+        prog="quad-bringup",
+        description="Run the quad damping suite (simulator, damping node, supervisor, "
+                    "recorder) through a scenario and print a summary.")
+    ap.add_argument("--duration", type=float, default=160.0,
+                    help="simulated seconds to run (default 160)")
+    ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    ap.add_argument("--rate", type=float, default=None,
+                    help="sample rate [Hz] (default: suite_params.yaml, 256)")
+    ap.add_argument("--law", default=None, help="initial control law (default: suite_params.yaml)")
+    ap.add_argument("--switch-at", action="append", default=None, metavar="T:LAW",
+                    help=f"switch the law at simulated time T (repeatable; default "
+                         f"{' '.join(DEFAULT_SWITCHES)}; 'none' for no switch)")
+    ap.add_argument("--kick", action="append", default=None, metavar="T:DOF:SIZE[:KIND]",
+                    help=f"kick the top mass (N s or N; repeatable; default "
+                         f"{' '.join(DEFAULT_KICKS)}; 'none' for no kick)")
+    ap.add_argument("--bag", default=None, metavar="DIR",
+                    help="bag directory (default out/bringup-<timestamp>/bag)")
+    ap.add_argument("--no-bag", action="store_true", help="do not start the recorder")
+    ap.add_argument("--no-supervisor", action="store_true",
+                    help="do not start the supervisor (the damping node runs as configured)")
+    ap.add_argument("--out", default=None, metavar="DIR",
+                    help="output directory (default out/bringup-<timestamp>)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--namespace", default=DEFAULT_NAMESPACE)
+    ap.add_argument("--clock-topic", default=TOPICS["clock"],
+                    help="topic of the simulated clock (default /clock; give each "
+                         "suspension its own to run several lockstep suites at once)")
+    ap.add_argument("--params", default=None, help="parameter file (default config/suite_params.yaml)")
+    ap.add_argument("--single-process", action="store_true",
+                    help="all nodes in this process on one executor")
+    ap.add_argument("--executor", choices=EXECUTOR_KINDS, default="events")
+    ap.add_argument("--timeout", type=float, default=None,
+                    help="wall-clock limit [s] (default: generous, from the duration)")
+    ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for all nodes")
+    ap.add_argument("--quiet", action="store_true", help="print only the summary")
+    a = ap.parse_args(argv)
+
+    def fail(msg):
+        ap.error(msg)
+
+    if not (math.isfinite(a.duration) and a.duration > 0):
+        fail(f"--duration must be > 0 s, got {a.duration}")
+    if a.rate is not None and not (math.isfinite(a.rate) and a.rate > 0):
+        fail(f"--rate must be > 0 Hz, got {a.rate}")
+    if not a.namespace.startswith("/") or a.namespace.endswith("/") and a.namespace != "/":
+        fail(f"--namespace must be absolute without a trailing '/', got {a.namespace!r}")
+    kicks = DEFAULT_KICKS if a.kick is None else [k for k in a.kick if k != "none"]
+    switches = DEFAULT_SWITCHES if a.switch_at is None else [s for s in a.switch_at
+                                                             if s != "none"]
+    try:
+        a.kicks = [parse_kick(k) for k in kicks]
+        a.switches = sorted((parse_switch(s) for s in switches), key=lambda x: x[0])
+    except ValueError as exc:
+        fail(str(exc))
+    from quad_damping.control.registry import law_names
+    LAW_NAMES = law_names()
+    for _, law in a.switches:
+        if law not in LAW_NAMES:
+            fail(f"unknown law {law!r} in --switch-at; expected one of {LAW_NAMES}")
+    if a.law is not None and a.law not in LAW_NAMES:
+        fail(f"unknown --law {a.law!r}; expected one of {LAW_NAMES}")
+    for k in a.kicks:
+        if k.t >= a.duration:
+            fail(f"kick at {k.t} s is not inside --duration {a.duration} s")
+    for t, _ in a.switches:
+        if t >= a.duration:
+            fail(f"switch at {t} s is not inside --duration {a.duration} s")
+    return a
+
+
+def _load_params(path, a):
+    """The params file's sections, checked against the shipped file: an unknown key under
+    a node or a missing safety parameter of a node that runs is a ParamsFileError."""
+    from quad_damping.nodes.damping_node import SAFETY_PARAMETERS as DAMPING_SAFETY
+    from quad_damping.nodes.supervisor_node import SAFETY_PARAMETERS as SUPERVISOR_SAFETY
+    shipped = load_params_file(config_path(SUITE_PARAMS_FILE))
+    required = {"damping": DAMPING_SAFETY}
+    if not a.no_supervisor:
+        required["supervisor"] = SUPERVISOR_SAFETY
+    for w in check_params_file(path, {n: set(v) for n, v in shipped.items()}, required):
+        print(f"[bringup] WARNING: {w}", file=sys.stderr)
+    return load_params_file(path)
+
+
+def build_plan(a, out_dir):
+    """The nodes to start and their arguments, from parsed arguments.
+
+    Returns
+    -------
+    plan : list of NodeSpec
+    info : dict
+        Resolved settings (rate, paths, law, ...) for the summary.
+    """
+    params_file = Path(a.params) if a.params else config_path("suite_params.yaml")
+    file_params = _load_params(params_file, a)
+    rate = a.rate or float(file_params.get("sim", {}).get("sample_rate_hz", 256.0))
+    bag = None if a.no_bag else str(Path(a.bag) if a.bag else Path(out_dir) / "bag")
+    summary_path = str(Path(out_dir) / "supervisor_summary.json")
+    sim_summary = str(Path(out_dir) / "sim_summary.json")
+    law = a.law or file_params.get("damping", {}).get("control_law", "simple")
+    lockstep = a.mode == "lockstep"
+    common = ["-r", f"__ns:={a.namespace}", "--params-file", str(params_file)]
+    if a.clock_topic != TOPICS["clock"]:
+        common += ["-r", f"/clock:={a.clock_topic}"]
+    sim_time = ["-p", f"use_sim_time:={_ros_value(lockstep)}"]
+    n_listeners = 1 + (0 if a.no_supervisor else 1) + (0 if a.no_bag else 1)
+    # events readers: bring-up's monitor, the supervisor, the recorder
+    n_event_readers = 1 + (0 if a.no_supervisor else 1) + (0 if a.no_bag else 1)
+    p = lambda name, v: ["-p", f"{name}:={_ros_value(v)}"]  # noqa: E731
+    plan = [
+        NodeSpec("sim", NODES["sim"][0], common + ["-r", "__node:=sim"]
+                 + p("sample_rate_hz", rate) + p("mode", a.mode) + p("seed", a.seed)
+                 + p("duration_s", a.duration) + p("exit_when_done", True)
+                 + p("wait_for_subscribers", n_listeners)
+                 + p("wait_for_event_readers", n_event_readers)
+                 + p("summary_path", sim_summary)
+                 + (p("kicks", [f"{k.t!r}:{k.dof}:{k.size!r}:{k.kind}" for k in a.kicks])
+                    if a.kicks else [])),
+        NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
+                 + sim_time + p("sample_rate_hz", rate) + p("control_law", law)
+                 + ([] if a.no_supervisor else p("damping_enabled", False))),
+    ]
+    if not a.no_supervisor:
+        plan.append(NodeSpec("supervisor", NODES["supervisor"][0],
+                             common + ["-r", "__node:=supervisor"] + sim_time
+                             + p("fs", rate) + p("summary_path", summary_path)))
+    if bag:
+        plan.append(NodeSpec("recorder", NODES["recorder"][0],
+                             common + ["-r", "__node:=recorder"] + sim_time
+                             + p("bag_path", bag) + p("namespace", a.namespace)))
+    info = {"rate_hz": rate, "mode": a.mode, "law": law, "bag": bag,
+            "params_file": str(params_file), "namespace": a.namespace,
+            "supervisor_summary": None if a.no_supervisor else summary_path,
+            "sim_summary": sim_summary,
+            "duration_s": a.duration, "seed": a.seed,
+            "kicks": [k.to_event() for k in a.kicks],
+            "switches": [{"t": t, "law": law_} for t, law_ in a.switches],
+            "single_process": a.single_process, "executor": a.executor}
+    return plan, info
+
+
+def read_json(path):
+    """The JSON object in ``path``, or None when there is none (or it does not parse)."""
+    if not path or not os.path.isfile(path):
+        return None
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def summarize(a, info, mon, reason, wall, codes, logs):
+    sup = read_json(info.get("supervisor_summary")) or mon.metrics
+    sim_diag = mon.diag.get("sim", ({}, ""))[0]
+    rc = mon.run_complete or read_json(info.get("sim_summary")) or {}
+    samples = rc.get("samples", int(float(sim_diag.get("cycles", 0) or 0)))
+    states = [s for _, s in mon.states]
+    # collapse repeats (transient-local re-deliveries)
+    seq = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
+    out = {
+        "ok": reason == "complete" and all(c == 0 for c in codes.values())
+              and all(r["ok"] for r in mon.switch_results),
+        "end_reason": reason, "wall_time_s": wall, "samples": samples,
+        "steps_per_s": samples / wall if wall > 0 else None,
+        "missed_cycles": rc.get("missed_cycles", sim_diag.get("missed_cycles")),
+        "exit_codes": codes, "states": seq, "law_switches": mon.switch_results,
+        "kicks": [e for e in mon.events if e.get("type") == "kick"],
+        "supervisor": sup, **info,
+    }
+    if not out["ok"] and logs:
+        out["process_log_tails"] = logs
+    return out
+
+
+def print_summary(s, out_dir):
+    p = lambda *x: print(*x, flush=True)  # noqa: E731
+    p("")
+    p("=" * 72)
+    p(f"quad-bringup summary ({s['namespace']}, {s['mode']}, {s['rate_hz']:g} Hz, "
+      f"{'single process' if s['single_process'] else 'separate processes'})")
+    p("-" * 72)
+    p(f"result            : {'OK' if s['ok'] else 'FAILED'} ({s['end_reason']})")
+    p(f"simulated         : {s['samples']} samples = {s['samples'] / s['rate_hz']:.1f} s in "
+      f"{s['wall_time_s']:.1f} s wall ({s['steps_per_s'] or 0:.0f} steps/s)")
+    p(f"missed cycles     : {s['missed_cycles']}")
+    p(f"supervisor states : {' -> '.join(s['states']) or '(none seen)'}")
+    for k in s["kicks"]:
+        p(f"kick              : t={k['t']:.2f} s {k['dof']} {k['size']:g} ({k['kind']})")
+    for r in s["law_switches"]:
+        at = f"applied at t={r['t_applied']:.2f} s" if r.get("t_applied") is not None else ""
+        p(f"law switch        : -> {r['law']} planned t={r['t_planned']:g} s {at} "
+          f"{'ok' if r['ok'] else 'FAILED: ' + r['reason']}")
+    sup = s.get("supervisor")
+    if sup:
+        tis = sup.get("time_in_state_s", {})
+        p("time in state     : " + ", ".join(f"{k} {v:.1f} s" for k, v in tis.items() if v))
+        for d in sup.get("disturbances", []):
+            st = d.get("settle_time_s")
+            p(f"settling          : kick at {d['t']:.2f} s settled in "
+              + (f"{st:.1f} s" if st is not None else "(not settled)"))
+        p(f"trips             : {sup.get('n_trips', 0)}")
+        tr = sup.get("truth_rms") or {}
+        l3 = {k: v for k, v in tr.items() if k.startswith("L3.")}
+        if l3:
+            p("test-mass rms     : " + ", ".join(f"{k[3:]} {v:.2e}" for k, v in l3.items())
+              + "  [m, rad]")
+    p(f"bag               : {s['bag'] or '(none)'}")
+    p(f"summary JSON      : {Path(out_dir) / 'summary.json'}")
+    if s.get("supervisor_summary"):
+        p(f"supervisor JSON   : {s['supervisor_summary']}")
+    if not s["ok"] and s.get("process_log_tails"):
+        for name, text in s["process_log_tails"].items():
+            p(f"--- last output of {name} ---")
+            p(text.strip()[-1500:])
+    p("=" * 72)

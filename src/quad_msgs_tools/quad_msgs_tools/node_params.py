@@ -1,0 +1,134 @@
+"""The suite's node parameters file (``config/suite_params.yaml``): the one source of
+every node parameter's default, and the check of a user's params file against it.
+
+A node declares each parameter with the value this file gives (so the code holds
+descriptions and types, never a second default), and bring-up checks a params file a
+user passes before anything starts: a missing safety parameter (output limit, watchdog
+thresholds) or an unknown key is an error naming the key, not a silent code default.
+"""
+
+from pathlib import Path
+
+import yaml
+
+from quad_msgs_tools.paths import config_path
+
+__all__ = ["SUITE_PARAMS_FILE", "ParamsFileError", "load_params_file", "shipped_defaults",
+           "check_params_file"]
+
+SUITE_PARAMS_FILE = "suite_params.yaml"
+
+
+class ParamsFileError(ValueError):
+    """A params file that cannot be used (with the file, node and key)."""
+
+
+def load_params_file(path):
+    """``{node_name: {param: value}}`` of a ``ros__parameters`` file.
+
+    Section keys may carry a namespace (``/**/damping``, ``/quad/damping``); the node
+    name is the last component.
+
+    Raises
+    ------
+    ParamsFileError
+        Missing or unreadable file, invalid YAML, a section without ``ros__parameters``.
+    """
+    p = Path(path)
+    try:
+        with open(p) as f:
+            data = yaml.safe_load(f)
+    except OSError as exc:
+        raise ParamsFileError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise ParamsFileError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ParamsFileError(f"{p}: top level must be a mapping of node sections")
+    out = {}
+    for key, section in data.items():
+        name = str(key).split("/")[-1]
+        if not isinstance(section, dict) or not isinstance(section.get("ros__parameters"), dict):
+            raise ParamsFileError(f"{p}: section {key!r} has no ros__parameters mapping")
+        out[name] = dict(section["ros__parameters"])
+    return out
+
+
+def shipped_defaults(node_name, names, path=None):
+    """Defaults of ``names`` for node ``node_name`` from the shipped params file.
+
+    Parameters
+    ----------
+    node_name : str
+        Section name (``damping``, ``supervisor``, ...).
+    names : iterable of str
+        Every parameter the node declares with a value.
+    path : str or Path, optional
+        Default ``config/suite_params.yaml``.
+
+    Returns
+    -------
+    dict
+        ``{name: value}`` for exactly ``names``.
+
+    Raises
+    ------
+    ParamsFileError
+        The section is missing, lacks one of ``names`` or has keys the node does not
+        declare (the shipped file and the code must agree).
+    """
+    path = config_path(path or SUITE_PARAMS_FILE)
+    sections = load_params_file(path)
+    if node_name not in sections:
+        raise ParamsFileError(f"{path}: no section for node {node_name!r}")
+    got = sections[node_name]
+    names = list(names)
+    missing = [n for n in names if n not in got]
+    extra = sorted(set(got) - set(names))
+    if missing or extra:
+        raise ParamsFileError(f"{path}: node {node_name!r}: "
+                              + (f"missing {missing}" if missing else "")
+                              + ("; " if missing and extra else "")
+                              + (f"unknown {extra}" if extra else ""))
+    return {n: got[n] for n in names}
+
+
+def check_params_file(path, declared, required):
+    """Check a user's params file against the nodes' parameters.
+
+    Parameters
+    ----------
+    path : str or Path
+    declared : dict
+        ``{node_name: set of every parameter the node declares}``.
+    required : dict
+        ``{node_name: set of safety parameters the file must give}`` (for the nodes it
+        has a section for, and for every node of ``required`` it must have one).
+
+    Returns
+    -------
+    list of str
+        Warnings (sections for nodes the suite does not run).
+
+    Raises
+    ------
+    ParamsFileError
+        A missing required section or key, or an unknown key under a known node (a
+        misspelling such as ``output_limit_N`` would otherwise run at the default).
+    """
+    sections = load_params_file(path)
+    warnings = []
+    for node, keys in sections.items():
+        if node not in declared:
+            warnings.append(f"{path}: section {node!r} is for no node of the suite; ignored")
+            continue
+        unknown = sorted(set(keys) - set(declared[node]) - {"use_sim_time"})
+        if unknown:
+            raise ParamsFileError(f"{path}: node {node!r} has no parameter(s) {unknown}")
+    for node, keys in required.items():
+        missing = sorted(set(keys) - set(sections.get(node, {})))
+        if missing:
+            raise ParamsFileError(f"{path}: node {node!r} must set {missing} (safety "
+                                  "parameters have no code default)")
+    return warnings
