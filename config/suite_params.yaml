@@ -77,6 +77,8 @@
                                   #   reader lagging by more loses samples)
     wrench_decimation: 1          # publish it for every N-th answered sample (1 = all)
     diagnostics_period_s: 1.0     # s wall (steady clock; the stale check runs on it too)
+    law_schedule: ""              # scheduled law switches 'T:LAW,...' [s]; bring-up sets it
+                                  #   from --switch-at ('' = none)
 
 /**/supervisor:
   ros__parameters:

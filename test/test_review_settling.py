@@ -272,14 +272,14 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
     assert [(k["t"], k["dof"], k["size"], k["kind"]) for k in res["kicks"]] == \
         [(pytest.approx(t_kick, abs=1e-9), KICK_DOF, size, "impulse")]
 
-    # -- the law switch: after the commanded time, by the time the bring-up had its answer
-    # (its monitor follows /clock, every clock_period_s of sim time); on /parameter_events too
+    # -- the law switch: the damping node's schedule applies it at the first sample at or
+    # after the commanded time, and bring-up reports that sample; on /parameter_events too
+    # (stamped with the damping node's clock, which follows /clock every clock_period_s)
     (sw,) = res["law_switches"]
     (applied,) = summary["law_switches"]
     clock = float(sim["clock_period_s"])
     assert (sw["from"], sw["to"]) == (law_before, law_after)
-    assert t_sw - dt <= sw["t"] <= applied["t_applied"] + clock + dt, (sw, applied)
-    assert sw["t"] - t_sw < 0.5, "the switch was applied late"
+    assert t_sw <= sw["t"] < t_sw + dt and applied["t_applied"] == sw["t"], (sw, applied)
     pc = [p for p in res["parameter_changes"] if p["name"] == "control_law"]
     assert len(pc) == 1 and pc[0]["value"] == law_after
     assert abs(pc[0]["t"] - sw["t"]) <= clock + 2 * dt, (pc, sw)

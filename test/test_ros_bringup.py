@@ -45,7 +45,7 @@ def check_run(out_dir, code, text, namespace="/quad"):
     assert s["states"][:3] == ["SAFE", "DAMPING", "DAMPED"], s["states"]
     assert [r["law"] for r in s["law_switches"]] == ["hybrid"]
     assert all(r["ok"] for r in s["law_switches"])
-    assert 30.0 <= s["law_switches"][0]["t_applied"] < 31.0
+    assert s["law_switches"][0]["t_applied"] == 30.0    # the scheduled sample, exactly
     sup = s["supervisor"]
     assert sup["n_trips"] == 0 and sup["n_law_switches"] == 1
     assert sup["disturbances"][0]["settle_time_s"] is not None

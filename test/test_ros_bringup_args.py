@@ -79,7 +79,7 @@ def test_a_run_whose_last_event_is_lost_still_completes(tmp_path):
     import types
     from quad_damping.nodes import bringup, bringup_plan
     from quad_msgs_tools.node_runtime import StopFlag
-    a = parse_args(["--quiet"])
+    a = parse_args(["--quiet", "--switch-at", "none"])
     _, info = build_plan(a, tmp_path)
 
     class Idle:                                   # an executor with nothing to run
@@ -137,3 +137,20 @@ def test_the_shipped_params_file_is_the_nodes_defaults():
     assert shipped["damping"] == damping_node.DEFAULTS
     assert shipped["supervisor"] == supervisor_node.DEFAULTS
     assert shipped["damping"]["output_limit_n"] == 0.1     # the configured limit, not 1 N
+
+
+def test_scenario_switches_are_the_damping_nodes_schedule(tmp_path):
+    """The switches go to the damping node as law_schedule (applied there at the exact
+    sample); one that never reports back makes the result a failure."""
+    import types
+    from quad_damping.nodes import bringup_plan
+    a = parse_args(["--switch-at", "20:velocity", "--switch-at", "30:modal", "--quiet"])
+    plan, info = build_plan(a, tmp_path)
+    assert "law_schedule:='20.0:velocity,30.0:modal'" in " ".join(plan[1].ros_args)
+    mon = types.SimpleNamespace(run_complete={"samples": 10}, states=[], metrics=None,
+                                diag={}, events=[], switch_results=[
+                                    {"t_planned": 20.0, "t_applied": 20.0, "law": "velocity",
+                                     "ok": True, "reason": ""}])
+    s = bringup_plan.summarize(a, info, mon, "complete", 1.0, {"sim": 0}, {})
+    assert not s["ok"] and [r["ok"] for r in s["law_switches"]] == [True, False]
+    assert "not applied" in s["law_switches"][1]["reason"]

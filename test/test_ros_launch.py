@@ -57,9 +57,8 @@ def test_launch_param_names_are_declared_by_the_nodes():
     from quad_damping.nodes import supervisor_node
     known = {
         "sim": set(sim_node._READ_ONLY) | set(sim_node._RUNTIME),
-        "damping": set(damping_node._READ_ONLY) | set(damping_node._RUNTIME)
-        | set(damping_node._GAINS),
-        "supervisor": set(supervisor_node._NODE_PARAMS) | set(supervisor_node._config_params()),
+        "damping": set(damping_node.DEFAULTS),
+        "supervisor": set(supervisor_node.DEFAULTS),
     }
     if importlib.util.find_spec("quad_msgs_tools.recorder_node") is not None:
         from quad_msgs_tools import recorder_node

@@ -34,9 +34,13 @@ def test_review_finds_what_the_bringup_commanded(tmp_path):
         assert res["topics"][t]["count"] == n, (t, res["topics"][t])
     assert [(k["t"], k["dof"], k["size"]) for k in res["kicks"]] == [(5.0, "L", 1e-3)]
     sw = res["law_switches"]
-    assert len(sw) == 1 and sw[0]["to"] == "velocity" and 20.0 <= sw[0]["t"] < 20.5
+    # the switch is the damping node's law_schedule: applied at the sample stamped 20 s
+    # exactly (20 s x 256 Hz is a whole sample), whatever the machine's load
+    assert len(sw) == 1 and sw[0]["to"] == "velocity" and sw[0]["t"] == 20.0
+    # the parameter event's stamp is the damping node's clock, fed by /clock every 10 ms
+    # of simulated time: at most a couple of /clock periods behind the sample
     assert any(p["name"] == "control_law" and p["value"] == "velocity" and
-               abs(p["t"] - sw[0]["t"]) < 0.5 for p in res["parameter_changes"])
+               abs(p["t"] - sw[0]["t"]) < 0.05 for p in res["parameter_changes"])
     states = [s["state"] for s in res["states"]]
     assert states[:2] == ["SAFE", "DAMPING"]
     assert all(a["t_end"] == pytest.approx(b["t"]) for a, b in zip(res["states"], res["states"][1:]))

@@ -1,9 +1,14 @@
-"""Runtime law switching in a running multi-process system, through the parameter service.
+"""Runtime law switching in a running multi-process system.
 
-Simulator and damping node run as separate processes in lockstep; this test process
-switches multimode (simple) -> modal -> hybrid -> off at set simulated times with
-``AsyncParameterClient``, and first tries invalid values (unknown law, negative ramp,
-non-finite gain), which must be rejected with a reason and leave the node as it was.
+Simulator and damping node run as separate processes in lockstep. This test process
+first tries invalid values through the parameter service (``AsyncParameterClient``:
+unknown law, negative ramp, non-finite gain), which must be rejected with a reason and
+leave the node as it was; the node then switches multimode (simple) -> modal -> hybrid
+-> off at set simulated times from its ``law_schedule``, which sets its own
+``control_law`` through the same validation and apply path at the exact sample. (A
+switch sent through the service from outside lands after the service's wall latency
+times the run's speed: two such switches 18 s apart once overlapped their 16 s of
+pre-roll and cross-fade on a loaded machine, and this test failed.)
 
 Drive step at a switch. During a cross-fade the drive is ``u = (1 - a) u_old + a u_new``;
 the step the switch itself adds to a sample is ``|a[k] - a[k-1]| |u_new - u_old|`` (an
@@ -60,6 +65,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         procs.start("damping", "quad_damping.nodes.damping_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={START_LAW}",
             "-p", f"ramp_time_s:={RAMP}", "-p", "use_sim_time:=true",
+            "-p", "law_schedule:='" + ",".join(f"{t!r}:{law}" for t, law in SCHEDULE) + "'",
             "-p", "output_limit_n:=100.0", "-p", f"history_depth:={DEPTH}"])
         # the probe must hear the damping node before the run starts (no lost drives)
         assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
@@ -88,13 +94,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         assert [v.string_value for v in got.values[:1]] == [START_LAW]
         assert [v.double_value for v in got.values[1:]] == [RAMP, 1.0, 1.0]
 
-        # --- the switch sequence at set simulated times
-        answers = []
-        for t_switch, law in SCHEDULE:
-            assert h.spin_until(lambda: clock["t"] >= t_switch, 400), procs.output("sim")
-            res = call(client.set_parameters([Parameter("control_law", value=law)]))
-            assert res.results[0].successful, res.results[0].reason
-            answers.append(law)
+        # --- the switch sequence: the node's schedule, at set simulated times
         # generous: on a loaded 2-core machine lockstep may drop to ~100 steps/s
         assert h.spin_until(lambda: log.events("events", "run_complete")
                             or len(procs.alive()) < 2, 400), procs.output("sim")
@@ -113,10 +113,12 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         (START_LAW, "modal"), ("modal", "hybrid"), ("hybrid", "off")]
     n = int(DURATION * FS)
     assert U.shape == (n, 6) and np.all(np.isfinite(U))
+    assert Y.shape == (n, 6)
     rms = U[: int(SCHEDULE[-1][0] * FS)].std(axis=0)
     assert np.all(rms > 0)
-    # the switch was applied from the first sample after the last one the node had seen
-    ks = [int(round(e["t"] * FS)) + 1 for e in switches]
+    # each switch was applied from the sample stamped at its scheduled time
+    ks = [int(round(e["t"] * FS)) for e in switches]
+    assert ks == [int(round(t * FS)) for t, _ in SCHEDULE]
     laws = [law for _, law in SCHEDULE]
 
     def offline(n_switches):

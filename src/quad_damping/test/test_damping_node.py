@@ -121,6 +121,32 @@ def test_drive_answers_each_sample_with_its_stamp():
                                    -LAW_GAIN["simple"] * ys[-1])
 
 
+def test_a_scheduled_switch_lands_on_its_sample():
+    """law_schedule switches at the first sample stamped at or after T, whatever the
+    wall-clock latency (in lockstep a parameter set lands after the service's wall
+    latency times the run speed: bring-up saw 0.8-1.5 s late switches)."""
+    t_switch = 10 / FS                          # sample 10
+    with RosHarness() as h:
+        rig = Rig(h, law_schedule=f"{t_switch!r}:velocity,{t_switch!r}:modal")
+        ys = np.full((20, 6), 1e-3)
+        for y in ys:
+            rig.send(y)
+        rig.wait_drives(20)
+        u = rig.drive_array()[:, 0]
+        np.testing.assert_array_equal(u[:10], -LAW_GAIN["simple"] * 1e-3)
+        np.testing.assert_array_equal(u[10:], -LAW_GAIN["modal"] * 1e-3)   # both due: last wins
+        assert h.spin_until(lambda: len([e for e in rig.events if "scheduled" in e.data]) >= 2, 2)
+        ev = [json.loads(e.data) for e in rig.events if "scheduled_switch" in e.data]
+        assert [(e["law"], e["ok"], e["t"]) for e in ev] == [("velocity", True, t_switch),
+                                                             ("modal", True, t_switch)]
+        assert rig.node.get_parameter("control_law").value == "modal"
+
+
+def test_a_bad_schedule_stops_the_node_with_the_reason():
+    with RosHarness() as h, pytest.raises(ValueError, match="unknown law 'pid'"):
+        Rig(h, law_schedule="5:pid")
+
+
 def test_wrench_decimation_thins_only_the_wrench():
     with RosHarness() as h:
         rig = Rig(h, wrench_decimation=4)

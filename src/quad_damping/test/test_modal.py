@@ -463,7 +463,7 @@ def test_factory_keywords_and_errors(design, cfg):
 
 
 def _velocity_law(fs):
-    from quad_damping.control import Controller, make_controller
+    from quad_damping.control import Controller
     from quad_damping.control.filters import Cascade, FilterModule
     cas = [Cascade([FilterModule(zeros=[0.0], poles=[30.0])]) for _ in DOFS]
     return Controller("velocity", fs, cas, np.array([30.0, 30, 30, 2, 2, 2]), np.ones(6),
@@ -485,7 +485,6 @@ def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
     np.testing.assert_array_equal(hy.block(Y), U)        # reset restores the same run
     # closed loop with the quad: modal L family + velocity damping elsewhere is stable
     from quad_plant_sim.model import build_quad_model
-    from quad_damping.design import robustness
     m = build_quad_model()
     p = ms.plant_ss(m)
     Ad, Bd = modal._zoh(p["A"], p["B_top"], 1.0 / fs)
@@ -501,7 +500,7 @@ def test_hybrid_takes_L_from_modal_and_the_rest_from_multimode(design):
 
 
 def test_registry_builds_modal_and_the_switcher_cross_fades_to_it(design):
-    from quad_damping.control import Controller, make_controller
+    from quad_damping.control import make_controller
     from quad_damping.control.switching import LawSwitcher
     fs = 256.0
     c = make_controller("modal", fs, gain_state=[1.0] * 6, design=design,

@@ -7,7 +7,7 @@ import pytest
 import scipy.signal
 
 from quad_msgs_tools.conventions import DOFS
-from quad_damping.control import Controller, make_controller
+from quad_damping.control import Controller
 from quad_damping.control import modal
 from quad_damping.design import robustness
 from quad_damping.design import modal_study as ms
@@ -122,7 +122,7 @@ def test_cli_robustness_json(capsys, tmp_path):
 
 
 def test_registry_form_equals_the_built_controller():
-    from quad_damping.control import Controller, make_controller
+    from quad_damping.control import make_controller
     a = robustness.registry_multimode_ss("interrupted", "damped")
     b = robustness.multimode_continuous_ss(make_controller("interrupted", 256.0,
                                                                 gain_state="damped"))

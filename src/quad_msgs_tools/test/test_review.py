@@ -274,9 +274,10 @@ def test_parameter_sets_to_the_same_value_are_not_changes():
     from quad_msgs_tools.review import Reviewer
     from quad_msgs_tools.synth import _param_event
     rv = Reviewer({"/parameter_events": TopicInfo("rcl_interfaces/msg/ParameterEvent", 4)})
+    # logged 0.25 s after the change: the event's own stamp is the time of the change
     for i, v in enumerate(["velocity", "velocity", "modal", "modal"]):
-        rv.feed("/parameter_events", (i + 1) * 1_000_000_000,
-                _param_event(i, "/quad/damping", "control_law", v))
+        rv.feed("/parameter_events", (i + 1) * 1_000_000_000 + 250_000_000,
+                _param_event((i + 1) * 1_000_000_000, "/quad/damping", "control_law", v))
     res = rv.finish()
     assert [(p["t"], p["value"]) for p in res["parameter_changes"]] == [(1.0, "velocity"), (3.0, "modal")]
     assert res["n_parameter_sets_unchanged"] == 2

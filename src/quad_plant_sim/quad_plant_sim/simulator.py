@@ -30,7 +30,15 @@ coordinate exactly: it adds ``J * B_c[:, dof]`` (the velocity increment ``M^-1 e
 to the state at sample ``k``, so the later samples are exact samples of the continuous
 impulse response (the ZOH discretisation is exact for the free motion). ``'step'`` adds
 a force (or torque) [N, N m] held from sample ``k`` on until :meth:`clear_steps`.
+
+Faults. :meth:`PlantSimulator.set_fault` injects an :class:`OsemFault`, a sinusoid
+``a sin(2 pi f k / fs)`` added to one OSEM reading of sample ``k`` (the phase origin is
+sample 0, whenever the fault is switched on). It is a sensor fault: the truth and the
+state do not see it.
 """
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -38,7 +46,7 @@ from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, suspoint_channels
 from quad_msgs_tools.messages import all_finite
 from quad_plant_sim import noise as qnoise
 
-__all__ = ["PlantSimulator", "KICK_KINDS", "OSEM_REFERENCES"]
+__all__ = ["PlantSimulator", "OsemFault", "check_fault", "KICK_KINDS", "OSEM_REFERENCES"]
 
 #: Kinds of kick accepted by :meth:`PlantSimulator.kick`.
 KICK_KINDS = ("impulse", "step")
@@ -62,6 +70,82 @@ def _finite_scale(value, what):
     if not np.isfinite(v) or v < 0:
         raise ValueError(f"{what} must be finite and >= 0, got {value!r}")
     return v
+
+
+def _nonnegative(value):
+    try:
+        return math.isfinite(value) and value >= 0
+    except TypeError:
+        return False
+
+
+def check_fault(channel=None, amplitude_m=None, frequency_hz=None):
+    """Check the settings of an OSEM fault (None: not checked).
+
+    Parameters
+    ----------
+    channel : str, optional
+        ``''`` (no fault) or an OSEM name F1..SD.
+    amplitude_m : float, optional
+        Amplitude [m], finite and >= 0.
+    frequency_hz : float, optional
+        Frequency [Hz], finite and >= 0.
+
+    Raises
+    ------
+    ValueError
+        Naming the first bad setting (as its node parameter ``fault_*``).
+    """
+    if channel and channel not in OSEM_NAMES:
+        raise ValueError(f"fault_channel must be '' or one of {OSEM_NAMES}, got {channel!r}")
+    for name, v, unit in (("fault_amplitude_m", amplitude_m, "m"),
+                          ("fault_frequency_hz", frequency_hz, "Hz")):
+        if v is not None and not _nonnegative(v):
+            raise ValueError(f"{name} must be finite and >= 0 {unit}, got {v!r}")
+
+
+@dataclass(frozen=True)
+class OsemFault:
+    """A sinusoidal fault on one OSEM reading: ``a sin(2 pi f k / fs)`` at sample ``k``.
+
+    Parameters
+    ----------
+    channel : str
+        OSEM F1..SD, or ``''`` (or None) for none.
+    amplitude_m : float
+        Amplitude ``a`` [m] (>= 0; 0 is no fault).
+    frequency_hz : float
+        Frequency ``f`` [Hz] (>= 0).
+    """
+
+    channel: str = ""
+    amplitude_m: float = 0.0
+    frequency_hz: float = 0.0
+
+    def __post_init__(self):
+        check_fault(self.channel, self.amplitude_m, self.frequency_hz)
+        object.__setattr__(self, "channel", self.channel or "")
+        object.__setattr__(self, "amplitude_m", float(self.amplitude_m))
+        object.__setattr__(self, "frequency_hz", float(self.frequency_hz))
+
+    @property
+    def active(self):
+        """True if the fault changes a reading (a channel and an amplitude > 0)."""
+        return bool(self.channel) and self.amplitude_m > 0
+
+    def value(self, k, fs):
+        """The fault at sample ``k`` of a run at ``fs`` [Hz], ``a sin(2 pi f k / fs)`` [m]
+        (0.0 when not active)."""
+        if not self.active:
+            return 0.0
+        return self.amplitude_m * math.sin(2 * math.pi * self.frequency_hz * k / fs)
+
+    def apply(self, y, k, fs):
+        """Add the fault of sample ``k`` to the readings ``y`` (6,) [m] in place; returns
+        ``y``."""
+        if self.active:
+            y[OSEM_NAMES.index(self.channel)] += self.value(k, fs)
+        return y
 
 
 def _flag(value, what):
@@ -167,8 +251,7 @@ class PlantSimulator:
         fmin = cfg["synthesis"].get("f_min_hz")
         ss = lambda i: np.random.SeedSequence(self.seed, spawn_key=(i,))  # noqa: E731
         # Stream i starts at sample i * H / 12 of its sequence (H = half a segment), so
-        # the 12 streams renew their segments at different samples: 12 stalls of ~5 ms
-        # instead of one of ~60 ms (matters for the real-time node at 512 Hz).
+        # the 12 streams renew their segments at different samples (docs/simulator.md).
         hop = qnoise.NoiseGenerator(lambda f: np.zeros_like(f), fs, 0, seg).hop
         off = [(i * hop) // 12 for i in range(12)]
         self._gen_osem = [qnoise.NoiseGenerator(
@@ -178,6 +261,7 @@ class PlantSimulator:
             lambda f, d=d: qnoise.suspoint_asd(f, d, model=suspoint_model, config=cfg),
             fs, ss(6 + i), seg, fmin, off[6 + i]) for i, d in enumerate(DOFS)]
         self._block = max(int(noise_block), 2)
+        self._fault = OsemFault()
         self.reset()
 
     # ---------------------------------------------------------------- state
@@ -191,7 +275,8 @@ class PlantSimulator:
         x_sp[0]``, with the velocities of the static response's change to sample 1
         (all zero when the ground is off). It is computed at the first use after the
         reset (output, step, kick, state), so disturbance settings made between the
-        reset and the first sample count. Disturbance switches and scales are kept.
+        reset and the first sample count. Disturbance switches and scales and the OSEM
+        fault are kept.
         A change of the ground switch or scale later, at runtime, is a step of the
         suspension point and excites the modes, as it would physically.
 
@@ -316,6 +401,34 @@ class PlantSimulator:
             setattr(self, k, v)
         self._dist = None
 
+    @property
+    def fault(self):
+        """The injected OSEM fault (:class:`OsemFault`; inactive by default)."""
+        return self._fault
+
+    def set_fault(self, channel="", amplitude_m=0.0, frequency_hz=0.0):
+        """Inject a sinusoidal OSEM fault from the next output on (replaces the last one).
+
+        The reading of ``channel`` at sample ``k`` gets ``amplitude_m * sin(2 pi
+        frequency_hz k / fs)`` added; the truth and the dynamics do not. ``''`` or an
+        amplitude of 0 removes the fault.
+
+        Parameters
+        ----------
+        channel : str
+            OSEM F1..SD, or ``''``.
+        amplitude_m : float
+            Amplitude [m], >= 0.
+        frequency_hz : float
+            Frequency [Hz], >= 0.
+
+        Raises
+        ------
+        ValueError
+            A bad setting; the fault is unchanged.
+        """
+        self._fault = OsemFault(channel, amplitude_m, frequency_hz)
+
     def _noise_now(self):
         """Raw (unscaled) OSEM noise and ground motion of sample k, each (6,)."""
         if self._buf_pos >= self._buf_osem.shape[0]:
@@ -362,14 +475,14 @@ class PlantSimulator:
         Returns
         -------
         y_osem : numpy.ndarray, shape (6,)
-            OSEM readings F1..SD [m] (with noise and cage motion as configured).
+            OSEM readings F1..SD [m] (with noise, cage motion and fault as configured).
         truth : numpy.ndarray, shape (n,)
             Every stage's Euler displacement ``M0.L ... L3.Y`` [m, rad].
         """
         self._ensure_init()
         i, (truth_d, y_d, _) = self._disturbance_now()
         truth = self._C @ self._x + truth_d[i]
-        return self._T @ truth[self._top] + y_d[i], truth
+        return self._fault.apply(self._T @ truth[self._top] + y_d[i], self.k, self.fs), truth
 
     def suspoint(self):
         """Suspension-point displacement of sample ``k`` (6,) [m, rad], as applied."""

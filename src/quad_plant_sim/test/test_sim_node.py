@@ -1,7 +1,7 @@
 """The simulator node with real rclpy nodes in one process, over a small fake plant.
 
-The fake plant has the PlantSimulator interface (reset/output/step/kick) and a closed
-form, so the node's stepping order, stamps, lockstep handshake, kicks, misses and
+The fake plant has the PlantSimulator interface (reset/output/step/kick/set_fault) and
+a closed form, so the node's stepping order, stamps, lockstep handshake, kicks, misses and
 parameter validation are tested independently of the physics model.
 """
 
@@ -19,6 +19,7 @@ from quad_msgs_tools.conventions import OSEM_NAMES, euler_channels
 from quad_msgs_tools.node_runtime import event_qos, sample_qos
 from quad_msgs_tools.ros_testing import RosHarness
 from quad_plant_sim.sim_node import SimNode
+from quad_plant_sim.simulator import OsemFault
 
 pytestmark = pytest.mark.ros
 
@@ -33,17 +34,21 @@ class FakePlant:
     def __init__(self):
         self.disturbance = {}
         self.kicks = []
+        self.fault = OsemFault()
         self.reset()
 
     def set_disturbance(self, **kw):
         self.disturbance.update(kw)
+
+    def set_fault(self, channel, amplitude_m, frequency_hz):
+        self.fault = OsemFault(channel, amplitude_m, frequency_hz)
 
     def reset(self):
         self.x = np.arange(1.0, 7.0) * 1e-6
         self.k = 0
 
     def output(self):
-        return self.x.copy(), np.tile(self.x, 4)
+        return self.fault.apply(self.x.copy(), self.k, FS), np.tile(self.x, 4)
 
     def step(self, u):
         self.x = self.a * self.x + np.asarray(u)
@@ -152,7 +157,11 @@ def test_runtime_parameters_validated_and_applied():
         assert not res.successful and "ground_scale" in res.reason
         assert plant.disturbance["ground_scale"] == 1.0
         (res,) = sim.set_parameters([Parameter("kick", value="Y:2e-6:step")])
-        assert res.successful and sim._pending_kicks[0].dof == "Y"
+        assert res.successful and sim.stepper.pending_kicks[0].dof == "Y"
+        assert plant.fault == OsemFault("", 0.0, 3.0)
+        res = sim.set_parameters([Parameter("fault_channel", value="F2"),
+                                  Parameter("fault_amplitude_m", value=1e-3)])
+        assert all(r.successful for r in res) and plant.fault == OsemFault("F2", 1e-3, 3.0)
 
 
 @pytest.mark.parametrize("bad, match", [
@@ -208,10 +217,10 @@ def test_late_ticks_count_only_the_periods_stepped():
         with sim._lock:
             sim._start()
         while sim.cycles < 125:
-            assert sim._thread_tick(0)
+            assert sim._tick(0)
         missed = sim.missed
         # 10 periods late with 3 samples left: the due sample, then 2 of the 10, then the end
-        assert sim._thread_tick(10) is False
+        assert sim._tick(10) is False
         assert sim.done and sim.cycles == 128
         assert sim.late_ticks == 2
         assert sim.missed - missed == 3     # no reply to sample 125 came, nor to the 2 skipped

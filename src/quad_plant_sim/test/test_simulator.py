@@ -5,6 +5,7 @@ suspension point, with diagonal mass and stiffness, so every DOF is an independe
 damped oscillator with closed-form responses. The last tests use the real quad model.
 """
 
+import math
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -16,7 +17,7 @@ import scipy.signal
 from quad_msgs_tools.conventions import DOFS, suspoint_channels
 from quad_plant_sim.noise import NoiseGenerator, osem_noise_asd, suspoint_asd
 from quad_plant_sim.osem import load_osem_geometry
-from quad_plant_sim.simulator import PlantSimulator
+from quad_plant_sim.simulator import OsemFault, PlantSimulator
 
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 FS = 256.0
@@ -415,6 +416,108 @@ def test_bad_construction(fixture_model, geo):
         PlantSimulator(fixture_model, geo, FS, noise_config={
             "osem": {"knots": [[1, 1e-10], [2, 1e-10]]}, "synthesis": {"segment_duration_s": 8},
             "suspoint": {"model": "guess"}})
+
+
+# ------------------------------------------------------------------ OSEM fault
+
+def test_fault_values_are_the_closed_form_at_given_samples():
+    a, f = 2e-3, 4.0
+    fault = OsemFault("F2", a, f)
+    # quarter periods at 256 Hz: k = 16 is sin(pi/2) exactly, k = 48 sin(3 pi / 2)
+    assert fault.value(0, FS) == 0.0
+    assert fault.value(16, FS) == a and fault.value(48, FS) == -a
+    for k in (1, 7, 21, 255, 1000, 123457):
+        assert fault.value(k, FS) == a * math.sin(2 * math.pi * f * k / FS)
+    k = np.arange(5000)
+    np.testing.assert_allclose([fault.value(j, FS) for j in k],
+                               a * np.sin(2 * np.pi * f * k / FS), rtol=0, atol=1e-15)
+
+
+def test_inactive_fault_changes_nothing():
+    y = np.arange(6.0) * 1e-7
+    for fault in (OsemFault(), OsemFault("", 1e-3, 3.0), OsemFault("SD", 0.0, 3.0),
+                  OsemFault(None, 1e-3, 3.0)):
+        assert not fault.active and fault.value(17, FS) == 0.0
+        assert fault.apply(y.copy(), 17, FS).tobytes() == y.tobytes()
+    assert OsemFault("SD", 1e-3, 0.0).active       # a constant 0 is still "on"
+    assert OsemFault("SD", 1e-3, 0.0).value(99, FS) == 0.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(channel="F9"), "fault_channel"), (dict(channel=3), "fault_channel"),
+    (dict(amplitude_m=-1e-3), "fault_amplitude_m"),
+    (dict(amplitude_m=float("nan")), "fault_amplitude_m"),
+    (dict(amplitude_m="big"), "fault_amplitude_m"),
+    (dict(frequency_hz=-1.0), "fault_frequency_hz"),
+    (dict(frequency_hz=float("inf")), "fault_frequency_hz"),
+])
+def test_bad_fault_rejected_and_the_old_one_kept(fixture_model, geo, kw, match):
+    sim = quiet(fixture_model, geo)
+    sim.set_fault("LF", 1e-6, 1.0)
+    with pytest.raises(ValueError, match=match):
+        sim.set_fault(**{"channel": "SD", "amplitude_m": 1e-3, "frequency_hz": 3.0, **kw})
+    assert sim.fault == OsemFault("LF", 1e-6, 1.0)
+
+
+def test_fault_is_added_to_the_reading_only(fixture_model, geo):
+    """With noise and ground on: the faulted channel gets exactly a sin(2 pi f k / fs)
+    on top of the clean twin's reading, the other channels and the truth are the same bits."""
+    clean = PlantSimulator(fixture_model, geo, FS, seed=4)
+    faulty = PlantSimulator(fixture_model, geo, FS, seed=4)
+    faulty.set_fault("SD", 1e-3, 10.0)
+    u = np.full(6, 1e-3)
+    Y0, X0 = clean.run_open_loop(600, u)
+    Y1, X1 = faulty.run_open_loop(600, u)
+    k = np.arange(600)
+    expected = Y0.copy()
+    expected[:, 5] += [1e-3 * math.sin(2 * math.pi * 10.0 * j / FS) for j in k]
+    np.testing.assert_array_equal(Y1, expected)
+    np.testing.assert_array_equal(X1, X0)
+    np.testing.assert_array_equal(faulty.state, clean.state)
+    np.testing.assert_allclose(Y1[:, 5] - Y0[:, 5], 1e-3 * np.sin(2 * np.pi * 10 * k / FS),
+                               rtol=0, atol=1e-15)
+
+
+def test_fault_phase_follows_the_sample_index_and_survives_reset(fixture_model, geo):
+    sim = quiet(fixture_model, geo)
+    sim.run_open_loop(100)
+    sim.set_fault("F1", 1e-3, 3.0)          # switched on at sample 100: phase of k = 100
+    y, _ = sim.output()
+    assert y[0] == 1e-3 * math.sin(2 * math.pi * 3.0 * 100 / FS) and not y[1:].any()
+    sim.reset()
+    y, _ = sim.output()
+    assert sim.fault.active and y[0] == 0.0      # k = 0 again
+    sim.step(np.zeros(6))
+    assert sim.output()[0][0] == 1e-3 * math.sin(2 * math.pi * 3.0 / FS)
+    sim.set_fault("", 0.0, 0.0)
+    assert not sim.output()[0].any()
+
+
+def test_offline_closed_loop_reproduces_an_injected_fault(fixture_model, geo):
+    """The core's fault in a closed loop equals adding it to the reading outside the
+    plant before the controller sees it (the simulator node's former injection)."""
+    def law(y):
+        return -50.0 * y
+
+    class Law:
+        step = staticmethod(law)
+
+    sim = PlantSimulator(fixture_model, geo, FS, seed=6)
+    sim.set_fault("RT", 5e-4, 3.0)
+    sim.kick("R", 1e-4)
+    Y, U, X = sim.run_closed_loop(Law(), 1500)
+    ref = PlantSimulator(fixture_model, geo, FS, seed=6)
+    ref.kick("R", 1e-4)
+    for k in range(1500):
+        y, x = ref.output()
+        y = np.array(y, dtype=float)
+        y[4] += 5e-4 * math.sin(2 * math.pi * 3.0 * k / FS)
+        np.testing.assert_array_equal(y, Y[k])
+        np.testing.assert_array_equal(x, X[k])
+        ref.step(law(y))
+    clean = PlantSimulator(fixture_model, geo, FS, seed=6)
+    clean.kick("R", 1e-4)
+    assert not np.array_equal(clean.run_closed_loop(Law(), 1500)[1], U)   # the fault acted
 
 
 # ------------------------------------------------------------------- quad model

@@ -33,8 +33,11 @@ import math
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.optimize import linear_sum_assignment
 
 from quad_msgs_tools.conventions import DOFS
+from quad_plant_sim.noise import osem_noise_asd
+from quad_plant_sim.osem import load_osem_geometry
 
 __all__ = [
     "FAMILY_OF", "DofPlant", "dof_plant", "coupled_dofs", "chain_plant", "loop_response", "loop_margins",
@@ -425,8 +428,8 @@ def modal_impulse(cl, i_out, i_in, t):
     if (n_t > 2 and t[0] == 0.0 and dt > 0
             and abs(t[-1] - dt * (n_t - 1)) <= 1e-9 * t[-1]
             and abs(t[n_t // 2] - dt * (n_t // 2)) <= 1e-9 * t[-1]):
-        # uniform grid from 0: powers of exp(lam dt) by a running product, several
-        # times cheaper than one complex exp per sample and mode (same values to ~1e-13)
+        # uniform grid from 0: powers of exp(lam dt) by a running product instead of
+        # one complex exp per sample and mode
         E = np.empty((len(t), len(lp)), complex)
         E[0] = 1.0
         E[1:] = np.exp(lp * dt)
@@ -567,10 +570,9 @@ def euler_sensor_noise_asd(f, sensing=None, osem_asd=None):
     """
     f = np.atleast_1d(np.asarray(f, dtype=float))
     if sensing is None:
-        from quad_plant_sim.osem import load_osem_geometry
         sensing = load_osem_geometry().sensing_matrix()
     if osem_asd is None:
-        from quad_plant_sim.noise import osem_noise_asd as osem_asd
+        osem_asd = osem_noise_asd
     S = np.asarray(sensing, dtype=float)
     return np.sqrt(np.sum(S ** 2, axis=1))[:, None] * np.asarray(osem_asd(f), float)[None, :]
 
@@ -588,7 +590,6 @@ def discrete_closed_loop_poles(model, controller, geometry=None):
     numpy.ndarray of complex; the loop is stable iff every ``|z| < 1``.
     """
     if geometry is None:
-        from quad_plant_sim.osem import load_osem_geometry
         geometry = load_osem_geometry()
     T = geometry.euler_to_osem()
     bank = controller.bank
@@ -621,7 +622,6 @@ def match_poles(got, want):
     got_matched, want_matched : numpy.ndarray of complex, shape (n,)
         ``want`` in its given order and ``got`` reordered to match it.
     """
-    from scipy.optimize import linear_sum_assignment
     got = np.asarray(got, complex).ravel()
     want = np.asarray(want, complex).ravel()
     if got.shape != want.shape:

@@ -13,6 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quad_plant_sim.model import build_quad_model
+from quad_plant_sim.osem import load_osem_geometry
+from quad_plant_sim.simulator import PlantSimulator
 from quad_damping.control.switching import LawSwitcher
 
 __all__ = ["simulate", "ClosedLoopResult", "build_plant"]
@@ -47,10 +50,25 @@ class ClosedLoopResult:
 
 
 def build_plant(fs, seed=0, ground=True, sensor_noise=True, model=None, geometry=None):
-    """The nominal PlantSimulator (model and OSEM geometry from config)."""
-    from quad_plant_sim.model import build_quad_model
-    from quad_plant_sim.osem import load_osem_geometry
-    from quad_plant_sim.simulator import PlantSimulator
+    """The nominal PlantSimulator (model and OSEM geometry from config).
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate [Hz].
+    seed : int
+        Noise seed.
+    ground, sensor_noise : bool
+        Ground motion and OSEM sensor noise on or off.
+    model : SuspensionModel, optional
+        Default :func:`quad_plant_sim.model.build_quad_model`.
+    geometry : OsemGeometry, optional
+        Default :func:`quad_plant_sim.osem.load_osem_geometry`.
+
+    Returns
+    -------
+    quad_plant_sim.simulator.PlantSimulator
+    """
     model = build_quad_model() if model is None else model
     geometry = load_osem_geometry() if geometry is None else geometry
     return PlantSimulator(model, geometry, fs, seed=seed, ground=ground, sensor_noise=sensor_noise)

@@ -1,9 +1,10 @@
 """Modal-damping design study: closed loops, the R sweep of Eqs. (12)-(13), figures, CLI.
 
-The closed loop is continuous time: the plant ``M x'' + C x' + K x = F + G x_sp`` (all
-stages, all DOFs) with the continuous modal controller of :class:`quad_damping.control.modal.ModalDesign`
-(the node runs its exact ZOH / bilinear discretisation, whose poles at the node's rates
-match these to well below the margins that matter here).
+The closed loop is continuous time (:mod:`quad_damping.design.statespace`): the plant
+``M x'' + C x' + K x = F + G x_sp`` (all stages, all DOFs) with the continuous modal
+controller of :class:`quad_damping.control.modal.ModalDesign` (the node runs its exact
+ZOH / bilinear discretisation, whose poles at the node's rates match these to well below
+the margins that matter here).
 
 Per family, for each trial ``R``:
 
@@ -22,13 +23,22 @@ optimised) ``R``.
 from __future__ import annotations
 
 import json
+import os
+import sys
 import time
 
 import numpy as np
 import scipy.optimize
 
 from quad_msgs_tools.conventions import DOFS
-from quad_damping.control import modal
+from quad_plant_sim import noise as qnoise
+from quad_plant_sim.osem import load_osem_geometry
+from quad_damping.control import MULTIMODE_LAWS, modal
+from quad_damping.design import robustness
+from quad_damping.design.analysis import ClosedLoop, impulse_metrics
+from quad_damping.design.numerics import jsonable as _jsonable, single_threaded_blas
+from quad_damping.design.plotting import pyplot
+from quad_damping.design.statespace import closed_loop, noise_asd, plant_ss
 
 __all__ = [
     "plant_ss", "closed_loop", "analysis_loop", "noise_asd", "StudyContext",
@@ -38,99 +48,6 @@ __all__ = [
 ]
 
 _TWO_PI = 2.0 * np.pi
-
-
-# --------------------------------------------------------------------------------------
-# Plant and closed loop (numpy only: fast enough for Monte Carlo)
-# --------------------------------------------------------------------------------------
-def plant_ss(model):
-    """Continuous plant ``[x; x']`` with top-mass Euler force and suspension-point inputs.
-
-    Parameters
-    ----------
-    model : object with ``M, K, dof_names`` and optionally ``C`` (n, n), ``G`` (n, 6)
-
-    Returns
-    -------
-    dict
-        ``A`` (2n, 2n); ``B_top`` (2n, 6) per unit M0 Euler force [N, N m];
-        ``B_sp`` (2n, 6) per unit suspension-point displacement [m, rad];
-        ``C_pos`` (n, 2n) displacements; ``top`` (6,) indices of the M0 DOFs.
-    """
-    M = np.asarray(model.M, float)
-    n = M.shape[0]
-    K = np.asarray(model.K, float)
-    C = np.asarray(getattr(model, "C", None) if getattr(model, "C", None) is not None
-                   else np.zeros((n, n)), float)
-    G = getattr(model, "G", None)
-    G = np.zeros((n, 6)) if G is None else np.asarray(G, float)
-    Minv = np.linalg.inv(M)
-    top = modal._top_indices(model.dof_names)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-    S = np.zeros((n, 6))
-    S[top, np.arange(6)] = 1.0
-    B_top = np.vstack([np.zeros((n, 6)), Minv @ S])
-    B_sp = np.vstack([np.zeros((n, G.shape[1])), Minv @ G])
-    C_pos = np.hstack([np.eye(n), np.zeros((n, n))])
-    return {"A": A, "B_top": B_top, "B_sp": B_sp, "C_pos": C_pos, "top": top, "n": n}
-
-
-def closed_loop(plant, controller, sens_map=None, act_map=None):
-    """Close a continuous Euler-basis controller ``e -> u`` around the plant.
-
-    ``e = sens_map @ x_M0 + n_e`` and the M0 wrench is ``act_map @ u + f``.
-
-    Parameters
-    ----------
-    plant : dict from :func:`plant_ss`
-    controller : tuple ``(Ac, Bc, Cc)`` or ``(Ac, Bc, Cc, Dc)``, or None
-        ``x_c' = Ac x_c + Bc e``, ``u = Cc x_c + Dc e`` (None: open loop).
-    sens_map, act_map : ndarray (6, 6), optional
-        True sensing and actuation of the Euler signals (identity when the controller's
-        matrices match the hardware).
-
-    Returns
-    -------
-    dict
-        ``A``; ``B_force`` (M0 wrench disturbance), ``B_noise`` (Euler sensor noise
-        ``n_e``), ``B_sp``; ``C_pos`` (n rows); ``n_plant``.
-    """
-    Ap, Bt, Bsp, Cp, top = plant["A"], plant["B_top"], plant["B_sp"], plant["C_pos"], plant["top"]
-    Ctop = Cp[top]
-    if controller is None:
-        return {"A": Ap, "B_force": Bt, "B_noise": np.zeros((Ap.shape[0], 6)), "B_sp": Bsp,
-                "C_pos": Cp, "n_plant": Ap.shape[0]}
-    Ac, Bc, Cc = controller[:3]
-    Dc = controller[3] if len(controller) > 3 else None
-    Sm = np.eye(6) if sens_map is None else np.asarray(sens_map, float)
-    Am = np.eye(6) if act_map is None else np.asarray(act_map, float)
-    npl, nc = Ap.shape[0], Ac.shape[0]
-    A11 = Ap if Dc is None else Ap + Bt @ Am @ Dc @ Sm @ Ctop
-    A = np.block([[A11, Bt @ Am @ Cc], [Bc @ Sm @ Ctop, Ac]])
-    B_force = np.vstack([Bt, np.zeros((nc, 6))])
-    B_noise = np.vstack([np.zeros((npl, 6)) if Dc is None else Bt @ Am @ Dc, Bc])
-    B_sp_cl = np.vstack([Bsp, np.zeros((nc, Bsp.shape[1]))])
-    C_pos = np.hstack([Cp, np.zeros((Cp.shape[0], nc))])
-    return {"A": A, "B_force": B_force, "B_noise": B_noise, "B_sp": B_sp_cl, "C_pos": C_pos,
-            "n_plant": npl}
-
-
-def noise_asd(A, B, C, f_hz, input_asd):
-    """ASD at the outputs from uncorrelated inputs at one frequency.
-
-    Parameters
-    ----------
-    A : (ns, ns); B : (ns, m); C : (p, ns)
-    f_hz : float
-    input_asd : (m,) ASD of each input at ``f_hz``.
-
-    Returns
-    -------
-    ndarray, shape (p,)
-        ``sqrt(sum_j |H_ij|^2 a_j^2)``.
-    """
-    H = C @ np.linalg.solve(1j * _TWO_PI * f_hz * np.eye(A.shape[0]) - A, B)
-    return np.sqrt((np.abs(H) ** 2) @ (np.asarray(input_asd, float) ** 2))
 
 
 # --------------------------------------------------------------------------------------
@@ -164,14 +81,12 @@ class StudyContext:
         names = list(model.dof_names)
         self.bottom_index = np.array([names.index(f"{self.bottom}.{d}") for d in DOFS])
         if sensing is None:
-            from quad_plant_sim.osem import load_osem_geometry
             sensing = load_osem_geometry("quad_osems.yaml").sensing_matrix(np.zeros((6, 6)))
         self.sensing = np.asarray(sensing, float)
         st = self.cfg["study"]
         self.f_noise = float(st["noise_frequency_hz"])
         if osem_asd_at_f is None:
-            from quad_plant_sim.noise import osem_noise_asd
-            osem_asd_at_f = float(np.asarray(osem_noise_asd(np.array([self.f_noise])))[0])
+            osem_asd_at_f = float(np.asarray(qnoise.osem_noise_asd(np.array([self.f_noise])))[0])
         self.osem_asd = float(osem_asd_at_f)
         self.limits = {d: float(v) for d, v in st["limits_at_10hz"].items()}
         self.goal_s = float(st["decay_time_goal_s"])
@@ -188,7 +103,6 @@ def analysis_loop(cl, dof_names):
     outputs: every coordinate. This is the loop the multi-mode analysis uses, so both
     laws are measured with the same impulse metrics.
     """
-    from quad_damping.design.analysis import ClosedLoop
     return ClosedLoop(cl["A"], cl["B_noise"], cl["C_pos"], [f"n.{d}" for d in DOFS],
                       list(dof_names))
 
@@ -209,7 +123,6 @@ def evaluate(design, ctx, family, gains=None):
         ``decay_time_s``, ``settling_time_s``, ``noise_at_10hz`` per DOF name,
         ``settling_cost`` (Ts^2), ``noise_cost`` (N^2), ``cost``, ``stable``.
     """
-    from quad_damping.design.analysis import impulse_metrics
     cl = closed_loop(ctx.plant, design.closed_controller_ss(gains))
     acl = analysis_loop(cl, ctx.model.dof_names)
     dofs = ctx.family_dofs(family)
@@ -373,16 +286,9 @@ def modal_loop_bode(f_mode, zeta, f_hz, shape=None, modal_mass=1.0, plant_q=1e6)
     return filt.freqresp(f_hz) / (modal_mass * (s ** 2 + w0 / plant_q * s + w0 ** 2)), k
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
     """Fig. 3: Bode plot of :func:`modal_loop_bode` for one mode, written to ``path``."""
-    plt = _plt()
+    plt = pyplot()
     f = np.geomspace(0.05, 100, 2000)
     L, k = modal_loop_bode(f_mode, zeta, f, shape)
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6, 5))
@@ -400,7 +306,7 @@ def plot_loop_bode(path, f_mode=1.0, zeta=0.1, shape=None):
 
 def plot_sweep(path, report):
     """Fig. 4: the cost terms of a family report against R, written to ``path``."""
-    plt = _plt()
+    plt = pyplot()
     sw = report["sweep"]
     R = [s["R"] if np.ndim(s["R"]) == 0 else s["R"][0] for s in sw]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -426,7 +332,6 @@ def spectrum_at_test_mass(design, ctx, dof="L", f_hz=None):
         ``f``, ``ground``, ``sensor``, ``total``, ``sensor_noise`` (Euler signal ASD),
         ``requirement`` (nan outside 10-30 Hz).
     """
-    from quad_plant_sim import noise as qnoise
     f = np.geomspace(0.1, 30.0, 600) if f_hz is None else np.asarray(f_hz, float)
     cl = closed_loop(ctx.plant, design.closed_controller_ss())
     j = DOFS.index(dof)
@@ -452,7 +357,7 @@ def spectrum_at_test_mass(design, ctx, dof="L", f_hz=None):
 
 def plot_spectrum(path, spec, dof="L"):
     """Fig. 5: the test-mass spectrum of :func:`spectrum_at_test_mass`, written to ``path``."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.5))
     f = spec["f"]
     ax.loglog(f, spec["sensor_noise"], "k--", label="sensor noise (M0 Euler)")
@@ -491,30 +396,14 @@ def add_subcommands(subparsers):
     return p, r
 
 
-def _jsonable(x):
-    """Plain JSON types; non-finite floats become the strings 'inf' / '-inf' (or None)."""
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple, np.ndarray)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        x = x.item()
-    if isinstance(x, float) and not np.isfinite(x):
-        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
-    return x
-
-
 def run_modal(args):
     """``quad-design modal``: returns the exit code."""
-    import os
-    import sys
     cfg = modal.load_modal_config(args.config)
     names = list(cfg["families"])
     fam = args.family
     if fam != "all" and fam not in names:
         print(f"error: unknown family {fam!r}; choose from {names} or 'all'", file=sys.stderr)
         return 2
-    from quad_damping.design.robustness import single_threaded_blas
     t0 = time.perf_counter()
     ctx = StudyContext(cfg=cfg)
     design = modal.design_modal(ctx.model, cfg)
@@ -547,12 +436,9 @@ def run_modal(args):
 
 def run_robustness(args):
     """``quad-design robustness``: returns the exit code."""
-    import sys
-    from quad_damping.design import robustness
     if args.trials < 1:
         print(f"error: --trials must be >= 1, got {args.trials}", file=sys.stderr)
         return 2
-    from quad_damping.control import MULTIMODE_LAWS
     if args.multimode not in MULTIMODE_LAWS + ("velocity",):
         print(f"error: --multimode must be one of {MULTIMODE_LAWS + ('velocity',)}, "
               f"got {args.multimode!r}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Multi-mode damping design studies (paper Sec. VI): velocity sweep, law designs, figures.
+"""Multi-mode damping design studies (paper Sec. VI): velocity sweep, law designs, gain states.
 
 * :func:`velocity_sweep` -- Fig. 7: velocity damping of variable strength at M0 on the
   four x (L) modes; settling to 2 % at the test mass and the 1/e time of the slowest mode.
@@ -12,11 +12,20 @@
   all six loops closed at once on the full model (:func:`evaluate_mimo`).
 * :func:`write_design` -- saves designs to ``config/multimode_design.yaml`` (below the
   marker line, keeping the hand-written inputs), which :mod:`quad_damping.control.multimode` loads.
-* :func:`plot_velocity_sweep`, :func:`plot_open_loops`, :func:`plot_noise` -- Figs. 7-9.
+* :func:`damped_multipliers` -- the per-DOF gain multipliers of the low-noise 'damped'
+  gain state.
+
+The filter modules and the channel evaluator live in
+:mod:`quad_damping.design.multimode_channels`, the Table II report in
+:mod:`quad_damping.design.multimode_tables` (:func:`multimode_report`) and Figs. 7-9 in
+:mod:`quad_damping.design.multimode_plots` (:func:`plot_velocity_sweep`,
+:func:`plot_open_loops`, :func:`plot_noise`); their public names are importable from here
+too. The ``quad-design`` subcommands are in :mod:`quad_damping.design.multimode_cli`.
 """
 
 import math
 import os
+import threading
 import time
 from pathlib import Path
 
@@ -28,73 +37,23 @@ from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.paths import config_path
 
 from quad_damping.design import analysis as an
-from quad_damping.control.filters import Cascade, FilterModule
+from quad_damping.design.multimode_channels import (
+    GENERIC_LP_VARIANT, PARTNER, _Channel, _clean, _closed_dict, _inner_closed, _model, _r,
+    evaluate_channel, evaluate_mimo, law_module, load_inputs, lowpass_module, velocity_module)
+from quad_damping.design.multimode_plots import plot_noise, plot_open_loops, plot_velocity_sweep
+from quad_damping.design.multimode_tables import multimode_report
+from quad_damping.design.numerics import single_threaded_blas
+from quad_damping.control.filters import Cascade
 from quad_damping.control import DESIGN_FILE, MULTIMODE_LAWS, entry_cascade, load_design
 
 __all__ = [
     "load_inputs", "law_module", "lowpass_module", "velocity_module", "velocity_sweep",
     "velocity_design", "design_channel", "design_all", "evaluate_channel", "evaluate_mimo",
     "write_design", "multimode_report", "plot_velocity_sweep", "plot_open_loops",
-    "plot_noise", "GENERATED_MARKER",
+    "plot_noise", "damped_multipliers", "GENERATED_MARKER", "GENERIC_LP_VARIANT",
 ]
 
 GENERATED_MARKER = "# ---- generated below this line by: quad-design multimode --dof all --write (do not edit) ----"
-FREQS = np.geomspace(0.02, 100.0, 700)
-
-
-def load_inputs(path=None):
-    """The ``design_inputs`` section of the design file (dict)."""
-    return load_design(path)["design_inputs"]
-
-
-def _model(model):
-    if model is None:
-        from quad_plant_sim.model import build_quad_model
-        model = build_quad_model()
-    return model
-
-
-def law_module(inputs, law):
-    """The paper's damping law as a unit-factor FilterModule (see filters docstring)."""
-    spec = inputs["laws"][law]
-    return FilterModule(zeros=spec.get("zeros", []), poles=spec.get("poles", []), gain=1.0,
-                        gain_at_hz=None, name=law)
-
-
-def _r(x, n=5):
-    return float(f"{x:.{n}g}")
-
-
-def lowpass_module(inputs, stages=3, alpha=1.0, beta=1.0, gamma=1.0):
-    """Generic low-pass: the paper's pole/zero pattern, scaled.
-
-    Parameters
-    ----------
-    stages : int
-        Number of pole pairs (and zero pairs), 3..5.
-    alpha, beta, gamma : float
-        Pole-frequency, zero-frequency and pole-Q scale factors.
-
-    Returns
-    -------
-    FilterModule
-        Unit DC gain (``gain_at_hz=0``), roots rounded to 5 significant digits so that
-        the saved design reproduces exactly.
-    """
-    lp = inputs["paper_lowpass"]
-    poles = list(lp["poles"]) + list(lp.get("extra_poles", []))
-    zeros = list(lp["zeros"]) + list(lp.get("extra_zeros", []))
-    if not 1 <= stages <= len(poles):
-        raise ValueError(f"stages must be 1..{len(poles)}, got {stages}")
-    p = [[_r(f * alpha), _r(q * gamma)] for f, q in poles[:stages]]
-    z = [[_r(f * beta), _r(q)] for f, q in zeros[:stages]]
-    return FilterModule(zeros=z, poles=p, gain=1.0, gain_at_hz=0.0, name="lowpass")
-
-
-def velocity_module(inputs):
-    """Velocity law ``s / (1 + s / w_p)`` (unit-factor gain: ``gain`` = damping coefficient)."""
-    return FilterModule(zeros=[0.0], poles=[float(inputs["velocity"]["pole_hz"])], gain=1.0,
-                        gain_at_hz=None, name="velocity")
 
 
 # ------------------------------------------------------------------ velocity sweep (Fig. 7)
@@ -187,92 +146,6 @@ def velocity_sweep(model=None, inputs=None):
 
 
 # ---------------------------------------------------------------- multi-mode channel design
-
-class _Channel:
-    """Precomputed plant responses of one DOF for fast evaluation of candidate filters."""
-
-    def __init__(self, model, dof, inputs, noise_asd_10, closed=None):
-        self.dof = dof
-        self.plant = an.dof_plant(model, dof, reduce="family", closed=closed)
-        self.P = self.plant.freqresp(FREQS)
-        fn = float(inputs["targets"]["noise_frequency_hz"])
-        self.fn = fn
-        self.P10 = self.plant.freqresp([fn])[:, 0]
-        self.noise = float(noise_asd_10)
-        self.limit = float(inputs["targets"]["noise_limits"][dof])
-        self.margin = float(inputs["targets"].get("noise_margin", 1.0))
-        self.pm_target = float(inputs["targets"]["phase_margin_deg"])
-        self.level = float(inputs["targets"]["settle_level"])
-        o = inputs["optimiser"]
-        self.t = np.arange(0.0, float(o["t_end_s"]) + 1e-9, float(o["dt_s"]))
-        self.pm_w = float(o["pm_weight"])
-        self.noise_w = float(o["noise_weight"])
-        # modulus margin: the loop's closest approach to -1 over the whole band, so that
-        # every crossing (not only the top one) keeps its margin
-        self.mm_target = float(o.get("modulus_margin", 0.0))
-        self.mm_w = float(o.get("mm_weight", 0.0))
-        self.delay = float(inputs["targets"].get("loop_delay_s", 0.0))
-        self._delay_f = np.exp(-2j * np.pi * FREQS * self.delay)
-        self._delay_10 = np.exp(-2j * np.pi * self.fn * self.delay)
-
-    def evaluate(self, cascade, gain, full=True):
-        """Metrics of the SISO closed loop (dict).
-
-        ``full=False`` (inside the optimiser's search) skips the check that the loop is
-        also stable without the delay; every recorded design is evaluated in full.
-        """
-        K = cascade.freqresp(FREQS) * self._delay_f
-        L = gain * K * self.P[0]
-        mg = an.loop_margins(FREQS, L)
-        mm = float(np.min(np.abs(1.0 + L)))
-        K10 = cascade.freqresp([self.fn])[0] * self._delay_10
-        T10 = abs(self.P10[1] * gain * K10 / (1.0 + gain * K10 * self.P10[0]))
-        out = {"phase_margin_deg": mg["phase_margin_deg"], "top_ugf_hz": mg["top_ugf_hz"],
-               "gain_margin_db": mg["gain_margin_db"], "modulus_margin": mm,
-               "noise_at_10hz": T10 * self.noise,
-               "noise_limit_at_10hz": self.limit}
-        kss = cascade.state_space()     # once, for both loops below
-        cl = an.siso_closed_loop(self.plant, kss, gain, self.delay)
-        p = cl.modal()[0]               # the eigenvectors are needed for the envelope
-        mr = float(np.max(p.real))
-        if self.delay > 0 and full and mr < 0:
-            # stable with and without the delay: a design must not depend on the lag
-            p0 = an.siso_closed_loop(self.plant, kss, gain).poles()
-            mr = max(mr, float(np.max(p0.real)))
-        out["max_real_pole"] = mr
-        if mr >= 0:
-            out.update(stable=False, settling_time_s=math.inf, decay_time_s=math.inf)
-            return out
-        ts, tau, _ = an.envelope_metrics(cl, 1, 0, self.t, self.level)
-        out["stable"] = True
-        out["settling_time_s"] = ts
-        out["decay_time_s"] = tau
-        return out
-
-    def noise_limited_gain(self, cascade):
-        """Gain at which the 10 Hz noise reaches the limit x margin (open-loop estimate)."""
-        K10 = abs(cascade.freqresp([self.fn])[0])
-        per_gain = abs(self.P10[1]) * K10 * self.noise
-        return self.limit * self.margin / per_gain if per_gain > 0 else math.inf
-
-    def cost(self, met):
-        if not met["stable"]:
-            return 1e4 * (1.0 + met["max_real_pole"])
-        ts = met["settling_time_s"]
-        if not math.isfinite(ts):
-            ts = self.t[-1] + min(met["decay_time_s"], 1e4)
-        pen = 1.0
-        pm = met["phase_margin_deg"]
-        if pm is not None and pm < self.pm_target:
-            pen += self.pm_w * (self.pm_target - pm) ** 2
-        mm = met.get("modulus_margin")
-        if self.mm_target > 0 and mm is not None and mm < self.mm_target:
-            pen += self.mm_w * ((self.mm_target - mm) / self.mm_target) ** 2
-        ratio = met["noise_at_10hz"] / (self.limit * self.margin)
-        if ratio > 1.0:
-            pen += self.noise_w * math.log10(ratio) ** 2 * 10.0
-        return ts * pen
-
 
 def _lp_from_x(inputs, stages, x, max_pole_hz):
     alpha, beta, gamma = (math.exp(v) for v in x)
@@ -415,21 +288,6 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
             "stages": best["stages"], "scales": best["scales"], "metrics": _clean(best["metrics"])}
 
 
-def _clean(d):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, (float, np.floating)):
-            v = float(v)
-            out[k] = _r(v, 6) if math.isfinite(v) else (None if math.isnan(v) else float(v))
-        elif isinstance(v, (bool, np.bool_)):
-            out[k] = bool(v)
-        elif isinstance(v, list):
-            out[k] = [float(x) for x in v]
-        else:
-            out[k] = v
-    return out
-
-
 def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity=True,
                workers=None):
     """Design every requested law for every requested DOF (plus the velocity law).
@@ -479,9 +337,8 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     if n > 1:
         import concurrent.futures as cf
         import multiprocessing as mp
-        import threading
-        # fork starts a worker at once (spawn re-imports scipy & co, ~1 s each), but is
-        # only safe from a single-threaded process; otherwise a clean interpreter
+        # fork starts a worker at once (spawn re-imports scipy & co), but is only safe
+        # from a single-threaded process; otherwise a clean interpreter
         method = ("fork" if "fork" in mp.get_all_start_methods()
                   and threading.active_count() == 1 else "spawn")
         with cf.ProcessPoolExecutor(n, mp_context=mp.get_context(method)) as ex:
@@ -499,14 +356,6 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     if velocity:
         out["velocity"] = {d: vel_all[d] for d in DOFS if d in dofs}
     return out
-
-
-#: Designs key of yaw/interrupted with the generic optimised low-pass instead of the
-#: paper's (not a registry law: a like-for-like comparison with the other three laws).
-GENERIC_LP_VARIANT = "interrupted_generic_lowpass"
-
-#: Partner loop inside a coupled family (L/P, T/R).
-PARTNER = {"L": "P", "P": "L", "T": "R", "R": "T"}
 
 
 def _design_law_job(job):
@@ -527,9 +376,8 @@ def _velocity_designs(model, dofs, inputs):
 
 def _design_law(model, law, dofs, inputs, saved_law, vel_designs):
     """One law's channels for ``dofs`` (see :func:`design_all`); ``{dof: design}``."""
-    from threadpoolctl import threadpool_limits
     # thousands of small (< 50 x 50) eigenproblems: threaded BLAS only adds contention
-    with threadpool_limits(limits=1, user_api="blas"):
+    with single_threaded_blas():
         if law == "velocity":
             return _velocity_designs(_model(model), dofs, inputs)
         return _design_law_1(_model(model), law, dofs, inputs, saved_law, vel_designs)
@@ -577,82 +425,6 @@ def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
     return out
 
 
-def _closed_dict(dof, design):
-    if design is None:
-        return None
-    return {dof: entry_cascade(design)}
-
-
-# ------------------------------------------------------------------------- MIMO evaluation
-
-def evaluate_mimo(model, law_designs, geometry=None, inputs=None, t_end=300.0, dt=0.05):
-    """All six channels of one law closed at once on the full model.
-
-    Parameters
-    ----------
-    model : SuspensionModel
-    law_designs : dict
-        ``{dof: design}`` (the ``designs[law]`` mapping of the design file).
-    geometry : OsemGeometry, optional (default the nominal one)
-
-    Returns
-    -------
-    dict
-        ``stable``, ``max_real_pole``, and per DOF ``settling_time_s``,
-        ``decay_time_s``, ``noise_at_10hz`` (with the Euler sensor noise of the
-        nominal sensing matrix).
-    """
-    inputs = inputs or load_inputs()
-    if geometry is None:
-        from quad_plant_sim.osem import load_osem_geometry
-        geometry = load_osem_geometry()
-    chans = {}
-    for d in DOFS:
-        e = law_designs.get(d)
-        if e:
-            chans[d] = entry_cascade(e)
-    cl = an.mimo_closed_loop(model, chans, geometry=geometry,
-                             delay_s=float(inputs["targets"].get("loop_delay_s", 0.0)))
-    st, mr = an.stability(cl)
-    # also without the delay (the continuous model as other studies use it)
-    st0, mr0 = an.stability(an.mimo_closed_loop(model, chans, geometry=geometry))
-    st, mr = st and st0, max(mr, mr0)
-    fn = float(inputs["targets"]["noise_frequency_hz"])
-    noise = an.euler_sensor_noise_asd([fn], sensing=geometry.sensing_matrix())[:, 0]
-    out = {"stable": st, "max_real_pole": mr, "dofs": {}}
-    L3 = model.stages[-1]
-    for i, d in enumerate(DOFS):
-        if d not in chans:
-            continue
-        io = cl.output_names.index(f"{L3}.{d}")
-        met = an.impulse_metrics(cl, io, i, t_end=t_end, dt=dt,
-                                 level=float(inputs["targets"]["settle_level"]))
-        T10 = abs(cl.freqresp([fn], io, i)[0])
-        out["dofs"][d] = _clean({"settling_time_s": met["settling_time_s"],
-                                 "decay_time_s": met["decay_time_s"],
-                                 "noise_at_10hz": T10 * noise[i],
-                                 "noise_limit_at_10hz": float(inputs["targets"]["noise_limits"][d])})
-    return out
-
-
-def _inner_closed(designs_law, dof):
-    """The partner loop of ``dof`` (L/P, T/R) closed with its design, as designed."""
-    e = PARTNER.get(dof)
-    return _closed_dict(e, designs_law.get(e)) if e is not None else None
-
-
-def evaluate_channel(model, law, dof, design=None, inputs=None):
-    """SISO metrics of a saved design (family plant, inner loop closed as designed)."""
-    model = _model(model)
-    d = load_design(design)
-    inputs = inputs or d["design_inputs"]
-    e = d["designs"][law][dof]
-    fn = float(inputs["targets"]["noise_frequency_hz"])
-    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
-                  closed=_inner_closed(d["designs"][law], dof))
-    return _clean(ch.evaluate(*entry_cascade(e)))
-
-
 # ------------------------------------------------------------------------------- file I/O
 
 def write_design(designs, path=None, provenance="quad-design multimode --dof all --write"):
@@ -678,238 +450,6 @@ def write_design(designs, path=None, provenance="quad-design multimode --dof all
     p.write_text(head + GENERATED_MARKER + "\n" + note
                  + yaml.safe_dump(body, sort_keys=False, default_flow_style=None, width=100))
     return p
-
-
-# ------------------------------------------------------------------------------- reports
-
-def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
-    """Table II style results for the given DOFs from saved (or given) designs.
-
-    Returns
-    -------
-    dict or list of dict
-        Per DOF ``{"dof", "laws": {law: {settling_time_s, decay_time_s,
-        phase_margin_deg, noise_at_10hz, noise_limit_at_10hz, ...}}, "paper",
-        "difference"}``. Settling/decay come from the MIMO closed loop with all six
-        channels of that law closed (``siso_*`` keep the single-channel values).
-    """
-    model = _model(model)
-    d = load_design(designs)
-    inputs = inputs or d["design_inputs"]
-    des = d["designs"]
-    missing = [law for law in MULTIMODE_LAWS if law not in des]
-    if missing:
-        raise ValueError(f"design file has no designs for {missing}; run `quad-design multimode --dof all --write`")
-    mim = {law: evaluate_mimo(model, des[law], inputs=inputs) for law in MULTIMODE_LAWS} if mimo else {}
-    reports = []
-    for dof in dofs:
-        laws = {}
-        for law in MULTIMODE_LAWS:
-            siso = evaluate_channel(model, law, dof, d, inputs)
-            entry = {"settling_time_s": siso["settling_time_s"], "decay_time_s": siso["decay_time_s"],
-                     "phase_margin_deg": siso["phase_margin_deg"],
-                     "modulus_margin": siso.get("modulus_margin"),
-                     "noise_at_10hz": siso["noise_at_10hz"],
-                     "noise_limit_at_10hz": siso["noise_limit_at_10hz"],
-                     "top_ugf_hz": siso["top_ugf_hz"], "gain": des[law][dof]["gain"]}
-            if mimo:
-                m = mim[law]["dofs"][dof]
-                entry.update({"siso_settling_time_s": entry["settling_time_s"],
-                              "siso_decay_time_s": entry["decay_time_s"],
-                              "siso_noise_at_10hz": entry["noise_at_10hz"],
-                              "settling_time_s": m["settling_time_s"],
-                              "decay_time_s": m["decay_time_s"],
-                              "noise_at_10hz": m["noise_at_10hz"],
-                              "mimo_stable": mim[law]["stable"]})
-            entry["meets_noise_limit"] = bool(entry["noise_at_10hz"] is not None
-                                              and entry["noise_at_10hz"] <= entry["noise_limit_at_10hz"])
-            laws[law] = entry
-        rep = {"dof": dof, "laws": laws}
-        rep.update(_paper_comparison(dof, laws, inputs))
-        var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
-        if var is not None:
-            rep[GENERIC_LP_VARIANT] = _variant_entry(model, dof, var, des, inputs, laws, mimo)
-            rep["difference"] += "; " + rep[GENERIC_LP_VARIANT]["note"]
-        reports.append(rep)
-    return reports
-
-
-def _variant_entry(model, dof, var, des, inputs, laws, mimo):
-    """Metrics of the interrupted law with the generic low-pass, and how it ranks."""
-    fn = float(inputs["targets"]["noise_frequency_hz"])
-    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
-                  closed=_inner_closed(des["interrupted"], dof))
-    siso = _clean(ch.evaluate(*entry_cascade(var)))
-    e = {k: siso[k] for k in ("settling_time_s", "decay_time_s", "phase_margin_deg",
-                              "modulus_margin", "noise_at_10hz", "noise_limit_at_10hz")}
-    e["gain"] = var["gain"]
-    if mimo:
-        m = evaluate_mimo(model, dict(des["interrupted"], **{dof: var}), inputs=inputs)
-        e.update(siso_settling_time_s=e["settling_time_s"], siso_decay_time_s=e["decay_time_s"],
-                 settling_time_s=m["dofs"][dof]["settling_time_s"],
-                 decay_time_s=m["dofs"][dof]["decay_time_s"],
-                 noise_at_10hz=m["dofs"][dof]["noise_at_10hz"], mimo_stable=m["stable"])
-    others = [laws[k]["settling_time_s"] for k in ("simple", "truncated", "resonant")]
-    if all(x is not None and math.isfinite(x) for x in others) and math.isfinite(e["settling_time_s"]):
-        mean = float(np.mean(others))
-        pct = 100.0 * (1.0 - e["settling_time_s"] / mean)
-        e["quicker_than_mean_of_others_pct"] = _r(pct, 4)
-        e["note"] = (f"with the generic optimised low-pass (as the other three laws have) the "
-                     f"interrupted law settles in {e['settling_time_s']:.1f} s (1/e "
-                     f"{e['decay_time_s']:.1f} s), {abs(pct):.0f} % "
-                     f"{'quicker' if pct >= 0 else 'slower'} than the mean of the "
-                     f"others ({mean:.1f} s; paper 15 % quicker)")
-    else:
-        e["note"] = "interrupted law with the generic low-pass: no finite settling time"
-    return e
-
-
-def _paper_comparison(dof, laws, inputs):
-    paper = inputs["paper"]
-    ts = {k: v["settling_time_s"] for k, v in laws.items()}
-    fin = {k: v for k, v in ts.items() if v is not None and math.isfinite(v)}
-    notes = []
-    if len(fin) == 4:
-        others = np.mean([fin[k] for k in ("simple", "truncated", "resonant")])
-        gain_pct = 100.0 * (1.0 - fin["interrupted"] / others)
-        notes.append(f"interrupted {fin['interrupted']:.1f} s is {abs(gain_pct):.0f} % "
-                     f"{'quicker' if gain_pct >= 0 else 'slower'} than the mean "
-                     f"of the others ({others:.1f} s)")
-    else:
-        gain_pct = None
-    meets = [k for k, v in laws.items() if v["meets_noise_limit"]]
-    notes.append(f"noise limit at 10 Hz met by: {', '.join(meets) if meets else 'none'}")
-    out = {}
-    if dof == "Y":
-        py = paper["yaw_settling_time_s"]
-        out["paper"] = {"settling_time_s": dict(py), "interrupted_decay_time_s": paper["yaw_interrupted_decay_time_s"],
-                        "interrupted_quicker_than_mean_pct": 15.0, "all_meet_noise_limit": True}
-        for k in MULTIMODE_LAWS:
-            if k in fin:
-                notes.append(f"{k}: {fin[k]:.1f} s vs paper {py[k]} s ({100 * (fin[k] / py[k] - 1):+.0f} %)")
-        notes.append("why: the public 2005 parameter set (quad-parameters.md) and our OSEM placement "
-                     "differ from the production-series model the paper used, and our low-passes "
-                     "are re-optimised for this plant (the paper's was tuned for its own)")
-    elif dof == "L":
-        out["paper"] = {"multimode_floor_s": paper["x_multimode_floor_s"]}
-        taus = {k: v["decay_time_s"] for k, v in laws.items()
-                if v["decay_time_s"] is not None and math.isfinite(v["decay_time_s"])}
-        if taus:
-            best = min(taus, key=taus.get)
-            notes.append(
-                f"best multi-mode x damping (1/e) time {taus[best]:.1f} s ({best}; settling "
-                f"{laws[best]['settling_time_s']:.1f} s) vs the paper's 'could not be reduced "
-                f"below about {paper['x_multimode_floor_s']:g} s' (read as the 1/e time, as the "
-                "yaw figure of ~9 s before it); the gap is the price of the modulus-margin "
-                "target at every crossing (docs/multimode.md)")
-    else:
-        out["paper"] = {"note": "the paper reports 'broadly similar results' for pitch, z and y; no numbers"}
-    if gain_pct is not None:
-        out["interrupted_quicker_than_mean_pct"] = _r(gain_pct, 4)
-    out["difference"] = "; ".join(notes)
-    return out
-
-
-# -------------------------------------------------------------------------------- figures
-
-def plot_velocity_sweep(result, path):
-    """Fig. 7: settling time of each L mode vs damping coefficient (PNG)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    sw = result["sweep"]
-    c = [p["damping_kg_per_s"] for p in sw]
-    nm = max(len(p["mode_settling_times_s"]) for p in sw)
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for j in range(min(nm, 4)):
-        y = [p["mode_settling_times_s"][j] if j < len(p["mode_settling_times_s"]) else np.nan for p in sw]
-        ax.loglog(c, y, label=f"mode {j + 1}")
-    ax.loglog(c, [p["settling_time_s"] for p in sw], "k--", label="L3 impulse response")
-    o = result["optimum"]
-    ax.plot([o["damping_kg_per_s"]], [o["settling_time_s"]], "ko")
-    ax.set_xlabel("velocity damping at M0 [kg/s]")
-    ax.set_ylabel("settling time to 2 % [s]")
-    ax.set_ylim(5, 2000)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    ax.set_title("Fig. 7: velocity damping of the four x modes")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def _channel_cascades(designs, dof):
-    """``{label: (Cascade, gain, partner_law)}`` of the four laws (and the yaw variant)."""
-    d = load_design(designs)
-    des = d["designs"]
-    out = {law: (*entry_cascade(des[law][dof]), law) for law in MULTIMODE_LAWS}
-    var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
-    if var is not None:
-        out["interrupted, generic LP"] = (*entry_cascade(var), "interrupted")
-    return out
-
-
-def plot_open_loops(model, dof, path, designs=None):
-    """Fig. 8: open-loop Bode plot (law x low-pass x plant) of the four laws (PNG)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    model = _model(model)
-    f = np.geomspace(0.05, 50, 1500)
-    dd = load_design(designs)["designs"]
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.0))
-    for label, (c, g, law) in _channel_cascades(designs, dof).items():
-        plant = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(dd[law], dof))
-        L = an.loop_response(plant, c, g, f)
-        ls = "--" if label != law else "-"
-        a1.loglog(f, np.abs(L), ls, label=label)
-        a2.semilogx(f, np.degrees(np.angle(L)), ls)
-    a1.axhline(1.0, color="k", lw=0.6)
-    a1.set_ylabel("|open-loop gain|")
-    a1.legend()
-    a1.grid(True, which="both", alpha=0.3)
-    a2.set_ylabel("phase [deg]")
-    a2.set_xlabel("frequency [Hz]")
-    a2.grid(True, which="both", alpha=0.3)
-    a1.set_title(f"Fig. 8: open loop, {dof}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def plot_noise(model, dof, path, designs=None, inputs=None):
-    """Fig. 9: sensor-noise transmissibility to the test mass with the Table I limit (PNG)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    model = _model(model)
-    d = load_design(designs)
-    inputs = inputs or d["design_inputs"]
-    f = np.geomspace(1.0, 50, 800)
-    fn = float(inputs["targets"]["noise_frequency_hz"])
-    noise10 = an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0]
-    lim = float(inputs["targets"]["noise_limits"][dof])
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for label, (c, g, law) in _channel_cascades(d, dof).items():
-        P = an.dof_plant(model, dof, reduce="family", closed=_inner_closed(d["designs"][law], dof)).freqresp(f)
-        K = g * c.freqresp(f)
-        T = np.abs(P[1] * K / (1 + K * P[0]))
-        ax.loglog(f, T, "--" if label != law else "-", label=label)
-    # limit on the transmissibility: Table I limit / sensor noise, falling as 1/f^2 above 10 Hz
-    fl = f[f >= fn]
-    ax.loglog(fl, lim / noise10 * (fn / fl) ** 2, "k--", label="upper limit")
-    ax.set_xlabel("frequency [Hz]")
-    unit = "m/m" if dof in "LTV" else "rad/rad"
-    ax.set_ylabel(f"sensor -> test mass [{unit}]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    ax.set_title(f"Fig. 9: noise transmissibility, {dof}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 # --------------------------------------------------------------------- gain-state analysis

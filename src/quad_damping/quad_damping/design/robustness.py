@@ -23,12 +23,19 @@ unstable when a closed-loop pole has ``Re(s) > stability_tol`` [1/s].
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
+import scipy.linalg
 
-from quad_damping.control import modal
-from quad_damping.design import modal_study as ms
+from quad_msgs_tools.conventions import DOFS
+from quad_plant_sim.model import build_quad_model
+from quad_plant_sim.osem import load_osem_geometry, uniform_matrix_error
+from quad_damping.control import gain_state_multipliers, law_cascade, load_design, modal
+from quad_damping.design.numerics import single_threaded_blas
+from quad_damping.design.plotting import pyplot
+from quad_damping.design.statespace import closed_loop, plant_ss
 
 __all__ = ["trial_rngs", "closed_loop_poles", "multimode_continuous_ss", "registry_multimode_ss", "single_threaded_blas", "run_study",
            "summary", "plot_pole_map"]
@@ -76,7 +83,7 @@ def closed_loop_poles(model, controller, sens_map=None):
     -------
     ndarray of complex
     """
-    cl = ms.closed_loop(ms.plant_ss(model), controller, sens_map=sens_map)
+    cl = closed_loop(plant_ss(model), controller, sens_map=sens_map)
     return np.linalg.eigvals(cl["A"])
 
 
@@ -87,8 +94,6 @@ def multimode_continuous_ss(ctrl):
     gives the cascade ``K_d`` and the total gain ``g_d``); channels that are off are left
     out.
     """
-    import scipy.linalg
-    from quad_msgs_tools.conventions import DOFS
     if not hasattr(ctrl, "continuous"):
         raise TypeError(f"{type(ctrl).__name__} has no continuous() channel description")
     As, Bs, Cs, Ds = [], [], [], []
@@ -114,8 +119,6 @@ class _Channels:
     """``continuous(dof)`` of a registry law without building its discrete bank."""
 
     def __init__(self, law, gain_state):
-        from quad_damping.control import Controller, gain_state_multipliers, law_cascade, load_design, make_controller
-        from quad_msgs_tools.conventions import DOFS
         design = load_design()            # read the YAML once, not once per DOF
         mult = gain_state_multipliers(gain_state)
         self._ch = {}
@@ -132,17 +135,6 @@ def registry_multimode_ss(law="interrupted", gain_state="damping"):
     """Continuous form of a registry multi-mode law at a gain state (see
     :func:`multimode_continuous_ss`); the same channels ``make_controller`` builds."""
     return multimode_continuous_ss(_Channels(law, gain_state))
-
-
-def single_threaded_blas():
-    """Context manager: BLAS/LAPACK on one thread (threadpoolctl).
-
-    The Monte Carlo computes hundreds of eigen-decompositions of ~200 x 200 matrices;
-    multithreaded OpenBLAS gains nothing at that size and, on a loaded 2-core machine,
-    was measured 10x slower (43 s vs 4 s for the 100-trial study).
-    """
-    from threadpoolctl import threadpool_limits
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=0.1,
@@ -173,16 +165,19 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
     -------
     dict
         ``poles`` (nominal and per-trial arrays), ``unstable`` counts, ``elapsed_s``.
+
+    Notes
+    -----
+    The hundreds of eigen-decompositions of ~200 x 200 matrices run with BLAS on one
+    thread (:func:`quad_damping.design.numerics.single_threaded_blas`).
     """
     with single_threaded_blas():
         return _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law)
 
 
 def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law):
-    from quad_plant_sim.osem import load_osem_geometry, uniform_matrix_error
     t0 = time.perf_counter()
     if model is None:
-        from quad_plant_sim.model import build_quad_model
         model = build_quad_model() if design is None else None
     if design is None:
         design = modal.design_modal(model)
@@ -219,7 +214,6 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimod
     res["multimode_law"] = multimode_law if multimode is None else "given"
     res["elapsed_s"] = time.perf_counter() - t0
     if plots:
-        import os
         os.makedirs(plots, exist_ok=True)
         for test in TESTS:
             for name in ctrls:
@@ -246,9 +240,7 @@ def summary(res):
 
 def plot_pole_map(path, nominal, trials, title, f_max_hz=6.0):
     """s-plane map like Fig. 6: nominal poles bold black, trial poles small red."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 5))
     wmax = 2 * np.pi * f_max_hz
     for p in trials:

@@ -34,11 +34,12 @@ __all__ = ["main", "parse_args", "build_plan"]
 # ------------------------------------------------------------------ the monitor
 
 class _Monitor:
-    """Bring-up's own node: watches the run, performs the scheduled law switches."""
+    """Bring-up's own node: watches the run. The law switches of the scenario are the
+    damping node's ``law_schedule`` (applied there at the exact sample); the monitor
+    collects their ``scheduled_switch`` events."""
 
     def __init__(self, context, a, info):
         from rclpy.node import Node
-        from rclpy.parameter_client import AsyncParameterClient
         from rclpy.qos import QoSProfile
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import String
@@ -55,9 +56,6 @@ class _Monitor:
         self.events = []
         self.diag = {}
         self.switch_results = []
-        self._pending = list(a.switches)
-        self._inflight = None
-        self.client = AsyncParameterClient(self.node, "damping")
         n = self.node
         if a.mode == "lockstep":
             n.create_subscription(Clock, a.clock_topic, self._on_clock, sample_qos())
@@ -82,6 +80,10 @@ class _Monitor:
             self.run_start_wall = time.monotonic()
         if ev.get("type") == "run_complete":
             self.run_complete = ev
+        if ev.get("type") == "scheduled_switch":
+            self.switch_results.append({"t_planned": ev.get("t_planned"),
+                                        "t_applied": ev.get("t"), "law": ev.get("law"),
+                                        "ok": bool(ev.get("ok")), "reason": ev.get("reason", "")})
 
     def _on_metrics(self, msg):
         try:
@@ -98,27 +100,6 @@ class _Monitor:
         if self.a.mode == "realtime" and self.run_start_wall is not None \
                 and self.run_complete is None:
             self.t_sim = time.monotonic() - self.run_start_wall
-        if self._inflight is not None:
-            fut, t, law, sent = self._inflight
-            if fut.done():
-                res = fut.result()
-                ok = res is not None and all(r.successful for r in res.results)
-                reason = "" if ok else "; ".join(r.reason for r in res.results)
-                self.switch_results.append({"t_planned": t, "t_applied": self.t_sim,
-                                            "law": law, "ok": ok, "reason": reason})
-                self._inflight = None
-            elif time.monotonic() - sent > 10.0:
-                self.switch_results.append({"t_planned": t, "law": law, "ok": False,
-                                            "reason": "no answer in 10 s"})
-                self._inflight = None
-            return
-        if self._pending and self.t_sim >= self._pending[0][0] and self.run_complete is None:
-            from rclpy.parameter import Parameter
-            t, law = self._pending.pop(0)
-            if not self.client.services_are_ready():
-                self.client.wait_for_services(timeout_sec=0.5)
-            fut = self.client.set_parameters([Parameter("control_law", value=law)])
-            self._inflight = (fut, t, law, time.monotonic())
 
 
 # ---------------------------------------------------------------------- running

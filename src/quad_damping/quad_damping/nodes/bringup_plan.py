@@ -190,6 +190,8 @@ def build_plan(a, out_dir):
                     if a.kicks else [])),
         NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
                  + sim_time + p("sample_rate_hz", rate) + p("control_law", law)
+                 + (["-p", "law_schedule:='" + ",".join(f"{t!r}:{law_}" for t, law_ in a.switches)
+                     + "'"] if a.switches else [])
                  + ([] if a.no_supervisor else p("damping_enabled", False))),
     ]
     if not a.no_supervisor:
@@ -230,13 +232,18 @@ def summarize(a, info, mon, reason, wall, codes, logs):
     states = [s for _, s in mon.states]
     # collapse repeats (transient-local re-deliveries)
     seq = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
+    switches = list(mon.switch_results)
+    seen = {(r["t_planned"], r["law"]) for r in switches}
+    switches += [{"t_planned": sw["t"], "law": sw["law"], "ok": False,
+                  "reason": "not applied (no scheduled_switch event from the damping node)"}
+                 for sw in info.get("switches", []) if (sw["t"], sw["law"]) not in seen]
     out = {
         "ok": reason == "complete" and all(c == 0 for c in codes.values())
-              and all(r["ok"] for r in mon.switch_results),
+              and all(r["ok"] for r in switches),
         "end_reason": reason, "wall_time_s": wall, "samples": samples,
         "steps_per_s": samples / wall if wall > 0 else None,
         "missed_cycles": rc.get("missed_cycles", sim_diag.get("missed_cycles")),
-        "exit_codes": codes, "states": seq, "law_switches": mon.switch_results,
+        "exit_codes": codes, "states": seq, "law_switches": switches,
         "kicks": [e for e in mon.events if e.get("type") == "kick"],
         "supervisor": sup, **info,
     }

@@ -37,6 +37,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -45,6 +46,7 @@ from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
 from quad_msgs_tools.node_params import shipped_defaults
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
                                           sample_qos, steady_clock)
+from quad_plant_sim.scenario import parse_switch
 
 from quad_damping.control.drive_guard import DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
@@ -63,6 +65,9 @@ _READ_ONLY = {
                       "reader lagging by more loses samples"),
     "wrench_decimation": "publish damping/wrench for every N-th answered sample",
     "diagnostics_period_s": "period of /diagnostics [s] on the steady (wall) clock",
+    "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s, on the osem stamps]: "
+                     "the first answered sample stamped at or after T sets control_law "
+                     "(exact to the sample, lockstep or realtime)"),
 }
 _RUNTIME = {
     "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
@@ -115,6 +120,7 @@ class DampingNode(Node):
         if p["wrench_decimation"] < 1:
             raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
         self._wrench_every = int(p["wrench_decimation"])
+        self._schedule = self._parse_schedule(p["law_schedule"])
         if switcher is None:
             switcher = build_switcher(self.fs, p)
         self.switcher = switcher
@@ -128,6 +134,13 @@ class DampingNode(Node):
                                 ramp_time_s=p["ramp_time_s"])
         self.switcher.switch(self._request, ramp_time_s=0.0)
         self.switcher.reset()
+        for _, law in self._schedule:
+            # built once now, so that a law that cannot be built stops the node at start
+            # and the switch itself (inside a sample's callback) finds its design cached
+            try:
+                self.switcher.prepare(law, p["gain_state"], self._gains(self._settings))
+            except ControllerError as exc:
+                raise ValueError(f"law_schedule: {exc}") from None
 
         if p["history_depth"] < 1:
             raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
@@ -168,6 +181,33 @@ class DampingNode(Node):
                                              self.publish_diagnostics, clock=steady)
 
     # ------------------------------------------------------------- parameters
+    @staticmethod
+    def _parse_schedule(text):
+        """``[(t_ns, law), ...]`` in time order from ``'T:LAW,T:LAW'``; ValueError."""
+        out = []
+        for spec in (x.strip() for x in str(text).split(",")):
+            if not spec:
+                continue
+            t, law = parse_switch(spec)
+            if law not in law_names():
+                raise ValueError(f"law_schedule: unknown law {law!r} in {spec!r}; "
+                                 f"expected one of {law_names()}")
+            out.append((int(round(t * 1e9)), law))
+        return sorted(out, key=lambda e: e[0])     # stable: equal times keep their order
+
+    def _run_schedule(self, ns):
+        """Apply the scheduled switches due at the sample stamped ``ns`` (before it is
+        stepped), through the node's own parameter path: validated, evented, visible."""
+        self.last_stamp_ns = ns
+        while self._schedule and ns >= self._schedule[0][0]:
+            t_ns, law = self._schedule.pop(0)
+            res = self.set_parameters([Parameter("control_law", value=law)])[0]
+            self._event({"type": "scheduled_switch", "t": ns / 1e9, "t_planned": t_ns / 1e9,
+                         "law": law, "ok": bool(res.successful), "reason": res.reason})
+            if not res.successful:
+                self.get_logger().error(f"scheduled switch to {law!r} at t={t_ns / 1e9:g} s "
+                                        f"refused: {res.reason}")
+
     @staticmethod
     def _effective_law(s):
         return s["control_law"] if s["damping_enabled"] else "off"
@@ -223,7 +263,7 @@ class DampingNode(Node):
                          not s["damping_enabled"] else s["ramp_time_s"])
             self.switcher.switch(self._request, ramp_time_s=ramp)
             self.switches += 1
-        t = None if self.last_stamp_ns is None else self.last_stamp_ns * 1e-9
+        t = None if self.last_stamp_ns is None else self.last_stamp_ns / 1e9
         if s["control_law"] != old["control_law"]:
             self._event({"type": "law_switch", "t": t, "from": old["control_law"],
                          "to": s["control_law"], "ramp_time_s": s["ramp_time_s"]})
@@ -269,6 +309,8 @@ class DampingNode(Node):
             return
         if reset:
             self.switcher.reset()
+        if self._schedule and ns >= self._schedule[0][0]:
+            self._run_schedule(ns)
         u = self.switcher.step(y_used)
         u_out, issues, reset = self.guard.output(u, ns * 1e-9)
         if reset:

@@ -342,6 +342,10 @@ class Reviewer:
                 self._state_change(t_log, str(msg.data).strip(), "supervisor/state")
         elif role == "parameter_events":
             node = str(msg.node)
+            # the event's own stamp is the changing node's clock at the change (sim time
+            # in lockstep), exact where the log time carries the recorder's latency
+            t_set = msg.stamp.sec + msg.stamp.nanosec * 1e-9
+            t_param = t_set if t_set > 0 else t_log
             self.n_param_new += len(msg.new_parameters)
             for p in msg.new_parameters:
                 self._param_last[(node, str(p.name))] = _param_value(p.value)
@@ -352,7 +356,7 @@ class Reviewer:
                     continue
                 self._param_last[key] = val
                 if len(self.param_changes) < _MAX_EVENTS:
-                    self.param_changes.append({"t": t_log, "node": node, "name": key[1],
+                    self.param_changes.append({"t": t_param, "node": node, "name": key[1],
                                                "value": val})
         elif role == "diagnostics":
             for st in msg.status:
