@@ -54,8 +54,9 @@ def check_run(out_dir, code, text, namespace="/quad"):
         bag = BagReader(s["bag"])
         topics = bag.topics
         osem = topics[f"{namespace}/osem"].count
-        assert osem >= 50 * 256 * 0.99, topics
-        assert topics[f"{namespace}/drive"].count >= 50 * 256 * 0.99
+        # every sample of the run (bring-up sizes the lockstep histories to the run)
+        assert osem == 50 * 256, topics
+        assert topics[f"{namespace}/drive"].count == 50 * 256, topics
         assert f"{namespace}/supervisor/metrics" in topics
         assert f"{namespace}/events" in topics
     return s

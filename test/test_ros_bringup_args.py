@@ -136,6 +136,10 @@ def test_the_shipped_params_file_is_the_nodes_defaults():
     shipped = load_params_file(config_path("suite_params.yaml"))
     assert shipped["damping"] == damping_node.DEFAULTS
     assert shipped["supervisor"] == supervisor_node.DEFAULTS
+    from quad_plant_sim import sim_params
+    declared = {n: d for n, (d, _) in {**sim_params.READ_ONLY, **sim_params.RUNTIME}.items()
+                if n not in ("kicks", "kick")}
+    assert shipped["sim"] == declared
     assert shipped["damping"]["output_limit_n"] == 0.1     # the configured limit, not 1 N
 
 

@@ -9,6 +9,8 @@ with that reason.
 
 import math
 
+from quad_msgs_tools.node_params import shipped_defaults
+
 from quad_plant_sim.scenario import KickSchedule, parse_kick
 from quad_plant_sim.simulator import check_fault
 from quad_plant_sim.stepper import MODES
@@ -55,6 +57,14 @@ RUNTIME = {
     "fault_amplitude_m": (0.0, "amplitude of the injected OSEM fault [m]"),
     "fault_frequency_hz": (3.0, "frequency of the injected OSEM fault [Hz]"),
 }
+# The defaults come from config/suite_params.yaml, the one source of node parameter
+# defaults; the tables above give the type and the description. Not in that file: the
+# timed kicks (an empty typed list) and the one-shot kick command.
+_COMMANDS = ("kicks", "kick")
+_SHIPPED = shipped_defaults("sim", [n for n in {**READ_ONLY, **RUNTIME} if n not in _COMMANDS])
+READ_ONLY = {n: (_SHIPPED.get(n, d), text) for n, (d, text) in READ_ONLY.items()}
+RUNTIME = {n: (_SHIPPED.get(n, d), text) for n, (d, text) in RUNTIME.items()}
+
 #: Runtime parameters forwarded to ``PlantSimulator.set_disturbance``.
 DISTURBANCE = ("ground", "sensor_noise", "ground_scale", "sensor_noise_scale")
 #: Runtime parameters of ``PlantSimulator.set_fault``, in its argument order.

@@ -1,6 +1,6 @@
 """``quad-bringup``'s scenario: command line, the plan of nodes and arguments, the summary.
 
-Pure (no rclpy): :func:`parse_args` and :func:`build_plan` turn the command line and the
+No node here: :func:`parse_args` and :func:`build_plan` turn the command line and the
 params file into the nodes to start; :func:`summarize` and :func:`print_summary` turn
 what the run observed into the result. :mod:`quad_damping.nodes.bringup` runs it.
 """
@@ -19,8 +19,14 @@ from quad_msgs_tools.node_runtime import EXECUTOR_KINDS
 from quad_msgs_tools.paths import config_path
 from quad_plant_sim.scenario import parse_kick, parse_switch
 
+from quad_damping.control.registry import law_names
+from quad_damping.nodes.parameters import DAMPING_SAFETY, SUPERVISOR_SAFETY
+
 __all__ = ["parse_args", "build_plan", "summarize", "print_summary", "NodeSpec", "NODES",
            "DEFAULT_KICKS", "DEFAULT_SWITCHES"]
+
+#: Largest per-sample history bring-up asks for in lockstep [samples]: 17 min at 256 Hz.
+MAX_HISTORY_DEPTH = 262144
 
 #: The suite's nodes: name -> (module run with ``python -m``, console script).
 NODES = {
@@ -124,7 +130,6 @@ def parse_args(argv=None):
         a.switches = sorted((parse_switch(s) for s in switches), key=lambda x: x[0])
     except ValueError as exc:
         fail(str(exc))
-    from quad_damping.control.registry import law_names
     LAW_NAMES = law_names()
     for _, law in a.switches:
         if law not in LAW_NAMES:
@@ -143,8 +148,6 @@ def parse_args(argv=None):
 def _load_params(path, a):
     """The params file's sections, checked against the shipped file: an unknown key under
     a node or a missing safety parameter of a node that runs is a ParamsFileError."""
-    from quad_damping.nodes.damping_node import SAFETY_PARAMETERS as DAMPING_SAFETY
-    from quad_damping.nodes.supervisor_node import SAFETY_PARAMETERS as SUPERVISOR_SAFETY
     shipped = load_params_file(config_path(SUITE_PARAMS_FILE))
     required = {"damping": DAMPING_SAFETY}
     if not a.no_supervisor:
@@ -171,6 +174,11 @@ def build_plan(a, out_dir):
     sim_summary = str(Path(out_dir) / "sim_summary.json")
     law = a.law or file_params.get("damping", {}).get("control_law", "simple")
     lockstep = a.mode == "lockstep"
+    # Lockstep paces on the damping node only: the recorder may lag the run, and a
+    # reliable keep-last writer or reader drops the oldest samples once it lags by more
+    # than its depth (a CI run's bag lost 864 of 12800 osem at depth 1000). So in lockstep
+    # the per-sample publishers and the recorder keep the whole run (bounded: memory
+    # grows only with the recorder's actual lag, ~0.4 kB per sample and topic at most).
     common = ["-r", f"__ns:={a.namespace}", "--params-file", str(params_file)]
     if a.clock_topic != TOPICS["clock"]:
         common += ["-r", f"/clock:={a.clock_topic}"]
@@ -179,17 +187,19 @@ def build_plan(a, out_dir):
     # events readers: bring-up's monitor, the supervisor, the recorder
     n_event_readers = 1 + (0 if a.no_supervisor else 1) + (0 if a.no_bag else 1)
     p = lambda name, v: ["-p", f"{name}:={_ros_value(v)}"]  # noqa: E731
+    depth = min(int(round(a.duration * rate)) + 1024, MAX_HISTORY_DEPTH)
+    history = p("history_depth", depth) if lockstep else []
     plan = [
         NodeSpec("sim", NODES["sim"][0], common + ["-r", "__node:=sim"]
                  + p("sample_rate_hz", rate) + p("mode", a.mode) + p("seed", a.seed)
                  + p("duration_s", a.duration) + p("exit_when_done", True)
                  + p("wait_for_subscribers", n_listeners)
-                 + p("wait_for_event_readers", n_event_readers)
+                 + p("wait_for_event_readers", n_event_readers) + history
                  + p("summary_path", sim_summary)
                  + (p("kicks", [f"{k.t!r}:{k.dof}:{k.size!r}:{k.kind}" for k in a.kicks])
                     if a.kicks else [])),
         NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
-                 + sim_time + p("sample_rate_hz", rate) + p("control_law", law)
+                 + sim_time + p("sample_rate_hz", rate) + p("control_law", law) + history
                  + (["-p", "law_schedule:='" + ",".join(f"{t!r}:{law_}" for t, law_ in a.switches)
                      + "'"] if a.switches else [])
                  + ([] if a.no_supervisor else p("damping_enabled", False))),
@@ -201,7 +211,8 @@ def build_plan(a, out_dir):
     if bag:
         plan.append(NodeSpec("recorder", NODES["recorder"][0],
                              common + ["-r", "__node:=recorder"] + sim_time
-                             + p("bag_path", bag) + p("namespace", a.namespace)))
+                             + p("bag_path", bag) + p("namespace", a.namespace)
+                             + (p("qos_depth", depth) if lockstep else [])))
     info = {"rate_hz": rate, "mode": a.mode, "law": law, "bag": bag,
             "params_file": str(params_file), "namespace": a.namespace,
             "supervisor_summary": None if a.no_supervisor else summary_path,

@@ -43,47 +43,23 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_params import shipped_defaults
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
                                           sample_qos, steady_clock)
-from quad_plant_sim.scenario import parse_switch
 
 from quad_damping.control.drive_guard import DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import build_switcher
+from quad_damping.nodes.parameters import (DAMPING_DEFAULTS, DAMPING_GAINS, DAMPING_READ_ONLY,
+                                           DAMPING_RUNTIME, DAMPING_SAFETY, parse_law_schedule)
 
 __all__ = ["DampingNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
-_READ_ONLY = {
-    "sample_rate_hz": "sample rate of the osem stream and the laws [Hz]",
-    "gain_states_file": "named gain sets (name in config/ or path)",
-    "multimode_design": "multi-mode law design file",
-    "modal_design": "modal law design file",
-    "publish_wrench": "publish damping/wrench",
-    "history_depth": ("history of the drive and wrench publishers [samples]: a reliable "
-                      "reader lagging by more loses samples"),
-    "wrench_decimation": "publish damping/wrench for every N-th answered sample",
-    "diagnostics_period_s": "period of /diagnostics [s] on the steady (wall) clock",
-    "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s, on the osem stamps]: "
-                     "the first answered sample stamped at or after T sets control_law "
-                     "(exact to the sample, lockstep or realtime)"),
-}
-_RUNTIME = {
-    "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
-    "gain_state": "named set of gains (gain_states_file)",
-    "damping_enabled": "false ramps the drive to zero",
-    "ramp_time_s": "cross-fade time of law / gain / enable changes [s]",
-    "disable_ramp_time_s": ("ramp to zero when damping_enabled turns false [s] (short: a "
-                            "watchdog trip must cut the drive fast)"),
-    "output_limit_n": "coil force limit [N]",
-    "stale_timeout_s": "osem silence after which drives ramp to zero [s]",
-}
-_GAINS = {f"gain.{d}": f"gain multiplier of the {d} loop" for d in DOFS}
-#: Safety parameters: a params file given to bring-up must set them (no silent default).
-SAFETY_PARAMETERS = ("output_limit_n", "stale_timeout_s", "disable_ramp_time_s")
-#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
-DEFAULTS = shipped_defaults("damping", [*_READ_ONLY, *_RUNTIME, *_GAINS])
+_READ_ONLY, _RUNTIME, _GAINS = DAMPING_READ_ONLY, DAMPING_RUNTIME, DAMPING_GAINS
+#: Every declared parameter with its default (config/suite_params.yaml).
+DEFAULTS = DAMPING_DEFAULTS
+#: Parameters a params file given to bring-up must set.
+SAFETY_PARAMETERS = DAMPING_SAFETY
 
 
 def _finite(v):
@@ -120,7 +96,7 @@ class DampingNode(Node):
         if p["wrench_decimation"] < 1:
             raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
         self._wrench_every = int(p["wrench_decimation"])
-        self._schedule = self._parse_schedule(p["law_schedule"])
+        self._schedule = parse_law_schedule(p["law_schedule"])
         if switcher is None:
             switcher = build_switcher(self.fs, p)
         self.switcher = switcher
@@ -181,20 +157,6 @@ class DampingNode(Node):
                                              self.publish_diagnostics, clock=steady)
 
     # ------------------------------------------------------------- parameters
-    @staticmethod
-    def _parse_schedule(text):
-        """``[(t_ns, law), ...]`` in time order from ``'T:LAW,T:LAW'``; ValueError."""
-        out = []
-        for spec in (x.strip() for x in str(text).split(",")):
-            if not spec:
-                continue
-            t, law = parse_switch(spec)
-            if law not in law_names():
-                raise ValueError(f"law_schedule: unknown law {law!r} in {spec!r}; "
-                                 f"expected one of {law_names()}")
-            out.append((int(round(t * 1e9)), law))
-        return sorted(out, key=lambda e: e[0])     # stable: equal times keep their order
-
     def _run_schedule(self, ns):
         """Apply the scheduled switches due at the sample stamped ``ns`` (before it is
         stepped), through the node's own parameter path: validated, evented, visible."""

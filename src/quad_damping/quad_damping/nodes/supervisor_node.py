@@ -42,30 +42,20 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_params import shipped_defaults
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_main, sample_qos,
                                           steady_clock)
 
+from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
+                                           SUPERVISOR_NODE_PARAMS, SUPERVISOR_SAFETY)
 from quad_damping.supervisor import Supervisor, SupervisorConfig
 
 __all__ = ["SupervisorNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
-_NODE_PARAMS = {
-    "damping_node": "name of the damping node (relative to the namespace)",
-    "damping_gain_state": "gain state used in DAMPING",
-    "damped_gain_state": "gain state used in DAMPED",
-    "evaluate_period_s": "simulated time between state-machine evaluations [s]",
-    "metrics_period_s": "period of supervisor/metrics on the node clock [s]",
-    "param_timeout_s": "wall time to wait for the damping node's answer [s]",
-    "summary_path": "JSON metrics summary written at shutdown ('' = none)",
-}
-#: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
-_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)
-#: Safety parameters: a params file given to bring-up must set them (no silent default).
-SAFETY_PARAMETERS = ("trip_rms_m", "trip_saturation_fraction", "output_limit_n",
-                     "watchdog_time_s", "saturation_level")
-#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
-DEFAULTS = shipped_defaults("supervisor", [*_NODE_PARAMS, *_CONFIG_NAMES])
+_NODE_PARAMS, _CONFIG_NAMES = SUPERVISOR_NODE_PARAMS, SUPERVISOR_CONFIG_NAMES
+#: Every declared parameter with its default (config/suite_params.yaml).
+DEFAULTS = SUPERVISOR_DEFAULTS
+#: Parameters a params file given to bring-up must set.
+SAFETY_PARAMETERS = SUPERVISOR_SAFETY
 
 
 class SupervisorNode(Node):

@@ -1,0 +1,86 @@
+"""Parameters of the damping and supervisor nodes: descriptions, the safety set, the
+defaults (from ``config/suite_params.yaml``, the one source) and the law schedule's
+syntax. Pure (no rclpy): bring-up's plan and the tests read it without ROS.
+"""
+
+from quad_msgs_tools.conventions import DOFS
+from quad_msgs_tools.node_params import shipped_defaults
+from quad_plant_sim.scenario import parse_switch
+
+from quad_damping.control.registry import law_names
+from quad_damping.supervisor import SupervisorConfig
+
+__all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAFETY",
+           "DAMPING_DEFAULTS", "SUPERVISOR_NODE_PARAMS", "SUPERVISOR_CONFIG_NAMES",
+           "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "parse_law_schedule"]
+
+# ----------------------------------------------------------------- damping node
+DAMPING_READ_ONLY = {
+    "sample_rate_hz": "sample rate of the osem stream and the laws [Hz]",
+    "gain_states_file": "named gain sets (name in config/ or path)",
+    "multimode_design": "multi-mode law design file",
+    "modal_design": "modal law design file",
+    "publish_wrench": "publish damping/wrench",
+    "history_depth": ("history of the drive and wrench publishers [samples]: a reliable "
+                      "reader lagging by more loses samples"),
+    "wrench_decimation": "publish damping/wrench for every N-th answered sample",
+    "diagnostics_period_s": "period of /diagnostics [s] on the steady (wall) clock",
+    "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s, on the osem stamps]: "
+                     "the first answered sample stamped at or after T sets control_law "
+                     "(exact to the sample, lockstep or realtime)"),
+}
+DAMPING_RUNTIME = {
+    "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
+    "gain_state": "named set of gains (gain_states_file)",
+    "damping_enabled": "false ramps the drive to zero",
+    "ramp_time_s": "cross-fade time of law / gain / enable changes [s]",
+    "disable_ramp_time_s": ("ramp to zero when damping_enabled turns false [s] (short: a "
+                            "watchdog trip must cut the drive fast)"),
+    "output_limit_n": "coil force limit [N]",
+    "stale_timeout_s": "osem silence after which drives ramp to zero [s]",
+}
+DAMPING_GAINS = {f"gain.{d}": f"gain multiplier of the {d} loop" for d in DOFS}
+#: Safety parameters: a params file given to bring-up must set them (no silent default).
+DAMPING_SAFETY = ("output_limit_n", "stale_timeout_s", "disable_ramp_time_s")
+#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
+DAMPING_DEFAULTS = shipped_defaults("damping", [*DAMPING_READ_ONLY, *DAMPING_RUNTIME, *DAMPING_GAINS])
+
+# -------------------------------------------------------------- supervisor node
+SUPERVISOR_NODE_PARAMS = {
+    "damping_node": "name of the damping node (relative to the namespace)",
+    "damping_gain_state": "gain state used in DAMPING",
+    "damped_gain_state": "gain state used in DAMPED",
+    "evaluate_period_s": "simulated time between state-machine evaluations [s]",
+    "metrics_period_s": "period of supervisor/metrics on the node clock [s]",
+    "param_timeout_s": "wall time to wait for the damping node's answer [s]",
+    "summary_path": "JSON metrics summary written at shutdown ('' = none)",
+}
+#: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
+SUPERVISOR_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)
+#: Safety parameters: a params file given to bring-up must set them (no silent default).
+SUPERVISOR_SAFETY = ("trip_rms_m", "trip_saturation_fraction", "output_limit_n",
+                     "watchdog_time_s", "saturation_level")
+#: Every declared parameter with its default, from config/suite_params.yaml (the one source).
+SUPERVISOR_DEFAULTS = shipped_defaults("supervisor", [*SUPERVISOR_NODE_PARAMS,
+                                                     *SUPERVISOR_CONFIG_NAMES])
+
+
+def parse_law_schedule(text):
+    """``[(t_ns, law), ...]`` in time order from ``'T:LAW,T:LAW'`` (the damping node's
+    ``law_schedule``); equal times keep their order.
+
+    Raises
+    ------
+    ValueError
+        A malformed entry or a law the registry does not know (with the reason).
+    """
+    out = []
+    for spec in (x.strip() for x in str(text).split(",")):
+        if not spec:
+            continue
+        t, law = parse_switch(spec)
+        if law not in law_names():
+            raise ValueError(f"law_schedule: unknown law {law!r} in {spec!r}; "
+                             f"expected one of {law_names()}")
+        out.append((int(round(t * 1e9)), law))
+    return sorted(out, key=lambda e: e[0])     # stable: equal times keep their order
