@@ -151,3 +151,15 @@ def test_missing_design_is_a_clear_error(tmp_path):
         make_controller("simple", FS, design=str(p))
     with pytest.raises(ControllerError, match="not found"):
         make_controller("simple", FS, design=str(tmp_path / "nope.yaml"))
+
+
+def test_broken_config_files_are_named_in_the_error(tmp_path):
+    from quad_damping.control import load_gain_states
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("gain_states: [unclosed\n")
+    with pytest.raises(ControllerError, match=r"gain-state file .*bad.yaml is not valid YAML"):
+        load_gain_states(str(bad))
+    with pytest.raises(ControllerError, match=r"design file .*bad.yaml is not valid YAML"):
+        load_design(str(bad))
+    with pytest.raises(ControllerError, match="not found; run `quad-design multimode"):
+        load_design(str(tmp_path / "missing.yaml"))

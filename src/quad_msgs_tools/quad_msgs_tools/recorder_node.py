@@ -170,10 +170,6 @@ class RecorderNode(Node):
         self.add_post_set_parameters_callback(self._post_set)
         self._flush_period = float(p["flush_period_s"])
         self._topics = resolve_topics(p["topics"], p["namespace"])
-        self._writer = BagWriter(p["bag_path"], storage=p["storage"], flush_period_s=None)
-        self.bag_path = self._writer.path
-        for name, mt, _key in self._topics:
-            self._writer.add_topic(name, mt)
         self._q = queue.Queue(maxsize=int(p["queue_size"]))
         self.n_received = 0
         self.n_written = 0
@@ -182,8 +178,20 @@ class RecorderNode(Node):
         self._closed = False
         self._stop = threading.Event()
         self._abort = threading.Event()
-        self._thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True)
+        # The writer thread owns the bag from open to close: an sqlite3 connection may only
+        # be used by the thread that opened it (opened here and written there, the bag got
+        # nothing and the error showed only on /diagnostics). The node waits for the open.
+        self._writer = None
+        self._opened = threading.Event()
+        self._open_error = None
+        self._thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True,
+                                        args=(p["bag_path"], p["storage"]))
         self._thread.start()
+        self._opened.wait(30.0)
+        if self._writer is None:
+            self._stop.set()
+            raise BagError(self._open_error or f"bag {p['bag_path']}: not opened within 30 s")
+        self.bag_path = self._writer.path
         self._subs = []
         for name, mt, key in self._topics:
             cb = self._make_cb(name)
@@ -248,8 +256,27 @@ class RecorderNode(Node):
                         f"writer queue full: {self.n_dropped} messages dropped so far")
         return cb
 
-    def _write_loop(self):
-        w = self._writer
+    def _write_loop(self, bag_path, storage):
+        try:
+            w = BagWriter(bag_path, storage=storage, flush_period_s=None)
+            for name, mt, _key in self._topics:
+                w.add_topic(name, mt)
+        except (BagError, OSError) as exc:
+            self._open_error = str(exc)
+            self._opened.set()
+            return
+        self._writer = w
+        self._opened.set()
+        try:
+            self._drain(w)
+        finally:
+            try:
+                w.close()
+            except Exception as exc:  # noqa: BLE001 -- reported, the thread ends anyway
+                if self._write_error is None:
+                    self._write_error = f"close failed: {exc}"
+
+    def _drain(self, w):
         last_flush = time.monotonic()
         while True:
             try:
@@ -311,8 +338,7 @@ class RecorderNode(Node):
                     pass
         try:
             self._stop.set()
-            self._thread.join(timeout=30.0)
-            self._writer.close()
+            self._thread.join(timeout=30.0)      # the thread closes the bag
         finally:
             for sig, h in old.items():
                 signal.signal(sig, h)

@@ -61,7 +61,10 @@ class _Talker(Node):
         self.declare_parameter("law", "velocity")
 
 
-def test_records_in_process(tmp_path, ros_ctx):
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_records_in_process(tmp_path, ros_ctx, storage):
+    """Every message published is in the bag, with either storage (sqlite3 used to write
+    nothing: its connection was opened in one thread and used from the writer thread)."""
     ctx = ros_ctx
     ex = make_executor("events", context=ctx)
     bag = tmp_path / "rec"
@@ -71,7 +74,7 @@ def test_records_in_process(tmp_path, ros_ctx):
         rec = RecorderNode(context=ctx, parameter_overrides=[
             Parameter("bag_path", value=str(bag)), Parameter("namespace", value="/t"),
             Parameter("topics", value=["osem", "events", "parameter_events"]),
-            Parameter("flush_period_s", value=0.2)])
+            Parameter("flush_period_s", value=0.2), Parameter("storage", value=storage)])
         ex.add_node(talker)
         ex.add_node(rec)
         # wait for discovery of the osem subscription
@@ -86,12 +89,14 @@ def test_records_in_process(tmp_path, ros_ctx):
             ex.spin_once(timeout_sec=0.0)
         assert spin_until(ex, lambda: rec.n_written >= 300 + 1 + 1, 10.0), rec.n_written
         # read-only parameters are refused with a reason, flush period is changeable
-        r = rec.set_parameters([Parameter("storage", value="sqlite3")])[0]
+        r = rec.set_parameters([Parameter("storage", value="mcap" if storage == "sqlite3"
+                                          else "sqlite3")])[0]
         assert not r.successful and "fixed" in r.reason
         r = rec.set_parameters([Parameter("flush_period_s", value=-1.0)])[0]
         assert not r.successful and "> 0" in r.reason
         assert rec.set_parameters([Parameter("flush_period_s", value=0.5)])[0].successful
         rec.on_shutdown()
+        assert rec.n_written == 302 and rec._write_error is None and rec.n_dropped == 0
     finally:
         shutdown_context(ex, [n for n in (talker, rec) if n is not None], None)
     assert (bag / "metadata.yaml").is_file()

@@ -10,10 +10,41 @@ from quad_msgs_tools.paths import config_path
 
 from quad_damping.control.law import ControllerError
 
-__all__ = ["GAIN_STATES_FILE", "load_gain_states", "gain_state_multipliers",
+__all__ = ["GAIN_STATES_FILE", "read_config", "load_gain_states", "gain_state_multipliers",
            "multipliers_from_mapping"]
 
 GAIN_STATES_FILE = "gain_states.yaml"
+
+
+def read_config(path, default, what, hint=""):
+    """The YAML content of a config file, or ``path`` itself when it is a loaded mapping.
+
+    Parameters
+    ----------
+    path : str, Path, dict or None
+        A name in ``config/``, a file, or an already-loaded mapping (returned as is).
+    default : str
+        File name used when ``path`` is None.
+    what : str
+        What the file is, for the error message ("design file", ...).
+    hint : str
+        Appended to the not-found message (how to make the file).
+
+    Raises
+    ------
+    ControllerError
+        A missing file or one that is not valid YAML, with the file named.
+    """
+    if isinstance(path, dict):
+        return path
+    p = config_path(path or default)
+    if not Path(p).is_file():
+        raise ControllerError(f"{what} {p} not found" + (f"; {hint}" if hint else ""))
+    try:
+        with open(p) as fh:
+            return yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        raise ControllerError(f"{what} {p} is not valid YAML: {str(exc).splitlines()[0]}") from None
 
 
 def load_gain_states(path=None):
@@ -34,14 +65,7 @@ def load_gain_states(path=None):
     ControllerError
         If the file is missing or a state is malformed.
     """
-    if isinstance(path, dict):
-        d = path
-    else:
-        p = config_path(path or GAIN_STATES_FILE)
-        if not Path(p).is_file():
-            raise ControllerError(f"gain-state file {p} not found")
-        with open(p) as fh:
-            d = yaml.safe_load(fh)
+    d = read_config(path, GAIN_STATES_FILE, "gain-state file")
     if not isinstance(d, dict) or not isinstance(d.get("gain_states"), dict):
         raise ControllerError("gain-state file must have a 'gain_states' mapping")
     for name, m in d["gain_states"].items():

@@ -26,20 +26,17 @@ displacement is pushed back.
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 import scipy.signal
-import yaml
 
 from quad_msgs_tools.conventions import DOFS
-from quad_msgs_tools.paths import config_path
 from quad_plant_sim.osem import load_osem_geometry
 
 from quad_damping.control.bank import BankError, FilterBank
 from quad_damping.control.filters import Cascade, FilterError, FilterModule, discretize
 from quad_damping.control.gain_states import (gain_state_multipliers, load_gain_states,
-                                              multipliers_from_mapping)
+                                              multipliers_from_mapping, read_config)
 from quad_damping.control.law import ControllerError
 
 __all__ = [
@@ -73,14 +70,8 @@ def load_design(path=None):
     ControllerError
         If the file is missing, is not a mapping or lacks a section.
     """
-    if isinstance(path, dict):
-        d = path
-    else:
-        p = config_path(path or DESIGN_FILE)
-        if not Path(p).is_file():
-            raise ControllerError(f"design file {p} not found; run `quad-design multimode --dof all --write`")
-        with open(p) as fh:
-            d = yaml.safe_load(fh)
+    d = read_config(path, DESIGN_FILE, "design file",
+                    "run `quad-design multimode --dof all --write`")
     if not isinstance(d, dict) or "design_inputs" not in d:
         raise ControllerError("design file must be a mapping with a 'design_inputs' section")
     d.setdefault("designs", {})
