@@ -248,6 +248,7 @@ def test_stale_input_ramps_drives_to_zero_and_says_why():
     ("ramp_time_s", math.inf, "ramp_time_s"),
     ("gain.P", math.nan, "gain.P"),
     ("gain.L", -2.0, "gain.L"),
+    ("gain.L", 1e308, "gain.L must be a number in [0, 100]"),   # used to overflow the bank
     ("output_limit_n", 0.0, "output_limit_n"),
     ("stale_timeout_s", -0.1, "stale_timeout_s"),
     ("gain_state", "turbo", "unknown gain_state"),

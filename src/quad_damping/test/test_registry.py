@@ -126,3 +126,12 @@ def test_registration_is_checked():
     with pytest.raises(ControllerError, match="positive sample rate"):
         make_controller("off", float("nan"))
     assert registry.LAWS is LAWS
+
+
+def test_the_stack_refuses_gains_that_would_overflow_a_law():
+    stack = NodeLawStack(FS, law="simple")
+    assert "in [0, 100]" in stack.check("simple", "damping", {"L": 1e308})
+    assert "in [0, 100]" in stack.check("modal", "damping", {"Y": -1.0})
+    assert stack.check("simple", "damping", {"L": 100.0}) is None
+    stack.switch(stack.prepare("simple", "damping", {"L": 100.0}), ramp_time_s=0.0)
+    assert np.all(np.isfinite(stack.step(np.full(6, 1e-6))))

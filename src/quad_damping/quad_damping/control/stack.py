@@ -32,9 +32,14 @@ from quad_damping.control.multimode import DESIGN_FILE, FILTER_LAWS
 from quad_damping.control.registry import LAWS, make_controller
 from quad_damping.control.switching import LawSwitcher, SwitchError
 
-__all__ = ["NodeLawStack", "LawRequest", "build_switcher", "MODAL_DESIGN_FILE"]
+__all__ = ["NodeLawStack", "LawRequest", "build_switcher", "MODAL_DESIGN_FILE",
+           "MAX_GAIN_MULTIPLIER"]
 
 MODAL_DESIGN_FILE = "modal_design.yaml"
+#: Largest per-DOF gain multiplier a request may set: 100x the design is far outside any
+#: stable loop, and a bound keeps design gain x multiplier finite (gain.L = 1e308 used to
+#: pass validation, then overflow the filter bank's gains and kill the node).
+MAX_GAIN_MULTIPLIER = 100.0
 
 
 @dataclass(frozen=True)
@@ -152,8 +157,9 @@ class NodeLawStack:
             if d not in DOFS:
                 raise ControllerError(f"unknown gain DOF {d!r}; valid: {', '.join(DOFS)}")
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
-                                           and v >= 0):
-                raise ControllerError(f"gain.{d} must be a finite number >= 0, got {v!r}")
+                                           and 0 <= v <= MAX_GAIN_MULTIPLIER):
+                raise ControllerError(f"gain.{d} must be a number in [0, {MAX_GAIN_MULTIPLIER:g}],"
+                                      f" got {v!r}")
         gs = self._gain_arg(gain_state, gains)
         built = self._build(law, gs) if law != self.sw.law else None
         return LawRequest(law, gain_state, dict(gains), gs, built)

@@ -49,7 +49,7 @@ from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish
 from quad_damping.control.drive_guard import DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
-from quad_damping.control.stack import build_switcher
+from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher
 from quad_damping.nodes.parameters import (DAMPING_DEFAULTS, DAMPING_GAINS, DAMPING_READ_ONLY,
                                            DAMPING_RUNTIME, DAMPING_SAFETY, parse_law_schedule)
 
@@ -184,8 +184,8 @@ class DampingNode(Node):
         self._request = None
         for d in DOFS:
             g = s[f"gain.{d}"]
-            if not _finite(g) or g < 0:
-                return f"gain.{d} must be a finite number >= 0, got {g!r}"
+            if not _finite(g) or not 0 <= g <= MAX_GAIN_MULTIPLIER:
+                return f"gain.{d} must be a number in [0, {MAX_GAIN_MULTIPLIER:g}], got {g!r}"
         reason = DriveGuard.check_settings(s["output_limit_n"], s["stale_timeout_s"],
                                            s["ramp_time_s"])
         if reason:
