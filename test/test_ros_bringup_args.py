@@ -158,3 +158,28 @@ def test_scenario_switches_are_the_damping_nodes_schedule(tmp_path):
     s = bringup_plan.summarize(a, info, mon, "complete", 1.0, {"sim": 0}, {})
     assert not s["ok"] and [r["ok"] for r in s["law_switches"]] == [True, False]
     assert "not applied" in s["law_switches"][1]["reason"]
+
+
+@pytest.mark.parametrize("text, match", [
+    ("/**/sim:\n  ros__parameters:\n    sample_rate_hz: fast\n", r"sim.sample_rate_hz must be a float .*got str 'fast'"),
+    ("/**/sim:\n  ros__parameters:\n    duration_s: 10\n", r"sim.duration_s must be a float .*got int 10"),
+    ("/**/damping: !!python/object:os.system {}\n", r"not valid YAML"),
+    ("[1, 2\n", r"not valid YAML"),
+])
+def test_a_malformed_params_file_is_one_line(tmp_path, capsys, text, match):
+    """Malformed params files gave 11-40 line tracebacks (issue 14); now one line, exit 2."""
+    import re
+    from quad_damping.nodes import bringup
+    p = tmp_path / "p.yaml"
+    p.write_text(text)
+    assert bringup.main(["--params", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert re.search(match, err) and len(err.splitlines()) == 1, err
+
+
+def test_a_missing_params_file_is_one_line(tmp_path, capsys):
+    from quad_damping.nodes import bringup
+    assert bringup.main(["--params", str(tmp_path / "nope.yaml"), "--quiet",
+                         "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "cannot read" in err and len(err.splitlines()) == 1, err

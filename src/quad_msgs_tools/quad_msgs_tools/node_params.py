@@ -94,6 +94,13 @@ def shipped_defaults(node_name, names, path=None):
     return {n: got[n] for n in names}
 
 
+def _kind(v):
+    """ROS parameter kind of a YAML value (bool, int, float, str or a list of one)."""
+    if isinstance(v, list):
+        return "list of " + (_kind(v[0]) if v else "any")
+    return {bool: "bool", int: "int", float: "float", str: "str"}.get(type(v), type(v).__name__)
+
+
 def check_params_file(path, declared, required):
     """Check a user's params file against the nodes' parameters.
 
@@ -101,7 +108,10 @@ def check_params_file(path, declared, required):
     ----------
     path : str or Path
     declared : dict
-        ``{node_name: set of every parameter the node declares}``.
+        ``{node_name: {parameter: default}}`` of every parameter the node declares (a
+        set of names skips the type check); a value of another ROS type than the default
+        is refused (ROS would stop the node at start: ``duration_s: 10`` is an int, not
+        a double).
     required : dict
         ``{node_name: set of safety parameters the file must give}`` (for the nodes it
         has a section for, and for every node of ``required`` it must have one).
@@ -126,6 +136,14 @@ def check_params_file(path, declared, required):
         unknown = sorted(set(keys) - set(declared[node]) - {"use_sim_time"})
         if unknown:
             raise ParamsFileError(f"{path}: node {node!r} has no parameter(s) {unknown}")
+        if isinstance(declared[node], dict):
+            for k, v in keys.items():
+                if k not in declared[node]:
+                    continue
+                want, got = _kind(declared[node][k]), _kind(v)
+                if want != got and not (want.startswith("list") and got == "list of any"):
+                    raise ParamsFileError(f"{path}: {node}.{k} must be a {want} (like "
+                                          f"{declared[node][k]!r}), got {got} {v!r}")
     for node, keys in required.items():
         missing = sorted(set(keys) - set(sections.get(node, {})))
         if missing:

@@ -152,7 +152,7 @@ def _load_params(path, a):
     required = {"damping": DAMPING_SAFETY}
     if not a.no_supervisor:
         required["supervisor"] = SUPERVISOR_SAFETY
-    for w in check_params_file(path, {n: set(v) for n, v in shipped.items()}, required):
+    for w in check_params_file(path, shipped, required):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
     return load_params_file(path)
 
