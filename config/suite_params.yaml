@@ -122,6 +122,8 @@
     metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
     param_timeout_s: 2.0          # s wall to wait for the damping node's answer
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
+    history_depth: 1000           # samples kept by its osem/drive/truth subscriptions for a
+                                  #   lag (bring-up sets the run's length in lockstep)
 
 /**/recorder:
   ros__parameters:

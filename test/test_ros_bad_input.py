@@ -70,10 +70,16 @@ def test_bad_osem_input_is_survived(tmp_path):
         assert h.spin_until(lambda: len(log.arrays["drive"]) >= n_sent_ok, 20)
         # now silence: stale -> the drive ramps to zero and the diagnostics say why
         t_silent = time.monotonic()
-        h.spin_for(1.5)
+
+        def stale_reports():
+            return [s for d in diags for s in d.status
+                    if s.hardware_id == NS and "stale" in s.message]
+        # wait for what must happen (stale reported, the ramp down to zero published),
+        # not for a fixed time: the timers run late on a loaded machine
+        assert h.spin_until(lambda: stale_reports() and len(log.arrays["drive"]) > n_sent_ok
+                            and not np.any(log.arrays["drive"][-1]), 30), procs.output("damping")
         U, _ = log.array("drive")
-        stale = [s for d in diags for s in d.status
-                 if s.hardware_id == NS and "stale" in s.message]
+        stale = stale_reports()
         assert procs.alive() == ["damping"], procs.output("damping")
         codes = procs.stop()
     assert codes == {"damping": 0}, procs.output("damping")

@@ -49,9 +49,14 @@ def ros_run(tmp_path, law, extra=()):
         ok = h.spin_until(lambda: log.events("events", "run_complete"), 240)
         assert ok, (f"running: {procs.alive()}\n{log.summary()}\n[sim]\n{procs.output('sim')}"
                     f"\n[damping]\n{procs.output('damping')}")
-        h.spin_for(0.5)
         done = log.events("events", "run_complete")[0]
         assert done["missed_cycles"] == 0, "a lockstep miss breaks the equivalence"
+        # every sample was sent and is kept (reliable, depth of the run): wait for the
+        # probe to have taken them all, not for a fixed time (a loaded run had 187
+        # drives still queued after 0.5 s)
+        n_run = int(done["samples"])
+        assert h.spin_until(lambda: all(len(log.arrays[t]) >= n_run
+                                        for t in ("truth", "osem", "drive")), 60), log.summary()
         X, stamps = log.array("truth")
         Y, _ = log.array("osem")
         U, _ = log.array("drive")

@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock
 
+from quad_msgs_tools import messages as qm
 from quad_msgs_tools.node_runtime import sample_qos
 from quad_msgs_tools.ros_testing import ProcessGroup, RosHarness, TopicLog, unique_domain_id
 
@@ -24,6 +26,11 @@ FAULT_ON, FAULT_OFF = 40.0, 44.0
 # (lockstep, wall-time) jitter of when the fault and the supervisor's cut land. 300 s
 # leaves over 100 s (two 1/e times) beyond the slowest.
 DURATION = 300.0
+# Lockstep paces on the damping node only, and the supervisor may lag it: every node keeps
+# the whole run (a keep-last reader that lags by more than its depth loses samples), and
+# the test waits for the supervisor to have evaluated the last sample before stopping it
+# (a loaded run stopped it 1.84 s of samples behind: time in states summed to 298.16 s).
+DEPTH = int(DURATION * FS) + 16
 
 
 def test_kick_settles_fault_trips_and_recovers(tmp_path):
@@ -39,7 +46,15 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         probe.create_subscription(Clock, "/clock", lambda m: clock.update(
             t=m.clock.sec + 1e-9 * m.clock.nanosec), sample_qos())
         sim_params = AsyncParameterClient(probe, "sim")
-        ns = ["-r", f"__ns:={NS}"] + params
+        ns = ["-r", f"__ns:={NS}"] + params + ["-p", f"history_depth:={DEPTH}"]
+        diags = []
+        probe.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 50)
+
+        def supervisor_at_end():
+            t_end = (int(DURATION * FS) - 1) / FS
+            return any(st.hardware_id == NS and st.name == "supervisor"
+                       and float(qm.diagnostic_values(st)[0].get("t_last_s", -1)) >= t_end - 0.1
+                       for d in diags[-20:] for st in d.status)
         procs.start("damping", "quad_damping.nodes.damping_node", ros_args=ns + [
             "-p", f"sample_rate_hz:={FS}", "-p", "use_sim_time:=true",
             "-p", "damping_enabled:=false"])
@@ -50,6 +65,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
             "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}", "-p", "seed:=2",
             "-p", f"duration_s:={DURATION}", "-p", "kicks:=['5.0:L:1e-3']",
             "-p", "wait_for_subscribers:=2", "-p", "exit_when_done:=true",
+            "-p", "wait_for_event_readers:=2",
             "-p", "fault_channel:=F1", "-p", "fault_frequency_hz:=3.0"])
         assert sim_params.wait_for_services(timeout_sec=60), procs.output("sim")
         assert h.spin_until(lambda: clock["t"] >= FAULT_ON, 240), procs.output("supervisor")
@@ -60,6 +76,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=0.0)]))
         assert res.results[0].successful
         assert h.spin_until(lambda: log.events("events", "run_complete"), 400)
+        assert h.spin_until(supervisor_at_end, 120), procs.output("supervisor")
         h.spin_for(1.0)
         states = log.json["supervisor/state"]
         # when the damping node applied each enable / cut, and when the fault changed

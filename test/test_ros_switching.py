@@ -103,6 +103,10 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
             procs.output("sim") + procs.output("damping")
         h.spin_for(0.5)
         assert log.events("events", "run_complete")[0]["missed_cycles"] == 0
+        n_run = int(log.events("events", "run_complete")[0]["samples"])
+        # wait for the probe to have taken every sample (not for a fixed time)
+        assert h.spin_until(lambda: all(len(log.arrays[t]) >= n_run
+                                        for t in ("osem", "drive")), 60), log.summary()
         U, stamps = log.array("drive")
         Y, _ = log.array("osem")
         switches = log.events("events", "law_switch")

@@ -35,6 +35,7 @@ transitions this class returns.
 """
 
 import math
+from collections import deque
 from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
@@ -42,7 +43,7 @@ from scipy import signal
 
 from quad_msgs_tools.conventions import OSEM_NAMES
 
-__all__ = ["STATES", "SupervisorConfig", "Transition", "Supervisor"]
+__all__ = ["BlockAligner", "STATES", "SupervisorConfig", "Transition", "Supervisor"]
 
 #: Supervisor states.
 STATES = ("SAFE", "DAMPING", "DAMPED", "TRIPPED")
@@ -242,6 +243,11 @@ class Supervisor:
         self._truth_sum = None
         self._truth_sumsq = None
         self._truth_count = 0
+
+    @property
+    def t_last(self):
+        """Time of the last sample evaluated [s] (None before the first block)."""
+        return self._t
 
     @property
     def blrms(self):
@@ -501,3 +507,95 @@ class Supervisor:
             "saturation_fraction": self._sat,
             "config": cfg,
         }
+
+
+class BlockAligner:
+    """Pairs blocks of OSEM samples with the drives that answered them, by stamp.
+
+    The supervisor evaluates OSEM in blocks and the saturation watchdog needs the drives of
+    the same samples. They come on two topics, in no fixed order between them; pairing by
+    arrival made the watchdog's input (and so which of two near-simultaneous trips fired
+    first) depend on delivery timing. Here a block of OSEM samples is released when the
+    drive answering its last sample has arrived (each drive carries the stamp of the
+    sample it answers), with the drives stamped within the block; or, when drives stop
+    (a damping node that is gone), once the OSEM samples waiting exceed ``max_lag``, with
+    whatever drives there are. Without a drive publisher (``expect_drives=False``: no
+    damping node on the graph) blocks are released at once: there is nothing to wait for.
+
+    Parameters
+    ----------
+    block : int
+        OSEM samples per block (> 0).
+    n_channels : int
+        Width of the samples (6 OSEMs).
+    max_lag : int
+        OSEM samples that may wait for their drives before a block is released without
+        them (>= block).
+
+    Examples
+    --------
+    >>> a = BlockAligner(block=2, n_channels=6, max_lag=8)
+    >>> a.add_osem(0.0, y0); a.add_osem(0.1, y1)
+    >>> a.pop_ready()                      # [] until the drive stamped 0.1 has come
+    >>> a.add_drive(0.0, u0); a.add_drive(0.1, u1)
+    >>> [(t, Y, td, U)] = a.pop_ready()    # t, td (k,) [s]; Y, U (k, 6)
+    """
+
+    def __init__(self, block, n_channels, max_lag):
+        if not (block > 0 and max_lag >= block):
+            raise ValueError(f"need block > 0 and max_lag >= block, got {block}, {max_lag}")
+        self.block, self.n, self.max_lag = int(block), int(n_channels), int(max_lag)
+        self.reset()
+
+    def reset(self):
+        """Forget every pending sample and drive."""
+        self._t, self._Y = deque(), deque()     # OSEM samples not yet released
+        self._td, self._U = deque(), deque()    # drives not yet released, stamps increasing
+        self.released_without_drives = 0        # blocks released by the max_lag rule
+        self.drives_out_of_order = 0            # drives older than one already taken
+
+    @property
+    def last_osem_t(self):
+        """Stamp of the newest pending OSEM sample [s], or None."""
+        return self._t[-1] if self._t else None
+
+    def add_osem(self, t, y):
+        """One OSEM sample: stamp [s] (increasing) and readings (n,) [m]."""
+        self._t.append(float(t))
+        self._Y.append(np.asarray(y, float))
+
+    def add_drive(self, t, u):
+        """One drive: the stamp of the sample it answers [s] and coil forces (n,) [N].
+
+        Drives come from one writer, in stamp order; one older than the newest pending
+        drive is dropped and counted.
+        """
+        t = float(t)
+        if self._td and t < self._td[-1]:
+            self.drives_out_of_order += 1
+            return
+        self._td.append(t)
+        self._U.append(np.asarray(u, float))
+
+    def pop_ready(self, expect_drives=True):
+        """Blocks ready for evaluation, oldest first: list of ``(t, Y, td, U)``.
+
+        ``expect_drives``: False when nothing publishes drives (then blocks do not wait).
+        Constant work per sample: both queues are in stamp order.
+        """
+        out = []
+        while len(self._t) >= self.block:
+            t_end = self._t[self.block - 1]
+            answered = bool(self._td) and self._td[-1] >= t_end
+            if expect_drives and not answered:
+                if len(self._t) < self.max_lag:
+                    break
+                self.released_without_drives += 1
+            t = np.array([self._t.popleft() for _ in range(self.block)])
+            Y = np.array([self._Y.popleft() for _ in range(self.block)])
+            td, U = [], []
+            while self._td and self._td[0] <= t_end:
+                td.append(self._td.popleft())
+                U.append(self._U.popleft())
+            out.append((t, Y, np.array(td), np.array(U).reshape(len(td), self.n)))
+        return out

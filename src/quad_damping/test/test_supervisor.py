@@ -248,3 +248,59 @@ def test_events_counted_in_metrics():
     assert m["n_law_switches"] == 1 and m["law_switches"][0]["to"] == "modal"
     assert m["gain_changes"][0]["to"] == "low_noise"
     assert set(m["time_in_state_s"]) == set(STATES)
+
+
+def test_block_aligner_pairs_drives_with_their_samples_whatever_the_arrival_order():
+    from quad_damping.supervisor import BlockAligner
+    fs, block = 100.0, 4
+    t = np.arange(12) / fs
+    Y = np.arange(72.0).reshape(12, 6)
+    U = -Y
+    results = []
+    rng = np.random.default_rng(3)
+    for trial in range(20):
+        a = BlockAligner(block, 6, max_lag=64)   # the fallback is tested below
+        # the same two streams, each in order (one writer each), interleaved differently
+        # on every trial; drive k comes after osem k (it answers it)
+        order, ko, kd = [], 0, 0
+        while kd < 12:
+            if ko < 12 and (kd >= ko or rng.uniform() < 0.5):
+                order.append(("o", ko))
+                ko += 1
+            else:
+                order.append(("d", kd))
+                kd += 1
+        out = []
+        for kind, k in order:
+            (a.add_osem if kind == "o" else a.add_drive)(t[k], (Y if kind == "o" else U)[k])
+            out += a.pop_ready()
+        results.append(out)
+    for out in results:
+        assert len(out) == 3
+        for j, (tb, Yb, td, Ub) in enumerate(out):
+            ks = np.arange(j * block, (j + 1) * block)
+            np.testing.assert_array_equal(tb, t[ks])
+            np.testing.assert_array_equal(Yb, Y[ks])
+            np.testing.assert_array_equal(td, t[ks])           # exactly the block's drives
+            np.testing.assert_array_equal(Ub, U[ks])
+
+
+def test_block_aligner_stops_waiting_for_drives_that_stopped():
+    from quad_damping.supervisor import BlockAligner
+    a = BlockAligner(2, 6, max_lag=6)
+    a.add_drive(0.0, np.zeros(6))                    # a damping node answered twice
+    a.add_drive(0.01, np.zeros(6))
+    for k in range(5):
+        a.add_osem(k * 0.01, np.zeros(6))
+    assert [len(b[0]) for b in a.pop_ready()] == [2]   # the block its drive answered
+    a.add_osem(0.05, np.zeros(6))
+    a.add_osem(0.06, np.zeros(6))                      # 5 waiting: still below max_lag
+    a.add_osem(0.07, np.zeros(6))                      # 6: released without drives
+    got = a.pop_ready()
+    assert len(got) == 1 and got[0][2].size == 0 and a.released_without_drives == 1
+    b = BlockAligner(2, 6, max_lag=6)                  # no drive publisher: no waiting
+    b.add_osem(0.0, np.zeros(6))
+    b.add_osem(0.01, np.zeros(6))
+    assert b.pop_ready() == [] and len(b.pop_ready(expect_drives=False)) == 1
+    with pytest.raises(ValueError):
+        BlockAligner(4, 6, max_lag=2)

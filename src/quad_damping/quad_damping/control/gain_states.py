@@ -1,5 +1,6 @@
 """Named gain states (``config/gain_states.yaml``): per-DOF multipliers on a law's gains."""
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,11 @@ __all__ = ["GAIN_STATES_FILE", "read_config", "load_gain_states", "gain_state_mu
            "multipliers_from_mapping"]
 
 GAIN_STATES_FILE = "gain_states.yaml"
+
+# Parsed config files by (path, mtime, size): a law is built in the damping node's
+# callbacks (a switch, an engage), and parsing the 800-line design file for it took
+# ~1 s of a 2 s lockstep timeout on a loaded machine. A changed file is read again.
+_CACHE = {}
 
 
 def read_config(path, default, what, hint=""):
@@ -40,11 +46,17 @@ def read_config(path, default, what, hint=""):
     p = config_path(path or default)
     if not Path(p).is_file():
         raise ControllerError(f"{what} {p} not found" + (f"; {hint}" if hint else ""))
-    try:
-        with open(p) as fh:
-            return yaml.safe_load(fh)
-    except yaml.YAMLError as exc:
-        raise ControllerError(f"{what} {p} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    st = Path(p).stat()
+    key = (str(Path(p).resolve()), st.st_mtime_ns, st.st_size)
+    if key not in _CACHE:
+        try:
+            with open(p) as fh:
+                _CACHE[key] = yaml.safe_load(fh)
+        except yaml.YAMLError as exc:
+            raise ControllerError(f"{what} {p} is not valid YAML: "
+                                  f"{str(exc).splitlines()[0]}") from None
+    # a copy: callers may change what they get, the cache must not change
+    return copy.deepcopy(_CACHE[key])
 
 
 def load_gain_states(path=None):

@@ -307,6 +307,7 @@ def make_filter_law(name, fs, gain_state="damping", overrides=None, design=None,
         gains = np.zeros(6)
     else:
         cascades, gains = [], []
+        design = load_design(design)      # once, not once per DOF
         for d in DOFS:
             c, g = law_cascade(name, d, design)
             cascades.append(c)

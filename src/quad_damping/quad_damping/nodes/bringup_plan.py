@@ -207,7 +207,7 @@ def build_plan(a, out_dir):
     if not a.no_supervisor:
         plan.append(NodeSpec("supervisor", NODES["supervisor"][0],
                              common + ["-r", "__node:=supervisor"] + sim_time
-                             + p("fs", rate) + p("summary_path", summary_path)))
+                             + p("fs", rate) + p("summary_path", summary_path) + history))
     if bag:
         plan.append(NodeSpec("recorder", NODES["recorder"][0],
                              common + ["-r", "__node:=recorder"] + sim_time

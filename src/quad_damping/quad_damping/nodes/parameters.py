@@ -54,6 +54,8 @@ SUPERVISOR_NODE_PARAMS = {
     "metrics_period_s": "period of supervisor/metrics on the node clock [s]",
     "param_timeout_s": "wall time to wait for the damping node's answer [s]",
     "summary_path": "JSON metrics summary written at shutdown ('' = none)",
+    "history_depth": ("history of the osem, drive and truth subscriptions [samples]: the "
+                      "supervisor may lag by that many without losing any"),
 }
 #: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
 SUPERVISOR_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)

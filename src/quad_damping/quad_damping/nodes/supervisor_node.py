@@ -47,7 +47,7 @@ from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_m
 
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
                                            SUPERVISOR_NODE_PARAMS, SUPERVISOR_SAFETY)
-from quad_damping.supervisor import Supervisor, SupervisorConfig
+from quad_damping.supervisor import BlockAligner, Supervisor, SupervisorConfig
 
 __all__ = ["SupervisorNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
@@ -93,25 +93,27 @@ class SupervisorNode(Node):
         self.summary_path = p["summary_path"]
         self.block = max(1, int(round(p["evaluate_period_s"] * self.config.fs)))
 
-        qos = sample_qos()
+        if p["history_depth"] < 1:
+            raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
+        qos = sample_qos(int(p["history_depth"]))
         self.pub_state = self.create_publisher(String, TOPICS["supervisor_state"], event_qos(10))
         self.pub_metrics = self.create_publisher(String, TOPICS["metrics"], event_qos(10))
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos)
-        self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos)
+        sub = self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos)
+        self._drive_topic = sub.topic_name
         self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos)
         self.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
         self.create_subscription(String, "supervisor/request", self._on_request, 10)
         self.client = AsyncParameterClient(self, p["damping_node"])
 
-        n = self.block
-        self._t = np.empty(n)
-        self._Y = np.empty((n, len(OSEM_NAMES)))
-        self._n = 0
-        self._td = np.empty(n)
-        self._U = np.empty((n, len(OSEM_NAMES)))
-        self._nd = 0
+        # drives paired with the OSEM samples they answered (by stamp); a block waits at
+        # most one second of samples for its drives
+        self.aligner = BlockAligner(self.block, len(OSEM_NAMES),
+                                    max(self.block, int(round(self.config.fs))))
+        self._t_done = None          # last sample of the last evaluated block [s]
+        self._drive_publishers = None  # drive publishers matched (updated every second)
         self._truth = []
         self._truth_names = None
         self.bad_samples = 0
@@ -134,26 +136,23 @@ class SupervisorNode(Node):
         except qm.MessageError:
             self.bad_samples += 1
             return
-        if not np.all(np.isfinite(y)) or (self._n and t <= self._t[self._n - 1]):
+        last = self.aligner.last_osem_t if self.aligner.last_osem_t is not None else self._t_done
+        if not np.all(np.isfinite(y)) or (last is not None and t <= last):
             # The damping node guards itself; the supervisor just skips such samples.
             self.bad_samples += 1
             return
-        self._t[self._n] = t
-        self._Y[self._n] = y
-        self._n += 1
-        if self._n == self.block:
-            self._evaluate()
+        self.aligner.add_osem(t, y)
+        self._evaluate_ready()
 
     def _on_drive(self, msg):
         try:
             u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
         except qm.MessageError:
             return
-        if not np.all(np.isfinite(u)) or self._nd >= self.block:
+        if not np.all(np.isfinite(u)):
             return
-        self._td[self._nd] = qm.stamp_to_sec(msg.header.stamp)
-        self._U[self._nd] = u
-        self._nd += 1
+        self.aligner.add_drive(qm.stamp_to_sec(msg.header.stamp), u)
+        self._evaluate_ready()
 
     def _on_truth(self, msg):
         if self._truth_names is None:
@@ -187,19 +186,22 @@ class SupervisorNode(Node):
             self._event({"type": "request_refused", "state": msg.data, "reason": str(exc)})
 
     # ---------------------------------------------------------- state machine
-    def _evaluate(self):
+    def _evaluate_ready(self):
+        if self._drive_publishers is None:       # first sample: is anything answering?
+            self._count_drive_publishers()
+        for blk in self.aligner.pop_ready(expect_drives=self._drive_publishers > 0):
+            self._evaluate(*blk)
+
+    def _evaluate(self, t, Y, td, U):
         changes = []
+        self._t_done = float(t[-1])
         try:
-            if self._nd:
-                order = np.argsort(self._td[:self._nd], kind="stable")
-                changes += self.sup.update_drive(self._td[:self._nd][order],
-                                                 self._U[:self._nd][order])
-            changes += self.sup.update_osem(self._t[:self._n], self._Y[:self._n])
+            if td.size:
+                changes += self.sup.update_drive(td, U)
+            changes += self.sup.update_osem(t, Y)
         except ValueError as exc:
-            self.bad_samples += self._n
+            self.bad_samples += len(t)
             self.get_logger().warning(f"block skipped: {exc}")
-        self._n = 0
-        self._nd = 0
         for tr in changes:
             self.transitions.append(tr)
             self.get_logger().info(f"{tr.from_state} -> {tr.to_state} at t={tr.t:.2f} s "
@@ -278,12 +280,17 @@ class SupervisorNode(Node):
         except Exception as exc:  # noqa: BLE001 -- at shutdown the context may be gone
             self.get_logger().debug(f"metrics not published: {exc}")
 
+    def _count_drive_publishers(self):
+        self._drive_publishers = self.count_publishers(self._drive_topic)
+
     def publish_diagnostics(self):
         """Publish this node's DiagnosticStatus on /diagnostics."""
+        self._count_drive_publishers()
         m = self.sup
         values = {"state": m.state, "saturation_fraction": float(m.saturation_fraction),
                   "max_blrms_m": float(np.max(m.blrms)), "bad_samples": self.bad_samples,
-                  "param_failures": self.param_failures, "n_trips": len(m._trips)}
+                  "param_failures": self.param_failures, "n_trips": len(m._trips),
+                  "t_last_s": m.t_last if m.t_last is not None else -1.0}
         level = "WARN" if m.state == "TRIPPED" or self.param_failures else "OK"
         st = qm.diagnostic_status(self.get_name(), values, level, f"state {m.state}",
                                   hardware_id=self.get_namespace())
