@@ -14,9 +14,11 @@
     suspension_config: quad_aligo.yaml   # config/ file of the plant (quad-parameters.md)
     osem_config: quad_osems.yaml         # config/ file of the OSEM geometry
     duration_s: 0.0               # s of simulated time; 0 = until stopped (bring-up sets it)
-    lockstep_timeout_s: 2.0       # s wall; a drive later than this counts as a miss (design
-                                  #   choice: 400x the measured p99 round trip of ~5 ms; a miss
-                                  #   breaks lockstep determinism, a loaded machine stalls)
+    lockstep_timeout_s: 10.0      # s wall; a drive later than this counts as a miss (design
+                                  #   choice: a miss breaks lockstep determinism, and a 2 s
+                                  #   timeout (400x the p99 round trip of ~5 ms) still missed
+                                  #   once at load 8.9 on 2 cores; a dead damping node is
+                                  #   noticed by bring-up's process monitor long before)
     lockstep_peers: 1             # drive publishers (the damping node) to wait for
     wait_for_subscribers: 0       # osem subscribers to wait for (bring-up sets 1-3)
     start_wait_s: 20.0            # s wall; start anyway after this, with a warning

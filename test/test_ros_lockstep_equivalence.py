@@ -43,7 +43,7 @@ def ros_run(tmp_path, law, extra=()):
             "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
             "-p", f"seed:={SEED}", "-p", f"duration_s:={DURATION}",
             "-p", f"kicks:=['{KICK[0]}:{KICK[1]}:{KICK[2]}:{KICK[3]}']",
-            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=10.0",
             "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
             "-p", "exit_when_done:=true"])
         ok = h.spin_until(lambda: log.events("events", "run_complete"), 240)

@@ -73,7 +73,7 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
             "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
             "-p", "seed:=5", "-p", f"duration_s:={DURATION}", "-p", "kicks:=['1.0:L:1e-3', '1.0:Y:1e-4']",
-            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=5.0",
+            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=10.0",
             "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
             "-p", "exit_when_done:=true"])
         assert client.wait_for_services(timeout_sec=60), procs.output("damping")
