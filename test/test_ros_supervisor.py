@@ -97,7 +97,12 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
     assert seq[3:] == ["TRIPPED", "DAMPING", "DAMPED"], (seq, brief)
     assert m["state"] == "DAMPED" and m["n_trips"] == 1
     assert m["trips"][0]["reason"] == "osem_blrms" and m["trips"][0]["channel"] == "F1"
-    assert FAULT_ON <= m["trips"][0]["t"] <= FAULT_ON + 2.0
+    # the fault is set through the simulator's parameter service at clock >= FAULT_ON and
+    # lands after the service's wall latency times the run's speed: the trip is judged
+    # from when the simulator applied it (its fault event), not from FAULT_ON
+    t_fault = next(t for kind, t, amp in timeline if kind == "fault" and amp and amp > 0)
+    assert FAULT_ON <= t_fault
+    assert t_fault <= m["trips"][0]["t"] <= t_fault + 2.0, brief
     (kick,) = m["disturbances"]
     assert kick["t"] == 5.0 and 0 < kick["settle_time_s"] < FAULT_ON - 5.0
     assert sum(m["time_in_state_s"].values()) == pytest.approx(DURATION, abs=1.0)

@@ -70,19 +70,14 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         # the probe must hear the damping node before the run starts (no lost drives)
         assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
             procs.output("damping")
-        procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
-            "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
-            "-p", "seed:=5", "-p", f"duration_s:={DURATION}", "-p", "kicks:=['1.0:L:1e-3', '1.0:Y:1e-4']",
-            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=10.0",
-            "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
-            "-p", "exit_when_done:=true"])
         assert client.wait_for_services(timeout_sec=60), procs.output("damping")
 
         def call(fut):
             return h.call(fut, 20.0)
 
-        # --- invalid values while running: rejected with a reason, nothing changes
-        assert h.spin_until(lambda: clock["t"] >= 4.0, 120), procs.output("sim")
+        # --- invalid values through the parameter service: rejected with a reason,
+        # nothing changes (before the run, so that no scheduled switch can land between
+        # the sets and the read-back, whatever the machine's load)
         for name, value, match in [("control_law", "pid", "unknown control_law"),
                                    ("ramp_time_s", -1.0, "ramp_time_s"),
                                    ("gain.L", math.nan, "gain.L"),
@@ -93,6 +88,13 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
         got = call(client.get_parameters(["control_law", "ramp_time_s", "gain.L", "gain.Y"]))
         assert [v.string_value for v in got.values[:1]] == [START_LAW]
         assert [v.double_value for v in got.values[1:]] == [RAMP, 1.0, 1.0]
+
+        procs.start("sim", "quad_plant_sim.sim_node", ros_args=[
+            "-r", f"__ns:={NS}", "-p", "mode:=lockstep", "-p", f"sample_rate_hz:={FS}",
+            "-p", "seed:=5", "-p", f"duration_s:={DURATION}", "-p", "kicks:=['1.0:L:1e-3', '1.0:Y:1e-4']",
+            "-p", "wait_for_subscribers:=2", "-p", "lockstep_timeout_s:=10.0",
+            "-p", "wait_for_event_readers:=1", "-p", f"history_depth:={DEPTH}",
+            "-p", "exit_when_done:=true"])
 
         # --- the switch sequence: the node's schedule, at set simulated times
         # generous: on a loaded 2-core machine lockstep may drop to ~100 steps/s

@@ -61,6 +61,16 @@ SUITE_TYPES = {
 _ALL_TOPICS = ("osem", "drive", "wrench", "truth", "supervisor_state", "metrics", "events",
                "diagnostics", "parameter_events")
 _SPARSE = ("supervisor_state", "metrics", "events")
+# The per-sample topics the damping node answers with, and the ones that pace a run
+# (the simulator or a bridge publishes osem only once its osem readers are matched).
+# The recorder subscribes the pacing topics only after the answering topics are
+# matched to a publisher (or MATCH_WAIT_S has passed): otherwise the first drives of a
+# run could go out before the recorder's drive subscription was matched, and be lost.
+_ANSWERS = ("drive", "wrench")
+_PACING = ("osem", "truth")
+#: Longest wall time to wait for the answering topics' publishers before recording
+#: the pacing topics anyway [s].
+MATCH_WAIT_S = 10.0
 _READ_ONLY = ("bag_path", "namespace", "topics", "storage", "queue_size", "qos_depth")
 
 
@@ -193,16 +203,48 @@ class RecorderNode(Node):
             raise BagError(self._open_error or f"bag {p['bag_path']}: not opened within 30 s")
         self.bag_path = self._writer.path
         self._subs = []
+        self.counts = {}                  # messages received per topic
+        self._qos_depth = int(p["qos_depth"])
+        self._answer_subs = []
         for name, mt, key in self._topics:
-            cb = self._make_cb(name)
-            self._subs.append(self.create_subscription(
-                _msg_class(mt), name, cb, _qos_for(key, int(p["qos_depth"])), raw=True))
+            if key in _PACING:
+                continue
+            sub = self._subscribe(name, mt, key)
+            if key in _ANSWERS:
+                self._answer_subs.append(sub)
+        self._t_created = time.monotonic()
+        self._paced = False
+        self._gate_timer = self.create_timer(0.02, self._open_gate, clock=steady_clock())
         self._diag_pub = self.create_publisher(_msg_class("diagnostic_msgs/msg/DiagnosticArray"),
                                                "/diagnostics", 10)
         self._diag_timer = self.create_timer(1.0, self._publish_diagnostics, clock=steady_clock())
         self._last_drop_log = 0.0
         self.get_logger().info(f"recording {len(self._topics)} topics into {self.bag_path} "
                                f"({p['storage']})")
+
+    def _subscribe(self, name, mt, key):
+        sub = self.create_subscription(_msg_class(mt), name, self._make_cb(name),
+                                       _qos_for(key, self._qos_depth), raw=True)
+        self._subs.append(sub)
+        return sub
+
+    def _open_gate(self):
+        """Subscribe the pacing topics once the answering ones are matched (or waited out)."""
+        if self._paced or self._closed:
+            return
+        matched = all(s.get_publisher_count() > 0 for s in self._answer_subs)
+        waited = time.monotonic() - self._t_created >= MATCH_WAIT_S
+        if not (matched or waited):
+            return
+        if not matched:
+            missing = [s.topic_name for s in self._answer_subs if not s.get_publisher_count()]
+            self.get_logger().warning(f"no publisher of {', '.join(missing)} after "
+                                      f"{MATCH_WAIT_S:g} s; recording osem anyway")
+        self._paced = True
+        self._gate_timer.cancel()
+        for name, mt, key in self._topics:
+            if key in _PACING:
+                self._subscribe(name, mt, key)
 
     # parameters ---------------------------------------------------------------
     @staticmethod
@@ -242,9 +284,12 @@ class RecorderNode(Node):
     def _make_cb(self, topic):
         clock = self.get_clock()
         q = self._q
+        counts = self.counts
+        counts[topic] = 0
 
         def cb(raw):
             self.n_received += 1
+            counts[topic] += 1
             try:
                 q.put_nowait((topic, clock.now().nanoseconds, raw))
             except queue.Full:
@@ -305,7 +350,8 @@ class RecorderNode(Node):
         level = "ERROR" if self._write_error else ("WARN" if self.n_dropped else "OK")
         st = diagnostic_status(self.get_fully_qualified_name(), {
             "received": self.n_received, "written": self.n_written, "dropped": self.n_dropped,
-            "queue": self._q.qsize(), "bag": str(self.bag_path)}, level=level,
+            "queue": self._q.qsize(), "bag": str(self.bag_path),
+            **{f"count {t}": n for t, n in self.counts.items()}}, level=level,
             message=self._write_error or ("dropping messages" if self.n_dropped else "recording"),
             hardware_id=self.get_parameter("namespace").value)
         publish_status(self, self._diag_pub, st)

@@ -27,7 +27,7 @@ from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_ha
                                           make_executor, shutdown_context, spin_until)
 
 from quad_damping.nodes.bringup_plan import (NODES, build_plan, parse_args, print_summary,
-                                            summarize)
+                                            read_json as _read_json, summarize)
 
 __all__ = ["main", "parse_args", "build_plan"]
 
@@ -56,6 +56,7 @@ class _Monitor:
         self.events = []
         self.diag = {}
         self.switch_results = []
+        self.recording = None             # what the recorder received (lockstep, with a bag)
         n = self.node
         if a.mode == "lockstep":
             n.create_subscription(Clock, a.clock_topic, self._on_clock, sample_qos())
@@ -150,6 +151,37 @@ def _wait_run(a, ex, mon, stop, timeout_s, alive=None, sim_done=None):
     return reason
 
 
+def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0):
+    """Lockstep with a bag: spin until the recorder has received every osem and drive
+    sample of the run (it may lag the loop; stopping it early loses the tail), or the
+    time-out. Returns ``{"osem": n, "drive": n, "expected": n, "complete": bool}``."""
+    rc = mon.run_complete or _read_json(info.get("sim_summary")) or {}
+    if a.mode != "lockstep" or not info.get("bag") or "samples" not in rc:
+        return None
+    n = int(rc["samples"])
+    topics = {k: f"{a.namespace.rstrip('/')}/{k}" for k in ("osem", "drive")}
+    got = {}
+
+    def done():
+        c = counts()
+        got.update({k: int(float(c.get(t, 0))) for k, t in topics.items()})
+        return all(v >= n for v in got.values())
+    ok = spin_until(ex, done, timeout_s)
+    if not ok:
+        _log(a, f"recorder has {got} of {n} samples after {timeout_s:g} s")
+    return {**got, "expected": n, "complete": bool(ok)}
+
+
+def _recorder_counts_from(mon):
+    """Per-topic counts from the recorder's diagnostics (``count <topic>`` values)."""
+    def counts():
+        for name, (values, _msg) in mon.diag.items():
+            if name.rstrip("/").endswith("recorder"):
+                return {k[len("count "):]: v for k, v in values.items() if k.startswith("count ")}
+        return {}
+    return counts
+
+
 def _run_processes(a, plan, info, out_dir, stop, timeout_s):
     from quad_msgs_tools.ros_testing import ProcessGroup
     import rclpy
@@ -179,6 +211,8 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
         t0 = time.monotonic()
         reason = _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
         wall = time.monotonic() - t0
+        if reason == "complete":
+            mon.recording = _wait_recorder(a, ex, mon, info, _recorder_counts_from(mon))
         procs.wait("sim", 5.0)
         codes = procs.stop()
     finally:
@@ -217,6 +251,8 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
         t0 = time.monotonic()
         reason = _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done)
         wall = time.monotonic() - t0
+        if reason == "complete" and "recorder" in nodes:
+            mon.recording = _wait_recorder(a, ex, mon, info, lambda: nodes["recorder"].counts)
         for name, n in nodes.items():
             hook = getattr(n, "on_shutdown", None)
             if hook is not None:

@@ -248,9 +248,12 @@ def summarize(a, info, mon, reason, wall, codes, logs):
     switches += [{"t_planned": sw["t"], "law": sw["law"], "ok": False,
                   "reason": "not applied (no scheduled_switch event from the damping node)"}
                  for sw in info.get("switches", []) if (sw["t"], sw["law"]) not in seen]
+    recording = getattr(mon, "recording", None)
     out = {
         "ok": reason == "complete" and all(c == 0 for c in codes.values())
-              and all(r["ok"] for r in switches),
+              and all(r["ok"] for r in switches)
+              and (recording is None or recording["complete"]),
+        "recording": recording,
         "end_reason": reason, "wall_time_s": wall, "samples": samples,
         "steps_per_s": samples / wall if wall > 0 else None,
         "missed_cycles": rc.get("missed_cycles", sim_diag.get("missed_cycles")),
@@ -296,6 +299,10 @@ def print_summary(s, out_dir):
             p("test-mass rms     : " + ", ".join(f"{k[3:]} {v:.2e}" for k, v in l3.items())
               + "  [m, rad]")
     p(f"bag               : {s['bag'] or '(none)'}")
+    rec = s.get("recording")
+    if rec:
+        p(f"recorded          : osem {rec['osem']}/{rec['expected']}, drive {rec['drive']}/"
+          f"{rec['expected']}" + ("" if rec["complete"] else "  INCOMPLETE"))
     p(f"summary JSON      : {Path(out_dir) / 'summary.json'}")
     if s.get("supervisor_summary"):
         p(f"supervisor JSON   : {s['supervisor_summary']}")
