@@ -40,7 +40,6 @@ file does not repeat those.
 
 import json
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -51,6 +50,7 @@ import yaml
 
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.paths import config_path
+from quad_msgs_tools.ros_testing import unique_domain_id
 
 BIN = Path(sys.executable).parent
 FS = 256.0                   # Hz, the suite's default rate (config/suite_params.yaml)
@@ -253,7 +253,7 @@ def test_review_of_the_bringup_agrees_with_the_design_study(tmp_path, case):
     t_kick = round((t_sw + 2 * ramp + AFTER_FADE_S) * FS) / FS
     duration = t_kick + RUN_AFTER_KICK_S
     out = tmp_path / "run"
-    dom = 1 + (os.getpid() * 17 + 11 + list(CASES).index(case)) % 100
+    dom = unique_domain_id()
     run = subprocess.run(
         [str(BIN / "quad-bringup"), "--duration", str(duration), "--rate", str(FS),
          "--kick", f"{t_kick!r}:{KICK_DOF}:{size!r}", "--params", str(params),
@@ -353,7 +353,7 @@ def test_review_of_the_default_scenario_agrees_with_the_design_study(tmp_path):
     dt = 1.0 / float(P["sim"]["sample_rate_hz"])
     ramp = float(P["damping"]["ramp_time_s"])
     out = tmp_path / "run"
-    dom = 1 + (os.getpid() * 13 + 29) % 100
+    dom = unique_domain_id()
     run = subprocess.run([str(BIN / "quad-bringup"), "--out", str(out), "--domain-id", str(dom),
                           "--single-process", "--quiet"], capture_output=True, text=True,
                          timeout=900)

@@ -20,6 +20,7 @@ from quad_msgs_tools.conventions import OSEM_NAMES
 from quad_msgs_tools.messages import JointStateBatchDecoder
 from quad_msgs_tools.review import review_bag
 from quad_msgs_tools.synth import synth_run
+from quad_msgs_tools.ros_testing import unique_domain_id
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,7 +54,7 @@ def test_replay_into_damping_node_and_record(tmp_path):
     fs, dur = 256.0, 8.0
     synth_run(src, duration_s=dur, fs=fs, roles=("osem",), kicks=((1.0, "L", 1e-6),),
               noise=1e-10, states=(), law_switches=(), gain_changes=())
-    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 11 + 5) % 100))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(unique_domain_id()))
     out = tmp_path / "out"
     procs = []
     try:

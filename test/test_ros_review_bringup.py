@@ -2,12 +2,12 @@
 changes are found at their times, every sample was recorded and answered."""
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from quad_msgs_tools.ros_testing import unique_domain_id
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 BIN = Path(sys.executable).parent
@@ -15,7 +15,7 @@ BIN = Path(sys.executable).parent
 
 def test_review_finds_what_the_bringup_commanded(tmp_path):
     out = tmp_path / "run"
-    dom = 1 + (os.getpid() * 13 + 3) % 100
+    dom = unique_domain_id()
     dur, rate = 40.0, 256.0
     run = subprocess.run(
         [str(BIN / "quad-bringup"), "--duration", str(dur), "--rate", str(rate),

@@ -552,7 +552,8 @@ class BlockAligner:
         self._t, self._Y = deque(), deque()     # OSEM samples not yet released
         self._td, self._U = deque(), deque()    # drives not yet released, stamps increasing
         self.released_without_drives = 0        # blocks released by the max_lag rule
-        self.drives_out_of_order = 0            # drives older than one already taken
+        self.drives_out_of_order = 0            # drives not newer than one already taken
+        self._last_drive_t = None
 
     @property
     def last_osem_t(self):
@@ -567,13 +568,14 @@ class BlockAligner:
     def add_drive(self, t, u):
         """One drive: the stamp of the sample it answers [s] and coil forces (n,) [N].
 
-        Drives come from one writer, in stamp order; one older than the newest pending
-        drive is dropped and counted.
+        Drives come from one writer, in stamp order; one not newer than the last drive
+        taken (a duplicate, or older) is dropped and counted.
         """
         t = float(t)
-        if self._td and t < self._td[-1]:
+        if self._last_drive_t is not None and t <= self._last_drive_t:
             self.drives_out_of_order += 1
             return
+        self._last_drive_t = t
         self._td.append(t)
         self._U.append(np.asarray(u, float))
 

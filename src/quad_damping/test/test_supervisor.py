@@ -304,3 +304,15 @@ def test_block_aligner_stops_waiting_for_drives_that_stopped():
     assert b.pop_ready() == [] and len(b.pop_ready(expect_drives=False)) == 1
     with pytest.raises(ValueError):
         BlockAligner(4, 6, max_lag=2)
+
+
+def test_block_aligner_drops_duplicate_and_old_drives():
+    from quad_damping.supervisor import BlockAligner
+    a = BlockAligner(2, 6, max_lag=8)
+    for k, t in enumerate([0.0, 0.01, 0.01, 0.005, 0.02, 0.03]):
+        a.add_drive(t, np.full(6, k))
+    for t in (0.0, 0.01, 0.02, 0.03):
+        a.add_osem(t, np.zeros(6))
+    blocks = a.pop_ready()
+    assert [b[2].tolist() for b in blocks] == [[0.0, 0.01], [0.02, 0.03]]
+    assert a.drives_out_of_order == 2

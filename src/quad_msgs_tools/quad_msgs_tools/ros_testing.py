@@ -22,16 +22,46 @@ from quad_msgs_tools.node_runtime import make_executor, shutdown_context, spin_u
 __all__ = ["unique_domain_id", "RosHarness", "ProcessGroup"]
 
 
-def unique_domain_id(offset=0):
-    """A ROS domain id in 10..209 derived from the process id (plus ``offset``).
+_HELD_DOMAINS = []        # lock files held for this process's lifetime
 
-    Fast DDS maps domains to UDP ports; ids above 232 do not fit, so the range is kept
-    well inside. ``ROS_TEST_DOMAIN_ID`` in the environment overrides the choice.
+
+def unique_domain_id(offset=0):
+    """A ROS domain id in 10..209 that no other process on this machine holds.
+
+    Concurrent test runs on one machine (two suites, a suite and a benchmark) must not
+    see each other's topics: a domain derived from the process id alone collided between
+    two concurrent suites (one run's probe got another run's drives, one run's fault
+    went to the other's simulator). Each id is claimed with an exclusive ``flock`` on
+    ``<tmp>/quad-ros-domain-<id>.lock``, held until the process exits (the kernel drops
+    it even on a crash); the search starts at a point derived from the process id and
+    ``offset``, and every call returns a new id. ``ROS_TEST_DOMAIN_ID`` in the
+    environment overrides the choice (plus ``offset``).
+
+    Raises
+    ------
+    RuntimeError
+        When all 200 ids are held.
     """
+    import fcntl
     env = os.environ.get("ROS_TEST_DOMAIN_ID")
     if env:
         return int(env) + offset
-    return 10 + (os.getpid() + offset) % 200
+    start = (os.getpid() + offset) % 200
+    for i in range(200):
+        dom = 10 + (start + i) % 200
+        path = os.path.join(tempfile.gettempdir(), f"quad-ros-domain-{dom}.lock")
+        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        if any(d == dom for d, _ in _HELD_DOMAINS):     # already ours: keep looking
+            os.close(fd)
+            continue
+        _HELD_DOMAINS.append((dom, fd))
+        return dom
+    raise RuntimeError("every ROS domain id 10..209 is held by a process on this machine")
 
 
 class RosHarness:

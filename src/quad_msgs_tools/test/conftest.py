@@ -1,13 +1,14 @@
 """Fixtures of the quad_msgs_tools tests: a private ROS domain and context per test."""
 
-import os
 
 import pytest
 
+from quad_msgs_tools.ros_testing import unique_domain_id
+
 
 def _domain_id():
-    # 1..100, from the pid, so concurrent test runs of other engineers do not cross-talk
-    return 1 + (os.getpid() * 7 + 13) % 100
+    # a domain no other process on this machine holds: concurrent runs do not cross-talk
+    return unique_domain_id()
 
 
 @pytest.fixture

@@ -235,3 +235,20 @@ def test_all_finite_matches_isfinite():
     with np.errstate(over="ignore"):
         for v in cases:
             assert all_finite(v) is bool(np.isfinite(v).all()), v
+
+
+def test_domain_ids_are_unique_across_processes():
+    """unique_domain_id claims its id with a machine-wide lock: another process (and
+    another call in this one) gets a different id."""
+    import subprocess
+    import sys
+    from quad_msgs_tools.ros_testing import unique_domain_id
+    mine = {unique_domain_id(), unique_domain_id()}
+    assert len(mine) == 2 and all(10 <= d <= 209 for d in mine)
+    code = ("from quad_msgs_tools.ros_testing import unique_domain_id as u; "
+            "print(u(), u(), u())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, env={k: v for k, v in __import__("os").environ.items()
+                                          if k != "ROS_TEST_DOMAIN_ID"})
+    theirs = {int(x) for x in out.stdout.split()}
+    assert len(theirs) == 3 and not theirs & mine, (mine, theirs, out.stderr)
