@@ -122,7 +122,9 @@
     auto_recover: true
     evaluate_period_s: 0.02       # s of simulated time between evaluations (watchdog latency)
     metrics_period_s: 5.0         # s on the node clock between supervisor/metrics messages
-    param_timeout_s: 2.0          # s wall to wait for the damping node's answer
+    param_timeout_s: 10.0         # s wall to wait for the damping node's answer (design
+                                  #   choice: a 2 s bound counted 43 "failures" of sets that
+                                  #   were only slow, at load 6.5 on 2 cores)
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
     history_depth: 1000           # samples kept by its osem/drive/truth subscriptions for a
                                   #   lag (bring-up sets the run's length in lockstep)

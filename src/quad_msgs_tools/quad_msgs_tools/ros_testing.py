@@ -22,7 +22,7 @@ from quad_msgs_tools.node_runtime import make_executor, shutdown_context, spin_u
 __all__ = ["unique_domain_id", "RosHarness", "ProcessGroup"]
 
 
-_HELD_DOMAINS = []        # lock files held for this process's lifetime
+_HELD_DOMAINS = {}        # offset -> (domain, lock fd), held for this process's lifetime
 
 
 def unique_domain_id(offset=0):
@@ -34,8 +34,9 @@ def unique_domain_id(offset=0):
     went to the other's simulator). Each id is claimed with an exclusive ``flock`` on
     ``<tmp>/quad-ros-domain-<id>.lock``, held until the process exits (the kernel drops
     it even on a crash); the search starts at a point derived from the process id and
-    ``offset``, and every call returns a new id. ``ROS_TEST_DOMAIN_ID`` in the
-    environment overrides the choice (plus ``offset``).
+    ``offset``. The same ``offset`` gives the same id for the life of the process (as a
+    pid-derived id did); different offsets give different ids. ``ROS_TEST_DOMAIN_ID`` in
+    the environment overrides the choice (plus ``offset``).
 
     Raises
     ------
@@ -46,6 +47,8 @@ def unique_domain_id(offset=0):
     env = os.environ.get("ROS_TEST_DOMAIN_ID")
     if env:
         return int(env) + offset
+    if offset in _HELD_DOMAINS:
+        return _HELD_DOMAINS[offset][0]
     start = (os.getpid() + offset) % 200
     for i in range(200):
         dom = 10 + (start + i) % 200
@@ -56,10 +59,7 @@ def unique_domain_id(offset=0):
         except OSError:
             os.close(fd)
             continue
-        if any(d == dom for d, _ in _HELD_DOMAINS):     # already ours: keep looking
-            os.close(fd)
-            continue
-        _HELD_DOMAINS.append((dom, fd))
+        _HELD_DOMAINS[offset] = (dom, fd)
         return dom
     raise RuntimeError("every ROS domain id 10..209 is held by a process on this machine")
 

@@ -238,15 +238,16 @@ def test_all_finite_matches_isfinite():
 
 
 def test_domain_ids_are_unique_across_processes():
-    """unique_domain_id claims its id with a machine-wide lock: another process (and
-    another call in this one) gets a different id."""
+    """unique_domain_id claims its id with a machine-wide lock: another process gets a
+    different id; in one process an offset keeps its id, other offsets get others."""
     import subprocess
     import sys
     from quad_msgs_tools.ros_testing import unique_domain_id
-    mine = {unique_domain_id(), unique_domain_id()}
+    assert unique_domain_id(7) == unique_domain_id(7)
+    mine = {unique_domain_id(), unique_domain_id(7)}
     assert len(mine) == 2 and all(10 <= d <= 209 for d in mine)
     code = ("from quad_msgs_tools.ros_testing import unique_domain_id as u; "
-            "print(u(), u(), u())")
+            "print(u(), u(7), u(8))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=60, env={k: v for k, v in __import__("os").environ.items()
                                           if k != "ROS_TEST_DOMAIN_ID"})
