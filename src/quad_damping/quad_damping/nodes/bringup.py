@@ -3,10 +3,11 @@
 Starts the simulator, the damping node, the supervisor and the recorder -- as separate
 processes (default) or, with ``--single-process``, as node objects on one
 EventsExecutor in this process (the ROS 2 composition idea) -- with parameters from
-``config/suite_params.yaml`` plus the command line; drives the scenario (law switches
-through the damping node's parameter service at set simulated times); waits for the
-simulator to finish ``--duration`` simulated seconds; stops every process (SIGINT, then
-SIGTERM, then SIGKILL); prints and writes a summary.
+``config/suite_params.yaml`` plus the command line; hands the scenario's law switches to
+the damping node as its ``law_schedule`` (applied at the exact sample); waits for the
+simulator to finish ``--duration`` simulated seconds (and, in lockstep with a bag, for
+the recorder to hold every sample); stops every process (SIGINT, then SIGTERM, then
+SIGKILL); prints and writes a summary.
 
 With no arguments it runs the default scenario of the README: lockstep at 256 Hz for
 160 simulated seconds, ground motion and sensor noise, a kick of the top mass at 5 s,
@@ -27,7 +28,7 @@ from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_ha
                                           make_executor, shutdown_context, spin_until)
 
 from quad_damping.nodes.bringup_plan import (NODES, build_plan, parse_args, print_summary,
-                                            read_json as _read_json, summarize)
+                                            run_result, summarize)
 
 __all__ = ["main", "parse_args", "build_plan"]
 
@@ -155,7 +156,7 @@ def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0):
     """Lockstep with a bag: spin until the recorder has received every osem and drive
     sample of the run (it may lag the loop; stopping it early loses the tail), or the
     time-out. Returns ``{"osem": n, "drive": n, "expected": n, "complete": bool}``."""
-    rc = mon.run_complete or _read_json(info.get("sim_summary")) or {}
+    rc = run_result(mon, info)
     if a.mode != "lockstep" or not info.get("bag") or "samples" not in rc:
         return None
     n = int(rc["samples"])

@@ -235,10 +235,16 @@ def read_json(path):
         return None
 
 
+def run_result(mon, info):
+    """The simulator's run result: its ``run_complete`` event, else its summary file
+    (the event may not reach a reader that discovery had not matched), else ``{}``."""
+    return mon.run_complete or read_json(info.get("sim_summary")) or {}
+
+
 def summarize(a, info, mon, reason, wall, codes, logs):
     sup = read_json(info.get("supervisor_summary")) or mon.metrics
     sim_diag = mon.diag.get("sim", ({}, ""))[0]
-    rc = mon.run_complete or read_json(info.get("sim_summary")) or {}
+    rc = run_result(mon, info)
     samples = rc.get("samples", int(float(sim_diag.get("cycles", 0) or 0)))
     states = [s for _, s in mon.states]
     # collapse repeats (transient-local re-deliveries)

@@ -20,6 +20,8 @@ changed; applied in the post-set callback):
 ``gain.L`` ... ``gain.Y``    per-DOF gain multipliers (finite, >= 0)
 ``stale_timeout_s``          no ``osem`` for this long: drives ramp to zero [s], > 0
 ``sample_rate_hz``           read-only [Hz]
+``law_schedule``             scheduled switches ``'T:LAW,...'``, applied at the first
+                             sample stamped at or after T, read-only
 ``gain_states_file`` ...     design files, read-only
 ============================ ========================================================
 

@@ -9,12 +9,11 @@ import functools
 import numpy as np
 
 from quad_msgs_tools.conventions import DOFS
-from quad_plant_sim.osem import load_osem_geometry
 from quad_damping.control.gain_states import load_gain_states
 from quad_damping.control.modal.config import load_modal_config, merge_config
 from quad_damping.control.modal.controller import HybridController, ModalController, gain_vector
 from quad_damping.control.modal.design import ModalDesign, design_modal
-from quad_damping.control.multimode import make_filter_law
+from quad_damping.control.multimode import default_matrices, make_filter_law
 
 __all__ = ["make_modal_controller", "make_hybrid_controller", "make_modal_law",
            "make_hybrid_law"]
@@ -23,10 +22,7 @@ __all__ = ["make_modal_controller", "make_hybrid_controller", "make_modal_law",
 def _default_geometry(sensing, actuation):
     """Sensing and actuation matrices (6, 6); the nominal ``config/quad_osems.yaml`` ones
     for whichever is None."""
-    if sensing is None or actuation is None:
-        geo = load_osem_geometry("quad_osems.yaml")
-        sensing = geo.sensing_matrix() if sensing is None else sensing
-        actuation = geo.actuation_matrix() if actuation is None else actuation
+    sensing, actuation = default_matrices(sensing, actuation)
     S = np.asarray(sensing, float)
     A = np.asarray(actuation, float)
     if S.shape != (6, 6) or A.shape != (6, 6):
