@@ -64,6 +64,23 @@
                                   #   (config/gain_states.yaml's 1 N is the laws' own backstop)
     stale_timeout_s: 0.5          # s without osem before the drives ramp to zero (design
                                   #   choice: 128 samples at 256 Hz)
+    stale_wall_timeout_s: 10.0    # s wall (steady clock) without osem before the drives ramp
+                                  #   to zero: a dead lockstep simulator stops the node clock,
+                                  #   so only the wall clock notices (design choice: the
+                                  #   simulator's own lockstep_timeout_s)
+    stamp_window_s: 1.0           # s; an osem stamp out of step with the node clock by more
+                                  #   (against the offset learnt from the stream) is dropped
+                                  #   (design choice: 100x the lockstep /clock period, far
+                                  #   above transport jitter; a sample that late is useless)
+    osem_range_m: 1.0e-3          # m; a reading beyond +-1 mm is implausible and replaced by
+                                  #   the last good one, like a non-finite one. Source: a
+                                  #   BOSEM's full linear range is ~0.7 mm (Carbone et al.,
+                                  #   CQG 29 115005 (2012)) and readings are relative to the
+                                  #   working point
+    osem_reliability: reliable    # osem subscription: reliable (matches only reliable
+                                  #   publishers; lockstep needs it) | best_effort (matches
+                                  #   both; a driver's sensor-data QoS; lost samples stay lost)
+    drive_reliability: reliable   # drive/wrench publishers: reliable | best_effort
     gain.L: 1.0                   # per-DOF multipliers on the gain state (1 = as designed)
     gain.T: 1.0
     gain.V: 1.0
@@ -128,6 +145,13 @@
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
     history_depth: 1000           # samples kept by its osem/drive/truth subscriptions for a
                                   #   lag (bring-up sets the run's length in lockstep)
+    silence_timeout_s: 2.0        # s wall without osem (or, while osem flows, without drive):
+                                  #   trip and ERROR (design choice: 4x the damping node's
+                                  #   stale_timeout_s, 512 samples at 256 Hz)
+    silence_timeout_sim_s: 10.0   # s wall: the same on simulated time (lockstep), where a slow
+                                  #   run pauses the streams legitimately: a supervisor lagging
+                                  #   behind /clock saw 2.6 s of "silence" on the node clock at
+                                  #   load 4 (design choice: the simulator's lockstep_timeout_s)
 
 /**/recorder:
   ros__parameters:

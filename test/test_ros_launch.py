@@ -43,7 +43,8 @@ def test_launch_file_parses_and_names_existing_executables():
 def test_launch_arguments_are_declared_and_params_file_exists():
     text = LAUNCH.read_text()
     root = ET.fromstring(text)
-    declared = {a.get("name") for a in root.iter("arg")}
+    # <let> values (derived from the arguments) are launch configurations too
+    declared = {a.get("name") for a in [*root.iter("arg"), *root.iter("let")]}
     used = set(re.findall(r"\$\(var (\w+)\)", text))
     assert used <= declared, used - declared
     params = yaml.safe_load((ROOT / "config" / "suite_params.yaml").read_text())

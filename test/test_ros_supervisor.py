@@ -52,7 +52,7 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
 
         def supervisor_at_end():
             t_end = (int(DURATION * FS) - 1) / FS
-            return any(st.hardware_id == NS and st.name == "supervisor"
+            return any(st.hardware_id == NS and st.name == f"{NS}/supervisor"
                        and float(qm.diagnostic_values(st)[0].get("t_last_s", -1)) >= t_end - 0.1
                        for d in diags[-20:] for st in d.status)
         procs.start("damping", "quad_damping.nodes.damping_node", ros_args=ns + [

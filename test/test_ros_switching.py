@@ -66,7 +66,10 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
             "-r", f"__ns:={NS}", "-p", f"sample_rate_hz:={FS}", "-p", f"control_law:={START_LAW}",
             "-p", f"ramp_time_s:={RAMP}", "-p", "use_sim_time:=true",
             "-p", "law_schedule:='" + ",".join(f"{t!r}:{law}" for t, law in SCHEDULE) + "'",
-            "-p", "output_limit_n:=100.0", "-p", f"history_depth:={DEPTH}"])
+            "-p", "output_limit_n:=100.0", "-p", f"history_depth:={DEPTH}",
+            # compared with the offline law, which has no plausibility range: readings of
+            # this run go beyond the default +-1 mm
+            "-p", "osem_range_m:=1.0"])
         # the probe must hear the damping node before the run starts (no lost drives)
         assert h.spin_until(lambda: h.nodes[0].count_publishers(f"{NS}/drive") > 0, 60), \
             procs.output("damping")

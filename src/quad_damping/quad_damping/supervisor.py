@@ -16,6 +16,11 @@ Modelled on the automation that runs LIGO's suspensions. States:
     has stayed clear (rms below ``clear_fraction * trip_rms_m`` and saturation below
     ``clear_fraction * trip_saturation_fraction``) for ``trip_holdoff_s``.
 
+Liveness: the node reports a stream (``osem`` or ``drive``) that has stopped with
+:meth:`Supervisor.note_silence`; in DAMPING or DAMPED that trips (reason
+``osem_silent`` / ``drive_silent``: a dead simulator, DAQ or damping node), and TRIPPED
+does not clear while any stream is silent (:meth:`Supervisor.note_alive` ends it).
+
 The saturation half of the watchdog is held off for ``saturation_grace_s`` after damping
 is engaged (SAFE or TRIPPED -> DAMPING or DAMPED): a suspension that rang undamped while
 TRIPPED saturates the drive legitimately while the ramped-in law takes its energy out,
@@ -235,6 +240,7 @@ class Supervisor:
         self._transitions = []
         self._disturbances = []
         self._pending_request = None
+        self.silent = set()                 # streams reported silent (note_silence)
         self._sum = np.zeros(n)
         self._sumsq = np.zeros(n)
         self._count = 0
@@ -277,6 +283,35 @@ class Supervisor:
         if state == "TRIPPED":
             raise ValueError("TRIPPED cannot be requested; only the watchdog trips")
         self._pending_request = state
+
+    def note_silence(self, stream, age_s):
+        """A stream has stopped: trip if damping (the loop is open or blind).
+
+        Parameters
+        ----------
+        stream : str
+            ``'osem'`` or ``'drive'``.
+        age_s : float
+            How long it has been silent [s] (recorded with the trip).
+
+        Returns
+        -------
+        list of Transition
+            The trip, if the state was DAMPING or DAMPED (at the last sample's time).
+        """
+        out = []
+        self.silent.add(str(stream))
+        if self.state in ("DAMPING", "DAMPED"):
+            t = self._t if self._t is not None else 0.0
+            reason = f"{stream}_silent"
+            self._trips.append({"t": t, "reason": reason, "channel": None,
+                                "value": float(age_s)})
+            self._goto(t, "TRIPPED", reason, out)
+        return out
+
+    def note_alive(self, stream):
+        """A stream reported silent has resumed (TRIPPED may clear again)."""
+        self.silent.discard(str(stream))
 
     def note_event(self, event):
         """Take a JSON event of the ``events`` topic (dict) into the metrics.
@@ -444,7 +479,7 @@ class Supervisor:
             # clear on the settling average: the watchdog's short one follows the envelope
             # of a ringing low mode and would flicker across the threshold
             clear = bool(np.all(rms < c.clear_fraction * c.trip_rms_m)) and \
-                self._sat < c.clear_fraction * c.trip_saturation_fraction
+                self._sat < c.clear_fraction * c.trip_saturation_fraction and not self.silent
             if not clear:
                 self._clear_since = None
             elif self._clear_since is None:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -69,8 +70,11 @@ class FakeSwitcher:
 
 class Rig:
     def __init__(self, h, **params):
+        # readings of order 0.1 and stamps sent faster than their rate: the plausibility
+        # range and the stamp window are opened (their own tests close them)
         base = dict(sample_rate_hz=FS, control_law="simple", ramp_time_s=0.0,
-                    output_limit_n=1.0, stale_timeout_s=0.3)
+                    output_limit_n=1.0, stale_timeout_s=0.3, osem_range_m=1.0,
+                    stamp_window_s=86400.0)
         base.update(params)
         self.h = h
         self.sw = FakeSwitcher()
@@ -162,7 +166,9 @@ def test_wrench_decimation_thins_only_the_wrench():
         np.testing.assert_allclose(qm.wrench_to_array(rig.wrenches[-1]),
                                    -LAW_GAIN["simple"] * ys[-1])
     with RosHarness() as h:
-        with pytest.raises(ValueError, match="wrench_decimation"):
+        # refused by the descriptor's range (rclpy's InvalidParameterValueException),
+        # naming the parameter
+        with pytest.raises((ValueError, InvalidParameterValueException), match="wrench_decimation"):
             DampingNode(switcher=FakeSwitcher(), context=h.context,
                         parameter_overrides=[Parameter("wrench_decimation", value=0)])
 
@@ -193,7 +199,7 @@ def test_bad_input_never_crashes_nor_yields_bad_drives():
         rig.send(values=[0.01] * 5)                                   # wrong length
         rig.send(good, names=["F1", "F2", "F3", "LF", "RT", "XX"])    # unknown name
         rig.send(good, names=OSEM_NAMES[:5], values=[0.01] * 5)       # missing name
-        rig.send(np.full(6, 10.0))                                    # saturating
+        rig.send(np.full(6, 0.9))                                     # saturating
         rig.send(good, stamp_k=2)                                     # out of order
         rig.send(good, stamp_k=6)                                     # duplicate stamp
         rig.wait_drives(7)
@@ -248,7 +254,7 @@ def test_stale_input_ramps_drives_to_zero_and_says_why():
     ("ramp_time_s", math.inf, "ramp_time_s"),
     ("gain.P", math.nan, "gain.P"),
     ("gain.L", -2.0, "gain.L"),
-    ("gain.L", 1e308, "gain.L must be a number in [0, 100]"),   # used to overflow the bank
+    ("gain.L", 1e308, "gain.L out of range"),    # used to overflow the bank; the descriptor's range
     ("output_limit_n", 0.0, "output_limit_n"),
     ("stale_timeout_s", -0.1, "stale_timeout_s"),
     ("gain_state", "turbo", "unknown gain_state"),
@@ -295,3 +301,164 @@ def test_switches_ramp_and_publish_events():
         ev = [json.loads(m.data) for m in rig.events]
         assert [e["type"] for e in ev] == ["law_switch", "gain_state", "damping_enabled"]
         assert ev[0]["from"] == "simple" and ev[0]["to"] == "modal"
+
+
+# --------------------------------------------------- issue 14: stamps, range, liveness
+def _send_stamp(rig, sec, nanosec=0, y=None):
+    msg = JointState()
+    msg.name = list(OSEM_NAMES)
+    msg.position = [0.0] * 6 if y is None else list(map(float, y))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(sec), int(nanosec)
+    rig.pub.publish(msg)
+
+
+def _answered(rig):
+    return {qm.stamp_to_ns(m.header.stamp) for m in rig.drives}
+
+
+@pytest.mark.parametrize("first", [False, True])
+@pytest.mark.parametrize("sec", [2**31 - 1, -1, 86400])
+def test_wild_stamps_neither_kill_the_node_nor_silence_it(sec, first):
+    # The issue's cases: a stamp at the last second a ROS time holds (the node used to die
+    # extrapolating it), a negative one as the first sample (died at once), one a day
+    # ahead (no later sample was answered again). As the first sample, a wild stamp that
+    # a ROS time can hold is all the node has to judge by: it answers it, drops the true
+    # stream as out of step, goes stale and takes the stream up again.
+    with RosHarness() as h:
+        rig = Rig(h, stamp_window_s=10.0, osem_range_m=1e-3, stale_timeout_s=0.3)
+        if not first:
+            for _ in range(50):
+                rig.send(np.zeros(6))
+            rig.wait_drives(50)
+        _send_stamp(rig, sec)
+        k0 = rig.k
+        for _ in range(200):
+            rig.send(np.zeros(6))
+        want = {round(k * 1e9 / FS) for k in range(k0, k0 + 200)}
+        c = rig.node.guard.counts
+        if first and sec >= 0:
+            # the true stream is out of step with the wild first stamp: dropped, until the
+            # stale timeout has made the node forget that stamp; the next stream is answered
+            assert h.spin_until(lambda: c["stamp_window"] == 200, 5.0)
+            assert h.spin_until(lambda: rig.node.guard.stale, 5.0)
+            k1 = rig.k
+            for _ in range(200):
+                rig.send(np.zeros(6))
+            want = {round(k * 1e9 / FS) for k in range(k1, k1 + 200)}
+        assert h.spin_until(lambda: want <= _answered(rig), 10.0), \
+            f"{len(want - _answered(rig))} of {len(want)} samples unanswered"
+        assert c["bad_stamp"] == (sec < 0) and c["stamp_window"] == \
+            (200 if first and sec >= 0 else int(sec >= 0))
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: rig.diags and any(
+            "stamp" in d.status[0].message or "stale" in d.status[0].message
+            for d in rig.diags), 3.0)
+
+
+def test_a_wild_reading_is_held_and_does_not_hold_the_drive_at_its_limit():
+    # One 1e30 reading in a stream held the drive at the limit for 22 s (F1 only: 16 s).
+    with RosHarness() as h:
+        rig = Rig(h, osem_range_m=1e-3, output_limit_n=0.05)
+        good = np.full(6, 1e-4)
+        for k in range(10):
+            y = good.copy()
+            if k == 5:
+                y[0] = 1e30
+            rig.send(y)
+        rig.wait_drives(10)
+        U = rig.drive_array()
+        np.testing.assert_allclose(U, -LAW_GAIN["simple"] * np.tile(good, (10, 1)))
+        assert rig.node.guard.counts["implausible_input"] == 1
+        assert rig.node.guard.counts["saturated"] == 0
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any("osem_range_m" in d.status[0].message and "F1" in
+                                        d.status[0].message for d in rig.diags), 3.0)
+
+
+def test_a_burst_and_a_gap_are_counted_on_diagnostics():
+    with RosHarness() as h:
+        rig = Rig(h)
+        rig.send(np.zeros(6))
+        rig.send(np.zeros(6), stamp_k=10)       # samples 1..9 missing
+        rig.wait_drives(2)
+        assert rig.node.guard.counts["input_gap"] == 9
+        # then a burst of 400 samples stamped at 20 kHz: one taken per half period
+        # (every 40th burst sample, 0.512 periods apart: no gap counted), 390 dropped
+        t0_ns = round(10 * 1e9 / FS)
+        for j in range(1, 401):
+            ns = t0_ns + round(j * 1e9 / 20000.0)
+            _send_stamp(rig, ns // 10**9, ns % 10**9, np.zeros(6))
+        assert h.spin_until(lambda: rig.node.guard.counts["off_rate"] +
+                            len(rig.drives) >= 402, 10.0)
+        assert len(rig.drives) == 12 and rig.node.guard.counts["off_rate"] == 390
+        assert rig.node.guard.counts["input_gap"] == 9
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any(
+            {(kv.key, kv.value) for kv in d.status[0].values} >=
+            {("off_rate", "390"), ("input_gap", "9")} for d in rig.diags), 3.0)
+
+
+def test_a_stopped_node_clock_is_noticed_on_the_wall_clock():
+    # use_sim_time with no /clock: the node clock stands still, as in a lockstep run whose
+    # simulator died. The drive must still ramp to zero, after stale_wall_timeout_s.
+    with RosHarness() as h:
+        rig = Rig(h, use_sim_time=True, stale_wall_timeout_s=0.5, ramp_time_s=0.0,
+                  disable_ramp_time_s=0.0)
+        rig.send(np.full(6, 0.1))
+        rig.wait_drives(1)
+        assert h.spin_until(lambda: rig.node.guard.stale, 5.0)
+        assert rig.node.guard.stale_cause == "wall clock"
+        assert h.spin_until(lambda: np.all(rig.drive_array()[-1] == 0.0), 3.0)
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any("wall" in d.status[0].message for d in rig.diags), 3.0)
+
+
+def test_an_exception_in_the_law_zeroes_the_drive_and_the_node_lives_on():
+    with RosHarness() as h:
+        rig = Rig(h)
+        real = rig.sw.step
+        calls = {"n": 0}
+
+        def flaky(y):
+            calls["n"] += 1
+            if calls["n"] == 3:
+                raise ZeroDivisionError("a law's bug")
+            return real(y)
+        rig.sw.step = flaky
+        for _ in range(6):
+            rig.send(np.full(6, 0.1))
+        rig.wait_drives(6)
+        U = rig.drive_array()
+        np.testing.assert_array_equal(U[2], 0.0)
+        np.testing.assert_allclose(U[3], -LAW_GAIN["simple"] * 0.1)
+        assert rig.node.guard.counts["controller_error"] == 1
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any(d.status[0].level == b"\x02" and
+                                        "ZeroDivisionError" in d.status[0].message
+                                        for d in rig.diags), 3.0)
+
+
+def test_best_effort_osem_is_answered_when_the_node_subscribes_best_effort():
+    from rclpy.qos import qos_profile_sensor_data
+    with RosHarness() as h:
+        rig = Rig(h, osem_reliability="best_effort")
+        pub = rig.io.create_publisher(JointState, "osem", qos_profile_sensor_data)
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0, 10)
+        rig.pub = pub
+        for _ in range(100):
+            rig.send(np.zeros(6))
+            h.spin_for(0.002)
+        assert h.spin_until(lambda: len(rig.drives) >= 99, 10.0), len(rig.drives)
+
+
+def test_stamped_messages_carry_the_stage_frame_and_diagnostics_the_full_name():
+    with RosHarness() as h:
+        rig = Rig(h)
+        rig.send(np.zeros(6))
+        rig.wait_drives(1)
+        assert rig.drives[0].header.frame_id == "quad/M0"
+        assert h.spin_until(lambda: rig.wrenches, 3.0)
+        assert rig.wrenches[0].header.frame_id == "quad/M0"
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any(d.status[0].name == "/quad/damping" and
+                                        d.status[0].hardware_id == "/quad" for d in rig.diags), 3)

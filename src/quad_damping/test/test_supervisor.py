@@ -316,3 +316,32 @@ def test_block_aligner_drops_duplicate_and_old_drives():
     blocks = a.pop_ready()
     assert [b[2].tolist() for b in blocks] == [[0.0, 0.01], [0.02, 0.03]]
     assert a.drives_out_of_order == 2
+
+
+def test_a_silent_stream_trips_and_holds_the_trip_until_it_resumes():
+    c = cfg()
+    sup = Supervisor(c)
+    t = times(0, 10)
+    assert [tr.to_state for tr in feed(sup, t, np.zeros((t.size, 6)))][:2] == \
+        ["DAMPING", "DAMPED"]
+    (tr,) = sup.note_silence("drive", 2.5)
+    assert (tr.to_state, tr.reason, tr.t) == ("TRIPPED", "drive_silent", t[-1])
+    assert sup.metrics()["trips"][-1] == {"t": t[-1], "reason": "drive_silent",
+                                          "channel": None, "value": 2.5}
+    assert sup.note_silence("osem", 3.0) == []         # already tripped: one trip
+    # quiet data, but the drive is still silent: no recovery, however long
+    t2 = times(10, 30)
+    assert feed(sup, t2, np.zeros((t2.size, 6))) == []
+    sup.note_alive("drive")
+    sup.note_alive("osem")
+    t3 = times(30, 40)
+    seq = [tr.to_state for tr in feed(sup, t3, np.zeros((t3.size, 6)))]
+    assert seq[0] == "DAMPING"
+
+
+def test_silence_in_safe_does_not_trip():
+    sup = Supervisor(cfg(engage_after_s=math.inf))
+    t = times(0, 2)
+    feed(sup, t, np.zeros((t.size, 6)))
+    assert sup.state == "SAFE" and sup.note_silence("osem", 5.0) == []
+    assert sup.silent == {"osem"}

@@ -40,7 +40,10 @@ def _core_settings():
 def make_rig(h, tmp_path, **over):
     params = dict(_core_settings(), fs=FS, band_hz=[0.1, 10.0], rms_time_s=0.5, settle_rms_m=1e-6,
                   settle_hold_s=1.0, trip_rms_m=1e-4, trip_holdoff_s=1.0, engage_after_s=0.5,
-                  evaluate_period_s=0.125, summary_path=str(tmp_path / "summary.json"))
+                  evaluate_period_s=0.125, summary_path=str(tmp_path / "summary.json"),
+                  # the synthetic streams come in bursts with pauses between: liveness has
+                  # its own test
+                  silence_timeout_s=1e3, silence_timeout_sim_s=1e3)
     params.update(over)
     sup = h.add(SupervisorNode(context=h.context, namespace="/quad", parameter_overrides=[
         Parameter(k, value=v) for k, v in params.items()]))
@@ -146,3 +149,46 @@ def test_bad_configuration_refuses_to_start(tmp_path):
         with pytest.raises(ValueError, match="below trip_rms_m"):
             SupervisorNode(context=h.context, parameter_overrides=[
                 Parameter("settle_rms_m", value=1.0), Parameter("trip_rms_m", value=0.5)])
+
+
+@pytest.mark.parametrize("clock", ["node", "wall"])
+def test_a_stream_that_stops_trips_and_reports_error(tmp_path, clock):
+    # The rows: a killed damping node (drive stops, osem flows) or simulator
+    # (osem stops) left the supervisor DAMPED and OK. On wall time (realtime) and on
+    # simulated time (lockstep, whose node clock stops with the simulator; no /clock here).
+    from diagnostic_msgs.msg import DiagnosticArray
+    over = (dict(silence_timeout_s=0.5) if clock == "node" else
+            dict(silence_timeout_sim_s=0.5, use_sim_time=True))
+    with RosHarness() as h:
+        sup, damp, sets, pub, ev_pub, _, states, _ = make_rig(h, tmp_path, **over)
+        diags, events = [], []
+        io = h.node("probe", namespace="/quad")
+        io.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 50)
+        io.create_subscription(String, "events", events.append, event_qos())
+        t = np.arange(int(1.0 * FS)) / FS
+        send_block(h, pub, 0.0, np.zeros((t.size, 6)))
+        assert h.spin_until(lambda: states[-1:] == ["DAMPING"], 5), states
+        assert h.spin_until(lambda: states[-1:] == ["TRIPPED"], 5), states
+        trip = sup.sup.metrics()["trips"][-1]
+        assert trip["reason"] == "osem_silent" and trip["value"] >= 0.5
+        assert h.spin_until(lambda: any(
+            st.level == b"\x02" and "osem" in st.message and st.name == "/quad/supervisor"
+            for d in diags for st in d.status), 3)
+        assert h.spin_until(lambda: any(json.loads(m.data).get("type") == "stream_silent"
+                                        for m in events), 3)
+        # data again: the stream is alive, the trip may clear (the watchdog decides)
+        send_block(h, pub, 1.0, np.zeros((int(3 * FS), 6)))
+        assert "osem" not in sup.sup.silent
+
+
+def test_streams_that_end_with_the_run_are_no_fault(tmp_path):
+    with RosHarness() as h:
+        sup, damp, sets, pub, ev_pub, _, states, _ = make_rig(h, tmp_path,
+                                                              silence_timeout_s=0.3)
+        t = np.arange(int(1.0 * FS)) / FS
+        send_block(h, pub, 0.0, np.zeros((t.size, 6)))
+        assert h.spin_until(lambda: states[-1:] == ["DAMPING"], 5), states
+        ev_pub.publish(qm.json_to_string({"type": "run_complete", "t": 1.0}))
+        assert h.spin_until(lambda: sup.run_over, 3)
+        h.spin_for(1.0)
+        assert states[-1] == "DAMPING" and not sup.sup.silent

@@ -8,7 +8,7 @@ y, yaw about z); the six top-mass OSEMs ``F1, F2, F3`` (face), ``LF, RT`` (top) 
 
 __all__ = [
     "DOFS", "QUAD_STAGES", "OSEM_NAMES", "SUSPOINT_PREFIX", "euler_channels",
-    "suspoint_channels", "TOPICS", "DEFAULT_NAMESPACE",
+    "suspoint_channels", "TOPICS", "DEFAULT_NAMESPACE", "frame_id",
 ]
 
 #: Euler degrees of freedom in the suite's fixed order (x, y, z, roll, pitch, yaw).
@@ -59,3 +59,19 @@ def euler_channels(stages=QUAD_STAGES):
 def suspoint_channels():
     """Names of the six suspension-point displacement inputs, ``['SP.L', ..., 'SP.Y']``."""
     return [f"{SUSPOINT_PREFIX}.{d}" for d in DOFS]
+
+
+def frame_id(namespace, stage="M0"):
+    """``header.frame_id`` of a stage's stamped messages: ``<namespace>/<stage>`` without
+    the leading slash (tf2 frame names have none), e.g. ``'h1/etmx/M0'``; ``'M0'`` in the
+    root namespace.
+
+    Parameters
+    ----------
+    namespace : str
+        The node's namespace (``/quad``, ``/h1/etmx``, ``/``).
+    stage : str
+        Stage name (``M0`` for the OSEMs, the coils and the top-mass wrench).
+    """
+    ns = str(namespace).strip("/")
+    return f"{ns}/{stage}" if ns else str(stage)

@@ -17,8 +17,10 @@ single-process bring-up) can run nodes in their own context and ROS domain.
 """
 
 import os
+import re
 import signal
 import sys
+import textwrap
 import threading
 import time
 
@@ -31,6 +33,7 @@ __all__ = [
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
     "publish_status", "raw_publish", "steady_clock", "flush_publishers",
+    "node_usage", "attribute_docs", "user_arguments", "check_command_line",
 ]
 
 def publish_status(node, publisher, status):
@@ -406,7 +409,171 @@ def add_runtime_arguments(parser):
     return parser
 
 
-def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout_s=0.05):
+def _ros_type(value):
+    """ROS parameter type name of a declared default (``list`` = an empty string array)."""
+    if value is list:
+        return "string_array"
+    if isinstance(value, (list, tuple)):
+        return (_ros_type(value[0]) if value else "string") + "_array"
+    return {bool: "bool", int: "integer", float: "double", str: "string"}.get(
+        type(value), type(value).__name__)
+
+
+def _ros_value(value):
+    """A default as it would be written after ``-p name:=`` (YAML)."""
+    if value is list:
+        return "[]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_ros_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def _plain(text):
+    """Docstring text on one line, its reST markup (:class:`x`, ``x``) as plain names."""
+    text = re.sub(r":\w+:`([^`]*)`", r"\1", " ".join((text or "").split()))
+    return text.replace("``", "")
+
+
+def node_usage(prog, summary, sections, width=88):
+    """The ``--help`` text of a node's console script: usage, summary, its parameters.
+
+    Uses no rclpy: the text is printed before ROS is initialised.
+
+    Parameters
+    ----------
+    prog : str
+        Console script name (``quad-sim``).
+    summary : str
+        What the node does; a module docstring is cut to its first paragraph.
+    sections : sequence of (str, dict)
+        ``(title, {name: (default, description)})`` in the order to list them; a
+        default of ``list`` is an empty string array.
+    width : int
+        Line width of the wrapped descriptions.
+
+    Returns
+    -------
+    str
+    """
+    first = _plain((summary or "").strip().split("\n\n")[0])
+    lines = [f"usage: {prog} [-h] [--ros-args ROS_ARGUMENTS...]", ""]
+    lines += textwrap.wrap(first, width) + [""]
+    lines += textwrap.wrap(
+        "Everything after --ros-args goes to ROS: a namespace or node name "
+        "(-r __ns:=/h1/etmx, -r __node:=NAME), parameters (-p NAME:=VALUE) and "
+        "parameter files (--params-file FILE, e.g. config/suite_params.yaml, where the "
+        "defaults below come from). A double parameter takes a number with a point "
+        "(10.0, not 10).", width)
+    lines += ["", "options:", "  -h, --help  show this help and exit (starts nothing)"]
+    indent = " " * 6
+    for title, params in sections:
+        lines += [""] + textwrap.wrap(f"{title}:", width, subsequent_indent="  ")
+        for name, (default, text) in params.items():
+            lines.append(f"  {name} ({_ros_type(default)}, default {_ros_value(default)})")
+            lines += textwrap.wrap(_plain(text), width, initial_indent=indent,
+                                   subsequent_indent=indent)
+    return "\n".join(lines) + "\n"
+
+
+def attribute_docs(cls):
+    """``{name: description}`` of the ``Attributes`` section of a NumPy-style docstring.
+
+    Lets a node's ``--help`` describe settings that are documented on the class they
+    configure (the supervisor's ``SupervisorConfig``) without a second copy of the text.
+
+    Parameters
+    ----------
+    cls : type or object
+        Anything with a ``__doc__``.
+
+    Returns
+    -------
+    dict
+        One entry per ``name : type`` line, the description joined into one line;
+        empty when there is no such section.
+    """
+    out, name, in_section = {}, None, False
+    lines = textwrap.dedent("\n".join((cls.__doc__ or "").splitlines()[1:])).splitlines()
+    for i, line in enumerate(lines):
+        underlined = i + 1 < len(lines) and lines[i + 1].strip().startswith("---")
+        if line.strip() == "Attributes" and underlined:
+            in_section = True
+            continue
+        if not in_section or line.strip().startswith("---"):
+            continue
+        if line and not line[0].isspace():
+            if " : " not in line and line.strip():
+                break                   # the next section's title
+            name = line.split(" : ")[0].strip()
+            out[name] = ""
+        elif name is not None and line.strip():
+            out[name] = (out[name] + " " + line.strip()).strip()
+    return out
+
+
+def user_arguments(args):
+    """The arguments of ``args`` (a ``sys.argv``) that are not ROS's.
+
+    ROS's are those from ``--ros-args`` to the next ``--`` or to the end (rcl's rule, so
+    ``quad-sim --ros-args -p a:=1 -- --help`` asks for help and ``quad-sim --ros-args
+    -h`` does not); ``args[0]``, the program, is left out.
+
+    Parameters
+    ----------
+    args : sequence of str
+
+    Returns
+    -------
+    list of str
+    """
+    out, in_ros = [], False
+    for a in list(args)[1:]:
+        if a == "--ros-args":
+            in_ros = True
+        elif in_ros and a == "--":
+            in_ros = False
+        elif not in_ros:
+            out.append(a)
+    return out
+
+
+def check_command_line(args, usage, prog=None):
+    """Answer ``-h`` / ``--help`` and refuse unknown arguments, before ROS starts.
+
+    Parameters
+    ----------
+    args : sequence of str
+        The command line (``sys.argv``).
+    usage : str or callable
+        The help text, or a function returning it (built only when asked for).
+    prog : str, optional
+        Name in the error message; the basename of ``args[0]`` if omitted.
+
+    Returns
+    -------
+    int or None
+        None to go on; 0 after printing the help to stdout; 2 after a one-line error on
+        stderr for arguments that are neither ours nor after ``--ros-args``.
+    """
+    extra = user_arguments(args)
+    if any(a in ("-h", "--help") for a in extra):
+        sys.stdout.write(usage() if callable(usage) else usage)
+        sys.stdout.flush()
+        return 0
+    if extra:
+        prog = prog or os.path.basename(str(args[0]) if args else "node")
+        print(f"{prog}: error: unrecognized argument(s) {' '.join(extra)} (ROS arguments go "
+              "after --ros-args; --help lists the parameters)", file=sys.stderr)
+        return 2
+    return None
+
+
+def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout_s=0.05,
+                   usage=None, prog=None):
     """The body of every node's ``main``: init, build nodes, spin, stop cleanly.
 
     Parameters
@@ -420,11 +587,20 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
     executor_kind : {'events', 'single'}
     spin_timeout_s : float
         Longest single ``spin_once`` wait [s].
+    usage : str or callable, optional
+        The help text (:func:`node_usage`), or a function returning it. When given,
+        the command line may hold nothing but ``-h`` / ``--help`` outside ``--ros-args``
+        (:func:`check_command_line`): help exits 0 and anything else exits 2, both
+        before rclpy is initialised. Omit it when the caller parses its own arguments
+        (``quad-record``, ``quad-replay``).
+    prog : str, optional
+        Program name of the error message (default: the basename of ``args[0]``).
 
     Returns
     -------
     int
-        Process exit code: 0 on a requested stop, 1 if the nodes failed to start.
+        Process exit code: 0 on a requested stop (or after ``--help``), 1 if the nodes
+        failed to start, 2 for an unknown argument or ROS arguments rcl refuses.
 
     Notes
     -----
@@ -433,9 +609,20 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
     """
     if args is None:
         args = sys.argv
+    if usage is not None:
+        code = check_command_line(args, usage, prog)
+        if code is not None:
+            return code
     stop = StopFlag()
     install_signal_handlers(stop)
-    context = init_context(args=args)
+    try:
+        context = init_context(args=args)
+    except RuntimeError as exc:
+        # rcl refused the ROS arguments (UnknownROSArgsError for `--ros-args -h`, RCLError
+        # for `-p a`): a usage error, said in one line rather than a traceback
+        prog = prog or os.path.basename(str(args[0]) if args else "node")
+        print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
     executor = None
     nodes = []
     code = 0

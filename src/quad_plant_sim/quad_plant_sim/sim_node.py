@@ -374,8 +374,18 @@ class SimNode(Node):
 
 
 def main(args=None):
-    """Console entry ``quad-sim``: run one simulator node (``--ros-args`` for parameters)."""
-    return run_nodes_main(lambda ctx: SimNode(context=ctx), args=args)
+    """Console entry ``quad-sim``: run one simulator node (``--ros-args`` for parameters).
+
+    ``-h`` / ``--help`` lists the parameters and exits 0 before ROS is initialised.
+    """
+    from quad_msgs_tools.node_runtime import node_usage
+
+    def usage():        # built only when --help asks for it
+        return node_usage("quad-sim", __doc__, [
+            ("read-only parameters", _READ_ONLY),
+            ("runtime parameters (settable while running)", _RUNTIME)])
+    return run_nodes_main(lambda ctx: SimNode(context=ctx), args=args, usage=usage,
+                          prog="quad-sim")
 
 
 if __name__ == "__main__":

@@ -19,11 +19,26 @@ changed; applied in the post-set callback):
 ``output_limit_n``           coil force limit [N], > 0
 ``gain.L`` ... ``gain.Y``    per-DOF gain multipliers (finite, >= 0)
 ``stale_timeout_s``          no ``osem`` for this long: drives ramp to zero [s], > 0
+``stale_wall_timeout_s``     the same on the wall clock (a dead lockstep simulator stops
+                             the node clock), read-only [s]
+``stamp_window_s``           osem stamps out of step with the node clock by more are
+                             dropped, read-only [s]
+``osem_range_m``             readings beyond +-range are implausible: held at the last
+                             good value, read-only [m]
+``osem_reliability``         osem subscription: reliable | best_effort, read-only
+``drive_reliability``        drive/wrench publishers: reliable | best_effort, read-only
 ``sample_rate_hz``           read-only [Hz]
 ``law_schedule``             scheduled switches ``'T:LAW,...'``, applied at the first
-                             sample stamped at or after T, read-only
+                             sample stamped at or after T (seconds after the first
+                             answered sample's stamp), read-only
 ``gain_states_file`` ...     design files, read-only
 ============================ ========================================================
+
+Every numeric parameter's descriptor carries its range (``parameters.DAMPING_RANGES``).
+No input kills the node: every problem with a sample (stamp, order, rate, gaps, values)
+is handled by the guard, counted and reported on ``/diagnostics`` (docs/nodes.md, fault
+table); an exception inside the law is caught, the drive zeroed, the law reset and the
+error logged and counted (``controller_error``).
 
 The control law itself lives in :mod:`quad_damping.control` (registry, law stack,
 switcher); the input/output guard in :mod:`quad_damping.control.drive_guard`. This
@@ -32,28 +47,32 @@ module only converts messages and parameters.
 
 import math
 import time
+import traceback
 from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
-from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS
+from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS, frame_id
 from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
                                           sample_qos, steady_clock)
 
-from quad_damping.control.drive_guard import DriveGuard, GuardIssue
+from quad_damping.control.drive_guard import STAMP_LIMIT_S, DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher
-from quad_damping.nodes.parameters import (DAMPING_DEFAULTS, DAMPING_GAINS, DAMPING_READ_ONLY,
-                                           DAMPING_RUNTIME, DAMPING_SAFETY, parse_law_schedule)
+from quad_damping.nodes.parameters import (DAMPING_CHOICES, DAMPING_DEFAULTS, DAMPING_GAINS,
+                                           DAMPING_RANGES, DAMPING_READ_ONLY, DAMPING_RUNTIME,
+                                           DAMPING_SAFETY, parse_law_schedule)
 
 __all__ = ["DampingNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
@@ -66,6 +85,28 @@ SAFETY_PARAMETERS = DAMPING_SAFETY
 
 def _finite(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _descriptor(name, text, read_only):
+    """The parameter's descriptor: description, read-only flag, range (DAMPING_RANGES)."""
+    d = ParameterDescriptor(description=text, read_only=read_only)
+    lo_hi = DAMPING_RANGES.get(name)
+    if lo_hi is not None:
+        lo, hi = lo_hi
+        if isinstance(lo, int) and not isinstance(lo, bool) and isinstance(hi, int):
+            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                         to_value=float(hi), step=0.0)]
+    if name in DAMPING_CHOICES:
+        d.additional_constraints = "one of " + ", ".join(DAMPING_CHOICES[name])
+    return d
+
+
+def _with_reliability(qos, name):
+    qos.reliability = (ReliabilityPolicy.BEST_EFFORT if name == "best_effort"
+                       else ReliabilityPolicy.RELIABLE)
+    return qos
 
 
 class DampingNode(Node):
@@ -87,11 +128,13 @@ class DampingNode(Node):
     def __init__(self, switcher=None, node_name="damping", **kwargs):
         super().__init__(node_name, **kwargs)
         for name, text in _READ_ONLY.items():
-            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
-                description=text, read_only=True))
+            self.declare_parameter(name, DEFAULTS[name], _descriptor(name, text, True))
         for name, text in {**_RUNTIME, **_GAINS}.items():
-            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(description=text))
+            self.declare_parameter(name, DEFAULTS[name], _descriptor(name, text, False))
         p = {n: self.get_parameter(n).value for n in {**_READ_ONLY, **_RUNTIME, **_GAINS}}
+        for name, choices in DAMPING_CHOICES.items():
+            if p[name] not in choices:
+                raise ValueError(f"{name} must be one of {choices}, got {p[name]!r}")
         self.fs = float(p["sample_rate_hz"])
         if not (_finite(self.fs) and self.fs > 0):
             raise ValueError(f"sample_rate_hz must be a finite number > 0, got {self.fs!r}")
@@ -109,7 +152,10 @@ class DampingNode(Node):
             raise ValueError(reason)
         self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=p["output_limit_n"],
                                 stale_timeout_s=p["stale_timeout_s"],
-                                ramp_time_s=p["ramp_time_s"])
+                                ramp_time_s=p["ramp_time_s"], sample_rate_hz=self.fs,
+                                stamp_window_s=p["stamp_window_s"],
+                                osem_range_m=p["osem_range_m"],
+                                wall_timeout_s=p["stale_wall_timeout_s"])
         self.switcher.switch(self._request, ramp_time_s=0.0)
         self.switcher.reset()
         for _, law in self._schedule:
@@ -122,9 +168,9 @@ class DampingNode(Node):
 
         if p["history_depth"] < 1:
             raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
-        qos = sample_qos(int(p["history_depth"]))
-        self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos)
-        self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos)
+        qos_out = _with_reliability(sample_qos(int(p["history_depth"])), p["drive_reliability"])
+        self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos_out)
+        self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos_out)
                            if p["publish_wrench"] else None)
         # per-sample bytes go straight to the handles (node_runtime.raw_publish)
         self._send_drive = raw_publish(self.pub_drive)
@@ -133,15 +179,19 @@ class DampingNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         # raw: the osem CDR bytes are read at fixed offsets (qm.JointStateReader); a
         # message of another layout falls back to rclpy's decoding, with the same result
-        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos,
-                                                 raw=True)
+        qos_in = _with_reliability(sample_qos(int(p["history_depth"])), p["osem_reliability"])
+        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem,
+                                                 qos_in, raw=True)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
         # drive and wrench go out as refilled CDR templates (qm.SampleWriter)
         self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position")
-        self._drive_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "effort")
-        self._wrench_writer = qm.SampleWriter.wrench()
+        frame = frame_id(self.get_namespace())
+        self._drive_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "effort", frame_id=frame)
+        self._wrench_writer = qm.SampleWriter.wrench(frame_id=frame)
+        self._t_first_ns = None           # stamp of the first answered sample [ns]
+        self._logged = set()              # kinds of internal errors logged (once each)
         self._zeros = np.zeros(6)
         self._clock = self.get_clock()
         self.samples = 0
@@ -161,13 +211,16 @@ class DampingNode(Node):
     # ------------------------------------------------------------- parameters
     def _run_schedule(self, ns):
         """Apply the scheduled switches due at the sample stamped ``ns`` (before it is
-        stepped), through the node's own parameter path: validated, evented, visible."""
+        stepped), through the node's own parameter path: validated, evented, visible.
+        Schedule times count from the first answered sample's stamp (0 in lockstep)."""
         self.last_stamp_ns = ns
-        while self._schedule and ns >= self._schedule[0][0]:
+        t0 = self._t_first_ns or 0
+        while self._schedule and ns - t0 >= self._schedule[0][0]:
             t_ns, law = self._schedule.pop(0)
             res = self.set_parameters([Parameter("control_law", value=law)])[0]
-            self._event({"type": "scheduled_switch", "t": ns / 1e9, "t_planned": t_ns / 1e9,
-                         "law": law, "ok": bool(res.successful), "reason": res.reason})
+            self._event({"type": "scheduled_switch", "t": ns / 1e9,
+                         "t_planned": (t0 + t_ns) / 1e9, "law": law,
+                         "ok": bool(res.successful), "reason": res.reason})
             if not res.successful:
                 self.get_logger().error(f"scheduled switch to {law!r} at t={t_ns / 1e9:g} s "
                                         f"refused: {res.reason}")
@@ -248,9 +301,38 @@ class DampingNode(Node):
 
     # ----------------------------------------------------------------- sample
     def _note(self, issues, text=None):
-        # The guard counts; the node keeps the latest reason for the diagnostic.
-        if issues:
-            self.last_issue = (issues[0], text or issues[0])
+        # The guard counts; the node keeps the latest reason for the diagnostic (a
+        # resumption says less than the problem that came with it, so it never replaces it).
+        kinds = [k for k in issues if k != GuardIssue.RESUMED]
+        if kinds:
+            self.last_issue = (kinds[0], text or kinds[0])
+
+    def _issue_text(self, issues, ns, y):
+        """One line saying what was wrong with the sample stamped ``ns``."""
+        t = ns * 1e-9
+        if GuardIssue.BAD_STAMP in issues:
+            return f"osem stamp {t:.9f} s is not a valid ROS time; dropped"
+        if GuardIssue.STAMP_WINDOW in issues:
+            off = self.guard.offset or 0.0
+            return (f"osem stamp {t:.9f} s is {self.guard.last_rx - off - t:+.3f} s out of "
+                    f"step with the node clock (stamp_window_s={self.guard.stamp_window_s}); "
+                    "dropped")
+        if GuardIssue.OUT_OF_ORDER in issues:
+            return (f"osem stamp {t:.9f} s not after the last "
+                    f"{(self.last_stamp_ns or 0) * 1e-9:.9f} s; dropped")
+        if GuardIssue.OFF_RATE in issues:
+            return (f"osem stamp {t:.9f} s less than half a period after the last "
+                    f"(sample_rate_hz={self.fs:g}); dropped")
+        if GuardIssue.NONFINITE in issues:
+            return f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}; held"
+        if GuardIssue.IMPLAUSIBLE in issues:
+            chans = [OSEM_NAMES[i] for i in self.guard.implausible_channels(y)]
+            return (f"osem reading beyond +-{self.guard.osem_range_m:g} m (osem_range_m) on "
+                    f"{chans}; held at the last good value")
+        if GuardIssue.INPUT_GAP in issues:
+            return (f"osem samples missing before {t:.9f} s "
+                    f"({self.guard.counts[GuardIssue.INPUT_GAP]} so far)")
+        return None
 
     def _on_osem(self, raw):
         t0 = time.perf_counter()
@@ -260,54 +342,88 @@ class DampingNode(Node):
             self.guard.counts[GuardIssue.MALFORMED] += 1
             self._note([GuardIssue.MALFORMED], f"osem unreadable: {problem}")
             return
-        text = None if y is not None else f"osem malformed: {problem}"
-        y_used, issues, reset = self.guard.accept(ns * 1e-9, y, now)
+        y_used, issues, reset = self.guard.accept(ns * 1e-9, y, now, time.monotonic())
         if issues:
-            if GuardIssue.NONFINITE in issues:
-                text = f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}"
-            elif GuardIssue.OUT_OF_ORDER in issues:
-                text = (f"osem stamp {ns * 1e-9:.9f} s not after the last "
-                        f"{(self.last_stamp_ns or 0) * 1e-9:.9f} s; dropped")
+            text = f"osem malformed: {problem}" if y is None else \
+                self._issue_text(issues, ns, y)
             self._note(issues, text)
         if y_used is None:
             return
-        if reset:
-            self.switcher.reset()
-        if self._schedule and ns >= self._schedule[0][0]:
-            self._run_schedule(ns)
-        u = self.switcher.step(y_used)
-        u_out, issues, reset = self.guard.output(u, ns * 1e-9)
-        if reset:
+        if self._t_first_ns is None:
+            self._t_first_ns = ns
+        try:
+            if reset:
+                self.switcher.reset()
+            if self._schedule and ns - self._t_first_ns >= self._schedule[0][0]:
+                self._run_schedule(ns)
+            u = self.switcher.step(y_used)
+            euler = self.switcher.euler_output
+        except Exception as exc:  # noqa: BLE001 -- the node must outlive a law's bug
+            u, euler = self._controller_failed(exc)
+            reset = True
+        u_out, issues, out_reset = self.guard.output(u, ns * 1e-9)
+        if out_reset:
             self._note(issues, "controller output non-finite; controller reset")
-            self.switcher.reset()
+            self._reset_law()
         self.last_stamp_ns = ns
         self.samples += 1
-        self._publish(u_out, ns, None if reset else self.switcher.euler_output,
+        self._publish(u_out, ns, None if (reset or out_reset) else euler,
                       self.samples % self._wrench_every == 0)
         self._t_rx.append(time.perf_counter() - t0)
 
+    def _controller_failed(self, exc):
+        """An exception in the law: count, log (once per kind, with the traceback), zero
+        drive; the law is reset so that the next sample starts from a clean state."""
+        self.guard.counts[GuardIssue.CONTROLLER_ERROR] += 1
+        text = f"control law {self._settings['control_law']!r} raised {type(exc).__name__}: {exc}"
+        self._note([GuardIssue.CONTROLLER_ERROR], text + "; drive zeroed, law reset")
+        if type(exc) not in self._logged:
+            self._logged.add(type(exc))
+            self.get_logger().error(text + "\n" + traceback.format_exc())
+        self._reset_law()
+        return self._zeros, None
+
+    def _reset_law(self):
+        try:
+            self.switcher.reset()
+        except Exception as exc:  # noqa: BLE001
+            self.get_logger().error(f"control law reset failed: {exc}")
+
     def _publish(self, u, ns, euler, wrench=True):
         # the drive first: it is what the simulator (or the hardware) waits for
-        self._send_drive(self._drive_writer.encode(ns, u))
-        if wrench and self.pub_wrench is not None:
-            e = self._zeros if euler is None else np.asarray(euler, dtype=float)
-            if e.shape != (6,) or not qm.all_finite(e):
-                e = self._zeros
-            self._send_wrench(self._wrench_writer.encode(ns, e))
+        try:
+            self._send_drive(self._drive_writer.encode(ns, u))
+            if wrench and self.pub_wrench is not None:
+                e = self._zeros if euler is None else np.asarray(euler, dtype=float)
+                if e.shape != (6,) or not qm.all_finite(e):
+                    e = self._zeros
+                self._send_wrench(self._wrench_writer.encode(ns, e))
+        except qm.MessageError as exc:      # a stamp the guard let through cannot be sent
+            self.guard.counts[GuardIssue.BAD_STAMP] += 1
+            self._note([GuardIssue.BAD_STAMP], f"drive not published: {exc}")
 
     def _check_stale(self):
         now = self._clock.now().nanoseconds * 1e-9
         was = self.guard.stale
-        u = self.guard.check_stale(now)
+        u = self.guard.check_stale(now, time.monotonic())
         if u is None:
             return
         if not was:
-            self._note([GuardIssue.STALE], f"no osem for {self.guard.age(now):.3f} s "
-                       f"(stale_timeout_s={self.guard.stale_timeout_s}); ramping drives to zero")
+            self._note([GuardIssue.STALE], self._stale_text(now))
             self.publish_diagnostics()
-        # Stamp on the osem clock, extrapolated: a stale drive answers no sample.
-        ns = int((self.last_stamp_ns or 0) + round(self.guard.age(now) * 1e9))
-        self._publish(u, ns, np.zeros(6))
+        # Stamp on the osem clock, extrapolated (a stale drive answers no sample), inside
+        # what a ROS stamp can hold.
+        ns = int((self.last_stamp_ns or 0) + round(max(self.guard.age(now), 0.0) * 1e9))
+        self._publish(u, min(ns, int(STAMP_LIMIT_S) * 10**9 - 1), np.zeros(6))
+
+    def _stale_text(self, now):
+        g = self.guard
+        if g.stale_cause == "wall clock":
+            return (f"no osem for {g.wall_age(time.monotonic()):.3f} s wall "
+                    f"(stale_wall_timeout_s={g.wall_timeout_s}; the node clock stopped with "
+                    "its source?); ramping drives to zero")
+        return (f"no osem for {g.age(now):.3f} s (stale_timeout_s={g.stale_timeout_s}); "
+                "ramping drives to zero")
 
     # ------------------------------------------------------------ diagnostics
     def publish_diagnostics(self):
@@ -327,15 +443,15 @@ class DampingNode(Node):
         self._prev_counts = dict(counts)
         if self.guard.stale:
             level = "WARN"
-            msg = (f"stale: no osem for {self.guard.age(self.get_clock().now().nanoseconds * 1e-9):.3f} s"
-                   f" > stale_timeout_s={self.guard.stale_timeout_s}; drives ramped to zero")
+            msg = "stale: " + self._stale_text(self.get_clock().now().nanoseconds * 1e-9)
         elif fresh and self.last_issue is not None:
-            # Only problems since the last report make it a warning.
-            level = "WARN"
+            # Only problems since the last report make it a warning; a law that raised
+            # is an error (a bug: the drive was zeroed).
+            level = "ERROR" if GuardIssue.CONTROLLER_ERROR in fresh else "WARN"
             msg = f"{', '.join(sorted(fresh))} since last report; latest: {self.last_issue[1]}"
         else:
             level, msg = "OK", "running" if self.samples else "waiting for osem"
-        status = qm.diagnostic_status(self.get_name(), values, level, msg,
+        status = qm.diagnostic_status(self.get_fully_qualified_name(), values, level, msg,
                                       hardware_id=self.get_namespace())
         publish_status(self, self.pub_diag, status)
 
@@ -345,8 +461,21 @@ class DampingNode(Node):
 
 
 def main(args=None):
-    """Console entry ``quad-damping``: run one damping node (``--ros-args`` for parameters)."""
-    return run_nodes_main(lambda ctx: DampingNode(context=ctx), args=args)
+    """Console entry ``quad-damping``: run one damping node (``--ros-args`` for parameters).
+
+    ``-h`` / ``--help`` lists the parameters and exits 0 before ROS is initialised.
+    """
+    from quad_msgs_tools.node_runtime import node_usage
+    from quad_damping.nodes.parameters import (DAMPING_DEFAULTS as D, DAMPING_GAINS,
+                                               DAMPING_READ_ONLY, DAMPING_RUNTIME)
+
+    def usage():        # built only when --help asks for it
+        return node_usage("quad-damping", __doc__, [
+            ("read-only parameters", {n: (D[n], t) for n, t in DAMPING_READ_ONLY.items()}),
+            ("runtime parameters (settable while running)",
+             {n: (D[n], t) for n, t in {**DAMPING_RUNTIME, **DAMPING_GAINS}.items()})])
+    return run_nodes_main(lambda ctx: DampingNode(context=ctx), args=args, usage=usage,
+                          prog="quad-damping")
 
 
 if __name__ == "__main__":

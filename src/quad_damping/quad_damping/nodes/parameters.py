@@ -8,9 +8,11 @@ from quad_msgs_tools.node_params import shipped_defaults
 from quad_plant_sim.scenario import parse_switch
 
 from quad_damping.control.registry import law_names
+from quad_damping.control.stack import MAX_GAIN_MULTIPLIER
 from quad_damping.supervisor import SupervisorConfig
 
 __all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAFETY",
+           "DAMPING_RANGES", "DAMPING_CHOICES",
            "DAMPING_DEFAULTS", "SUPERVISOR_NODE_PARAMS", "SUPERVISOR_CONFIG_NAMES",
            "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "parse_law_schedule"]
 
@@ -25,9 +27,18 @@ DAMPING_READ_ONLY = {
                       "reader lagging by more loses samples"),
     "wrench_decimation": "publish damping/wrench for every N-th answered sample",
     "diagnostics_period_s": "period of /diagnostics [s] on the steady (wall) clock",
-    "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s, on the osem stamps]: "
-                     "the first answered sample stamped at or after T sets control_law "
-                     "(exact to the sample, lockstep or realtime)"),
+    "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s after the first answered "
+                     "sample's stamp]: the first answered sample stamped at or after it sets "
+                     "control_law (exact to the sample, lockstep or realtime)"),
+    "stale_wall_timeout_s": ("osem silence on the wall (steady) clock after which drives ramp "
+                             "to zero [s] (a dead lockstep simulator stops the node clock)"),
+    "stamp_window_s": ("an osem stamp out of step with the node clock by more than this, "
+                       "against the offset learnt from the stream, is dropped [s]"),
+    "osem_range_m": ("plausibility range of an OSEM reading [m]: |y| beyond it is replaced "
+                     "by the last good reading, like a non-finite one"),
+    "osem_reliability": ("osem subscription QoS: reliable (matches reliable publishers only; "
+                         "lockstep needs it) | best_effort (matches both)"),
+    "drive_reliability": "drive and wrench publishers' QoS: reliable | best_effort",
 }
 DAMPING_RUNTIME = {
     "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
@@ -41,7 +52,28 @@ DAMPING_RUNTIME = {
 }
 DAMPING_GAINS = {f"gain.{d}": f"gain multiplier of the {d} loop" for d in DOFS}
 #: Safety parameters: a params file given to bring-up must set them (no silent default).
-DAMPING_SAFETY = ("output_limit_n", "stale_timeout_s", "disable_ramp_time_s")
+DAMPING_SAFETY = ("output_limit_n", "stale_timeout_s", "disable_ramp_time_s", "osem_range_m")
+#: Ranges of the numeric parameters, [lo, hi] inclusive (the parameter descriptors carry
+#: them, so ``ros2 param describe`` shows them and rclpy refuses a value outside); the
+#: on-set check adds the strict bounds (``> 0``) a range cannot express.
+#: Upper bounds are design choices: far beyond any sensible value, short of absurd ones.
+DAMPING_RANGES = {
+    "sample_rate_hz": (1.0, 65536.0),
+    "history_depth": (1, 1 << 20),
+    "wrench_decimation": (1, 1 << 16),
+    "diagnostics_period_s": (0.01, 3600.0),
+    "stale_wall_timeout_s": (0.01, 3600.0),
+    "stamp_window_s": (0.001, 86400.0),
+    "osem_range_m": (1e-9, 1.0),
+    "ramp_time_s": (0.0, 600.0),
+    "disable_ramp_time_s": (0.0, 60.0),
+    "output_limit_n": (0.0, 100.0),
+    "stale_timeout_s": (0.001, 3600.0),
+    **{f"gain.{d}": (0.0, float(MAX_GAIN_MULTIPLIER)) for d in DOFS},
+}
+#: The string parameters with a fixed set of values.
+DAMPING_CHOICES = {"osem_reliability": ("reliable", "best_effort"),
+                   "drive_reliability": ("reliable", "best_effort")}
 #: Every declared parameter with its default, from config/suite_params.yaml (the one source).
 DAMPING_DEFAULTS = shipped_defaults("damping", [*DAMPING_READ_ONLY, *DAMPING_RUNTIME, *DAMPING_GAINS])
 
@@ -56,6 +88,11 @@ SUPERVISOR_NODE_PARAMS = {
     "summary_path": "JSON metrics summary written at shutdown ('' = none)",
     "history_depth": ("history of the osem, drive and truth subscriptions [samples]: the "
                       "supervisor may lag by that many without losing any"),
+    "silence_timeout_s": ("osem, or drive while osem flows, silent for this long on the wall "
+                          "clock: TRIPPED (if damping) and ERROR [s]"),
+    "silence_timeout_sim_s": ("the same when the node runs on simulated time (use_sim_time, "
+                              "lockstep): a slow lockstep run pauses its streams, and the node "
+                              "clock stops with a dead simulator [s wall]"),
 }
 #: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
 SUPERVISOR_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)

@@ -123,10 +123,22 @@ class SupervisorNode(Node):
         self._inflight = None        # (future, wall time sent, params)
         self._applied = None
         self.transitions = []
+        # liveness: last receive time of each stream on the node and the wall clock
+        for name in ("silence_timeout_s", "silence_timeout_sim_s"):
+            if not (math.isfinite(p[name]) and p[name] > 0):
+                raise ValueError(f"{name} must be a finite number > 0 s, got {p[name]!r}")
+        # Silence is judged on the wall clock: on simulated time the node clock runs
+        # ahead of a lagging subscription (and stops with a dead simulator).
+        sim_time = self.get_parameter("use_sim_time").value
+        self.silence_timeout_s = float(p["silence_timeout_sim_s" if sim_time else
+                                         "silence_timeout_s"])
+        self._last_rx = {"osem": None, "drive": None}
+        self.run_over = False        # the simulator said its run is complete
         self._publish_state()
         self._apply_state()
         self.create_timer(float(p["metrics_period_s"]), self.publish_metrics)
         self.create_timer(1.0, self.publish_diagnostics, clock=steady_clock())
+        self.create_timer(0.1, self._check_liveness, clock=steady_clock())
 
     # ---------------------------------------------------------------- streams
     def _on_osem(self, msg):
@@ -141,6 +153,7 @@ class SupervisorNode(Node):
             # The damping node guards itself; the supervisor just skips such samples.
             self.bad_samples += 1
             return
+        self._alive("osem")
         self.aligner.add_osem(t, y)
         self._evaluate_ready()
 
@@ -151,6 +164,7 @@ class SupervisorNode(Node):
             return
         if not np.all(np.isfinite(u)):
             return
+        self._alive("drive")
         self.aligner.add_drive(qm.stamp_to_sec(msg.header.stamp), u)
         self._evaluate_ready()
 
@@ -176,7 +190,45 @@ class SupervisorNode(Node):
             ev = qm.string_to_json(msg)
         except qm.MessageError:
             return
+        kind = ev.get("type")
+        if kind == "run_complete":       # the streams end with the run: not a fault
+            self.run_over = True
+        elif kind == "run_start":
+            self.run_over = False
+            self._last_rx = {k: None for k in self._last_rx}
         self.sup.note_event(ev)
+
+    # ---------------------------------------------------------------- liveness
+    def _alive(self, stream):
+        self._last_rx[stream] = time.monotonic()
+        if stream in self.sup.silent:
+            self.sup.note_alive(stream)
+            self.get_logger().info(f"{stream} resumed")
+            self._event({"type": "stream_resumed", "stream": stream,
+                         "t": self.sup.t_last or 0.0})
+
+    def silence(self, stream):
+        """Wall-clock seconds ``stream`` ('osem' or 'drive') has been silent; 0 for a
+        stream never seen, and after the run's end."""
+        last = self._last_rx[stream]
+        if last is None or self.run_over:
+            return 0.0
+        return time.monotonic() - last
+
+    def _check_liveness(self):
+        for stream in ("osem", "drive"):
+            if stream == "drive" and "osem" in self.sup.silent:
+                break                    # no osem, no drive: the osem silence says it all
+            age = self.silence(stream)
+            if age <= self.silence_timeout_s or stream in self.sup.silent:
+                continue
+            changes = self.sup.note_silence(stream, age)
+            self.get_logger().error(f"{stream} silent for {age:.2f} s wall (timeout "
+                                    f"{self.silence_timeout_s:g} s)")
+            self._event({"type": "stream_silent", "stream": stream, "age_s": age,
+                         "t": self.sup.t_last or 0.0})
+            self._handle(changes)
+            self.publish_diagnostics()
 
     def _on_request(self, msg):
         try:
@@ -202,6 +254,11 @@ class SupervisorNode(Node):
         except ValueError as exc:
             self.bad_samples += len(t)
             self.get_logger().warning(f"block skipped: {exc}")
+        self._handle(changes)
+        self._service_params()
+
+    def _handle(self, changes):
+        """Log, event and apply the state machine's transitions."""
         for tr in changes:
             self.transitions.append(tr)
             self.get_logger().info(f"{tr.from_state} -> {tr.to_state} at t={tr.t:.2f} s "
@@ -213,7 +270,7 @@ class SupervisorNode(Node):
         if changes:
             self._publish_state()
             self._apply_state()
-        self._service_params()
+            self._service_params()
 
     def _apply_state(self):
         state = self.sup.state
@@ -291,8 +348,16 @@ class SupervisorNode(Node):
                   "max_blrms_m": float(np.max(m.blrms)), "bad_samples": self.bad_samples,
                   "param_failures": self.param_failures, "n_trips": len(m._trips),
                   "t_last_s": m.t_last if m.t_last is not None else -1.0}
+        values["silent"] = ",".join(sorted(m.silent))
         level = "WARN" if m.state == "TRIPPED" or self.param_failures else "OK"
-        st = qm.diagnostic_status(self.get_name(), values, level, f"state {m.state}",
+        text = f"state {m.state}"
+        if m.silent:
+            level = "ERROR"
+            text += "; silent: " + ", ".join(
+                f"{s} for {self.silence(s):.1f} s" for s in sorted(m.silent))
+        elif self.run_over:
+            text += "; run complete"
+        st = qm.diagnostic_status(self.get_fully_qualified_name(), values, level, text,
                                   hardware_id=self.get_namespace())
         publish_status(self, self.pub_diag, st)
 
@@ -330,8 +395,23 @@ def _json_safe(obj):
 
 
 def main(args=None):
-    """Console entry ``quad-supervisor``: run one supervisor node (``--ros-args``)."""
-    return run_nodes_main(lambda ctx: SupervisorNode(context=ctx), args=args)
+    """Console entry ``quad-supervisor``: run one supervisor node (``--ros-args``).
+
+    ``-h`` / ``--help`` lists the parameters and exits 0 before ROS is initialised.
+    """
+    from quad_msgs_tools.node_runtime import attribute_docs, node_usage
+    from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS as D,
+                                               SUPERVISOR_NODE_PARAMS)
+
+    def usage():        # the settings' texts are SupervisorConfig's docstring
+        docs = attribute_docs(SupervisorConfig)
+        return node_usage("quad-supervisor", __doc__, [
+            ("node parameters (read-only)",
+             {n: (D[n], t) for n, t in SUPERVISOR_NODE_PARAMS.items()}),
+            ("state machine settings (read-only; -1 = inf for redamp_rms_m and engage_after_s)",
+             {n: (D[n], docs.get(n, "")) for n in SUPERVISOR_CONFIG_NAMES})])
+    return run_nodes_main(lambda ctx: SupervisorNode(context=ctx), args=args, usage=usage,
+                          prog="quad-supervisor")
 
 
 if __name__ == "__main__":
