@@ -81,6 +81,8 @@
                                   #   publishers; lockstep needs it) | best_effort (matches
                                   #   both; a driver's sensor-data QoS; lost samples stay lost)
     drive_reliability: reliable   # drive/wrench publishers: reliable | best_effort
+    autostart: true               # configure + activate at start (false: a managed node;
+                                  #   bring-up drives its lifecycle transitions itself)
     gain.L: 1.0                   # per-DOF multipliers on the gain state (1 = as designed)
     gain.T: 1.0
     gain.V: 1.0

@@ -47,6 +47,8 @@ def test_review_finds_what_the_bringup_commanded(tmp_path):
     assert res["states"][0]["t"] == pytest.approx(0.0, abs=0.1)
     lat = res["latency"]
     assert lat["n_osem_unanswered"] == 0 and lat["n_drive_unmatched"] == 0
-    assert res["missed_cycles"]["sim"]["cycles"] == n
+    # keyed by the status name: the simulator's fully qualified name
+    sim = res["missed_cycles"]["/quad/sim"]
+    assert sim["cycles"] == n
     assert res["settling"][0]["primary"] == "L3.L" and res["settling"][0]["t"] == 5.0
     assert not [p for p in res["problems"] if not p.startswith("missing topics")], res["problems"]

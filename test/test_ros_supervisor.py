@@ -76,7 +76,9 @@ def test_kick_settles_fault_trips_and_recovers(tmp_path):
         res = h.call(sim_params.set_parameters([Parameter("fault_amplitude_m", value=0.0)]))
         assert res.results[0].successful
         assert h.spin_until(lambda: log.events("events", "run_complete"), 400)
-        assert h.spin_until(supervisor_at_end, 120), procs.output("supervisor")
+        assert h.spin_until(supervisor_at_end, 120), (procs.output("supervisor"), [
+            (st.name, st.message, qm.diagnostic_values(st)[0].get("t_last_s"))
+            for d in diags[-12:] for st in d.status])
         h.spin_for(1.0)
         states = log.json["supervisor/state"]
         # when the damping node applied each enable / cut, and when the fault changed

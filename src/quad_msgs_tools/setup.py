@@ -14,10 +14,13 @@ data_files = [
 # share/quad_msgs_tools/config, where quad_msgs_tools.paths finds it through the ament
 # index. Paths relative to this file: colcon refuses absolute data_files.
 _here = os.path.dirname(os.path.abspath(__file__))
-data_files += [
-    ('share/' + package_name + '/config',
-     sorted(os.path.relpath(f, _here) for f in glob(os.path.join(_here, '..', '..', 'config', '*.yaml')))),
-]
+_config = sorted(os.path.relpath(f, _here)
+                 for f in glob(os.path.join(_here, '..', '..', 'config', '*.yaml')))
+if not _config:   # an empty share/.../config would only fail later, at run time
+    raise FileNotFoundError('quad_msgs_tools: no config/*.yaml beside src/ (looked in '
+                     + os.path.normpath(os.path.join(_here, '..', '..', 'config'))
+                     + '); build from the whole repository (docs/install.md)')
+data_files += [('share/' + package_name + '/config', _config)]
 
 setup(
     name=package_name,
@@ -37,6 +40,7 @@ setup(
             'quad-record = quad_msgs_tools.recorder_node:main',
             'quad-replay = quad_msgs_tools.replay_node:main',
             'quad-review = quad_msgs_tools.review.cli:main',
+            'quad-bridge = quad_msgs_tools.bridge_node:main',
         ],
     },
 )

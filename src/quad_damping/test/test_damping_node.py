@@ -297,9 +297,13 @@ def test_switches_ramp_and_publish_events():
         U = rig.drive_array()[:, 0]
         assert abs(U[-1]) < 1e-15                    # disabled: faded to zero
         assert np.max(np.abs(np.diff(U))) < 0.2 * LAW_GAIN["modal"]   # no step
-        assert h.spin_until(lambda: len(rig.events) >= 3, 2)
+        assert h.spin_until(lambda: len(rig.events) >= 5, 2)
         ev = [json.loads(m.data) for m in rig.events]
-        assert [e["type"] for e in ev] == ["law_switch", "gain_state", "damping_enabled"]
+        # autostart's two transitions, then the three changes
+        assert [e["type"] for e in ev] == ["lifecycle", "lifecycle", "law_switch",
+                                          "gain_state", "damping_enabled"]
+        assert [e["state"] for e in ev[:2]] == ["inactive", "active"]
+        ev = ev[2:]
         assert ev[0]["from"] == "simple" and ev[0]["to"] == "modal"
 
 
@@ -462,3 +466,114 @@ def test_stamped_messages_carry_the_stage_frame_and_diagnostics_the_full_name():
         rig.node.publish_diagnostics()
         assert h.spin_until(lambda: any(d.status[0].name == "/quad/damping" and
                                         d.status[0].hardware_id == "/quad" for d in rig.diags), 3)
+
+
+# ----------------------------------------------------------- issue 13: lifecycle
+def _managed(h, **params):
+    from lifecycle_msgs.srv import ChangeState, GetState
+    base = dict(sample_rate_hz=FS, control_law="simple", ramp_time_s=0.1,
+                output_limit_n=1.0, osem_range_m=1.0, stamp_window_s=86400.0,
+                autostart=False)
+    base.update(params)
+    sw = FakeSwitcher()
+    node = h.add(DampingNode(switcher=sw, context=h.context, namespace="/quad",
+                             parameter_overrides=[Parameter(k, value=v)
+                                                  for k, v in base.items()]))
+    io = h.node("io", namespace="/quad")
+    rig = type("R", (), {})()
+    rig.node, rig.sw, rig.io, rig.h, rig.k = node, sw, io, h, 0
+    rig.pub = io.create_publisher(JointState, "osem", sample_qos())
+    rig.drives = []
+    io.create_subscription(JointState, "drive", rig.drives.append, sample_qos())
+    rig.change = io.create_client(ChangeState, "damping/change_state")
+    rig.get = io.create_client(GetState, "damping/get_state")
+    assert h.spin_until(lambda: rig.change.service_is_ready() and rig.get.service_is_ready(), 10)
+    return rig
+
+
+def _transition(rig, tid):
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+    res = rig.h.call(rig.change.call_async(ChangeState.Request(transition=Transition(id=tid))))
+    return res.success
+
+
+def _state(rig):
+    from lifecycle_msgs.srv import GetState
+    return rig.h.call(rig.get.call_async(GetState.Request())).current_state.label
+
+
+def _send_n(rig, n, value=0.1):
+    start = len(rig.drives)
+    for _ in range(n):
+        Rig.send(rig, np.full(6, value))
+    assert rig.h.spin_until(lambda: len(rig.drives) >= start + n, 10), len(rig.drives)
+    return np.array([qm.jointstate_to_array(m, OSEM_NAMES, "effort")
+                     for m in rig.drives[start:]])[:, 0]
+
+
+def test_lifecycle_transitions_ramp_the_drive_in_and_out():
+    from lifecycle_msgs.msg import Transition as T
+    with RosHarness() as h:
+        rig = _managed(h)
+        n_ramp = int(round(0.1 * FS))             # the fake stack's cross-fade [samples]
+        # unconfigured: nothing subscribed, nothing answered
+        assert _state(rig) == "unconfigured" and rig.node.sub_osem is None
+        h.spin_for(0.2)
+        assert rig.pub.get_subscription_count() == 0
+        assert _transition(rig, T.TRANSITION_CONFIGURE) and _state(rig) == "inactive"
+        assert h.spin_until(lambda: rig.pub.get_subscription_count() > 0 and
+                            rig.node.pub_drive.get_subscription_count() > 0, 10)
+        # inactive: every sample answered, with a zero drive
+        np.testing.assert_array_equal(_send_n(rig, 10), 0.0)
+        assert _transition(rig, T.TRANSITION_ACTIVATE) and _state(rig) == "active"
+        U = _send_n(rig, 2 * n_ramp)
+        full = -LAW_GAIN["simple"] * 0.1
+        assert np.all(np.diff(U) <= 0) and U[0] > 0.5 * full     # ramps in, no step
+        np.testing.assert_allclose(U[n_ramp:], full)             # on within ramp_time_s
+        assert _transition(rig, T.TRANSITION_DEACTIVATE) and _state(rig) == "inactive"
+        U = _send_n(rig, 2 * n_ramp)
+        assert np.all(np.diff(U) >= 0)
+        np.testing.assert_array_equal(U[n_ramp:], 0.0)           # zero within ramp_time_s, held
+        assert _transition(rig, T.TRANSITION_CLEANUP) and _state(rig) == "unconfigured"
+        assert rig.node.switcher is None and rig.node.sub_osem is None
+        assert _transition(rig, T.TRANSITION_CONFIGURE)          # and back again
+        assert _transition(rig, T.TRANSITION_INACTIVE_SHUTDOWN)
+        assert _state(rig) == "finalized" and rig.node.switcher is None
+
+
+def test_a_configure_that_cannot_build_its_law_fails_and_says_why():
+    from lifecycle_msgs.msg import Transition as T
+    from diagnostic_msgs.msg import DiagnosticArray
+    with RosHarness() as h:
+        rig = _managed(h, gain_state="turbo")
+        diags = []
+        rig.io.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)
+        assert not _transition(rig, T.TRANSITION_CONFIGURE)
+        assert _state(rig) == "unconfigured" and "turbo" in rig.node.failure
+        rig.node.publish_diagnostics()
+        assert h.spin_until(lambda: any(d.status[0].level == b"\x02" and "turbo" in
+                                        d.status[0].message for d in diags), 3)
+    with RosHarness() as h:                       # autostart: the node does not start
+        with pytest.raises(ValueError, match="turbo"):
+            DampingNode(switcher=FakeSwitcher(), context=h.context, parameter_overrides=[
+                Parameter("gain_state", value="turbo")])
+
+
+def test_zero_output_latches_the_drive_at_zero_until_released():
+    from std_srvs.srv import SetBool
+    with RosHarness() as h:
+        rig = Rig(h, disable_ramp_time_s=0.0, ramp_time_s=0.0)
+        cli = rig.io.create_client(SetBool, "damping/zero_output")
+        assert h.spin_until(cli.service_is_ready, 10)
+        assert _send_n(rig, 3)[-1] == pytest.approx(-LAW_GAIN["simple"] * 0.1)
+        res = h.call(cli.call_async(SetBool.Request(data=True)))
+        assert res.success and "latched" in res.message
+        np.testing.assert_array_equal(_send_n(rig, 5), 0.0)
+        # neither a law change nor damping_enabled (the supervisor's) undo the latch
+        rig.node.set_parameters([Parameter("control_law", value="modal"),
+                                 Parameter("damping_enabled", value=True)])
+        np.testing.assert_array_equal(_send_n(rig, 5), 0.0)
+        res = h.call(cli.call_async(SetBool.Request(data=False)))
+        assert res.success
+        assert _send_n(rig, 3)[-1] == pytest.approx(-LAW_GAIN["modal"] * 0.1)

@@ -17,6 +17,18 @@ flush period:
   opens it ``immutable``, i.e. it ignores an uncheckpointed WAL). A missing
   ``metadata.yaml`` is bypassed by reading the ``.db3`` directly.
 
+Compression (``compression='zstd' | 'lz4' | 'none'``) is done as rosbag2 does it:
+
+- MCAP: each chunk is compressed (``zstd`` or ``lz4``, the MCAP chunk compression of
+  rosbag2's MCAP storage presets); ``metadata.yaml`` then says ``compression_mode: ''``
+  as rosbag2 does, since the storage itself is compressed. A killed writer leaves every
+  closed chunk readable, compressed or not.
+- SQLite3: ``zstd`` is rosbag2's per-file mode: the ``.db3`` is written uncompressed
+  (so a killed writer leaves a readable database) and compressed into ``.db3.zstd``
+  when the bag is closed (``compression_mode: file``). rosbag2 has no lz4 compressor,
+  and its per-message mode saves only 28 % on the suite's 100-300 byte messages at
+  about nine times the write cost (docs/review.md), so neither is offered for SQLite3.
+
 :func:`repair_bag` turns such a bag into a normal one (rewritten MCAP with footer and
 index, or checkpointed database, plus a regenerated ``metadata.yaml``).
 
@@ -28,17 +40,25 @@ import os
 import shutil
 import sqlite3
 import struct
+import tempfile
 import time
 from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                QosReliability, QosTime)
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.rosbag2.errors import ReaderError, WriterError
 from rosbags.typesys import Stores, get_typestore
 
 __all__ = ["BagError", "BagWriter", "decode_cdr", "BagReader", "TopicInfo", "repair_bag",
-           "normalize_msgtype", "typestore"]
+           "normalize_msgtype", "typestore", "bag_qos", "COMPRESSIONS"]
+
+#: Values of the ``compression`` option of :class:`BagWriter` (and of ``quad-record``).
+COMPRESSIONS = ("zstd", "lz4", "none")
+
+_ZSTD_MAGIC = b"\x28\xb5\x2f\xfd"
 
 TopicInfo = namedtuple("TopicInfo", "msgtype count")
 
@@ -120,6 +140,62 @@ def _serialize(msg, msgtype):
     return bytes(serialize_message(msg))
 
 
+def _enum(cls, value):
+    """``cls(value)`` for an rmw policy value (int or IntEnum); ``cls.UNKNOWN`` if foreign."""
+    try:
+        return cls(int(getattr(value, "value", value)))
+    except (TypeError, ValueError):
+        return cls.UNKNOWN
+
+
+def _qos_time(d):
+    """rmw time (sec, nsec) of an rclpy Duration, a nanosecond count or a (sec, nsec) pair.
+
+    rclpy's ``Infinite`` is 2**63 - 1 ns, which gives rmw's RMW_DURATION_INFINITE
+    (9223372036 s, 854775807 ns), the value rosbag2 writes for it.
+    """
+    if isinstance(d, QosTime):
+        return d
+    if isinstance(d, tuple) and len(d) == 2:
+        return QosTime(int(d[0]), int(d[1]))
+    sec, nsec = divmod(int(getattr(d, "nanoseconds", d)), 1_000_000_000)
+    return QosTime(sec, nsec)
+
+
+def bag_qos(profile):
+    """The rosbags ``Qos`` of an rclpy ``QoSProfile`` (what a bag stores per publisher).
+
+    Parameters
+    ----------
+    profile : rclpy.qos.QoSProfile or rosbags.interfaces.Qos
+        Anything with the QoSProfile attributes: ``history``, ``depth``,
+        ``reliability``, ``durability``, ``deadline``, ``lifespan``, ``liveliness``,
+        ``liveliness_lease_duration``, ``avoid_ros_namespace_conventions``. The policy
+        numbers are rmw's, which rclpy and rosbags share.
+
+    Returns
+    -------
+    rosbags.interfaces.Qos
+        Written to ``offered_qos_profiles`` as rosbag2 (Jazzy, metadata version 9)
+        does: policy names in lower case, durations as ``{sec, nsec}``.
+
+    Notes
+    -----
+    A publisher's profile as discovered (``get_publishers_info_by_topic``) has history
+    ``unknown`` and depth 0: DDS discovery does not carry them. rosbag2 records exactly
+    that, and its player then publishes with its default history.
+    """
+    if isinstance(profile, Qos):
+        return profile
+    return Qos(history=_enum(QosHistory, profile.history), depth=int(profile.depth),
+               reliability=_enum(QosReliability, profile.reliability),
+               durability=_enum(QosDurability, profile.durability),
+               deadline=_qos_time(profile.deadline), lifespan=_qos_time(profile.lifespan),
+               liveliness=_enum(QosLiveliness, profile.liveliness),
+               liveliness_lease_duration=_qos_time(profile.liveliness_lease_duration),
+               avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
+
+
 class BagWriter:
     """Write a rosbag2 (MCAP or SQLite3) from raw CDR bytes or message objects.
 
@@ -133,6 +209,16 @@ class BagWriter:
         flushes on :meth:`flush` / :meth:`close`.
     fsync : bool
         Also ``fsync`` on each flush (survives power loss, costs disk latency).
+    compression : {'none', 'zstd', 'lz4'}
+        MCAP: chunk compression (``zstd`` or ``lz4``). SQLite3: ``zstd`` is rosbag2's
+        per-file compression at close; ``lz4`` is refused (see the module notes).
+        Default ``'none'``, rosbag2's default; ``quad-record`` defaults to ``zstd``.
+
+    Raises
+    ------
+    BagError
+        Unknown storage or compression, or the bag cannot be created. Nothing is created
+        when an option is refused.
 
     Examples
     --------
@@ -141,24 +227,43 @@ class BagWriter:
     ...     w.write('/quad/osem', t_ns, cdr_bytes)
     """
 
-    def __init__(self, path, storage="mcap", flush_period_s=1.0, fsync=False):
+    def __init__(self, path, storage="mcap", flush_period_s=1.0, fsync=False,
+                 compression="none"):
         storage = str(storage).lower()
         plugins = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
         if storage not in plugins:
             raise BagError(f"unknown storage {storage!r}; use 'mcap' or 'sqlite3'")
         if flush_period_s is not None and not flush_period_s > 0:
             raise BagError(f"flush_period_s must be > 0 or None, got {flush_period_s!r}")
+        compression = check_compression(storage, compression)
         self.path = Path(path)
         self.storage = storage
+        self.compression = compression
         self.flush_period_s = flush_period_s
         self.fsync = bool(fsync)
         try:
             self._w = Writer(self.path, version=9, storage_plugin=plugins[storage])
+            if compression == "zstd":
+                # MCAP: rosbags' "storage" mode = zstd chunks; SQLite3: rosbag2's file mode
+                mode = CompressionMode.STORAGE if storage == "mcap" else CompressionMode.FILE
+                self._w.set_compression(mode, CompressionFormat.ZSTD)
             self._w.open()
         except WriterError as exc:
             raise BagError(f"cannot create bag {self.path}: {exc}") from None
         except OSError as exc:
             raise BagError(f"cannot create bag {self.path}: {exc.strerror}") from None
+        if compression == "lz4":
+            # rosbags writes zstd chunks only; its MCAP writer takes any chunk compressor
+            # (lz4 frames, as the MCAP spec and rosbag2's lz4 presets use), and its
+            # reader (like the mcap library) decompresses lz4 chunks.
+            st = self._w.storage
+            if not (hasattr(st, "compressor") and hasattr(st, "compression")):
+                self._w.abort()
+                shutil.rmtree(self.path, ignore_errors=True)
+                raise BagError("this rosbags version cannot write lz4 MCAP chunks; "
+                               "use compression 'zstd' or 'none'")
+            import lz4.frame
+            st.compression, st.compressor = "lz4", lz4.frame.compress
         if storage == "sqlite3":
             conn = self._w.storage.conn
             conn.commit()
@@ -190,7 +295,11 @@ class BagWriter:
             Absolute topic name (``/quad/osem``).
         msgtype : str
             ``pkg/msg/Type`` (``pkg/Type`` accepted).
-        qos_profiles : sequence of rosbags ``Qos``, optional
+        qos_profiles : sequence of rosbags ``Qos`` or rclpy ``QoSProfile``, optional
+            The QoS offered by the topic's publishers (one per publisher), written to
+            the topic's ``offered_qos_profiles`` in ``metadata.yaml`` and in the storage
+            (MCAP channel metadata, SQLite3 ``topics`` table) as rosbag2 does, so that
+            ``ros2 bag play`` republishes e.g. a transient-local topic as such.
 
         Returns
         -------
@@ -203,9 +312,19 @@ class BagWriter:
         if topic in self._conns:
             raise BagError(f"topic {topic!r} already added")
         msgtype = normalize_msgtype(msgtype)
+        qos = [bag_qos(q) for q in qos_profiles]
         self._conns[topic] = self._w.add_connection(
-            topic, msgtype, typestore=typestore(), offered_qos_profiles=list(qos_profiles))
+            topic, msgtype, typestore=typestore(), offered_qos_profiles=qos)
         return topic
+
+    def set_custom_data(self, key, value):
+        """Store a string under ``custom_data`` in ``metadata.yaml`` (and the MCAP's
+        rosbag2 metadata record). Must be called before :meth:`close`."""
+        self._check_open()
+        try:
+            self._w.set_custom_data(str(key), value)
+        except WriterError as exc:
+            raise BagError(str(exc)) from None
 
     def write(self, topic, t_ns, data):
         """Append one serialized message.
@@ -260,16 +379,29 @@ class BagWriter:
         if self.closed:
             return
         self.closed = True
-        self._w.close()
         if self.storage == "sqlite3":
-            # leave a self-contained .db3 (no -wal / -shm beside it)
-            db = self.path / f"{self.path.name}.db3"
-            with sqlite3.connect(db) as c:
-                c.execute("PRAGMA journal_mode=DELETE")
+            # leave a self-contained .db3 (no -wal / -shm beside it), before a per-file
+            # compression packs it
+            conn = self._w.storage.conn
+            conn.commit()
+            conn.execute("PRAGMA journal_mode=DELETE")
+        self._w.close()
 
     def _check_open(self):
         if self.closed:
             raise BagError(f"bag {self.path} is closed")
+
+
+def check_compression(storage, compression):
+    """The normalised ``compression`` for ``storage``; BagError names what is refused."""
+    c = "none" if compression is None else str(compression).lower()
+    if c not in COMPRESSIONS:
+        raise BagError(f"unknown compression {compression!r}; use one of "
+                       f"{', '.join(COMPRESSIONS)}")
+    if storage == "sqlite3" and c == "lz4":
+        raise BagError("compression 'lz4' is MCAP chunk compression; rosbag2's sqlite3 "
+                       "storage compresses with zstd only (use 'zstd' or 'none')")
+    return c
 
 
 # -------------------------------------------------------------------------- reading
@@ -287,6 +419,10 @@ def _storage_file(path):
         raise BagError(f"{p} does not exist")
     files = sorted(p.glob("*.mcap")) + sorted(p.glob("*.db3"))
     if not files:
+        packed = sorted(p.glob("*.db3.zstd"))
+        if packed:
+            # per-file compressed at close, then killed before metadata.yaml was written
+            return "sqlite3", packed[0]
         raise BagError(f"{p} is not a rosbag2: no metadata.yaml and no .mcap or .db3 file")
     # split bags need metadata.yaml; without it only the first file is read (the
     # reader says so)
@@ -311,6 +447,11 @@ class BagReader:
         that did not decode); filled while reading too.
     truncated : bool
         True when the data ended in the middle of a record (a killed writer).
+    offered_qos : dict
+        Topic -> list of rosbags ``Qos`` offered by its publishers, as recorded.
+    compression : str
+        ``'none'``, the MCAP chunk compression (``'zstd'``, ``'lz4'``), or rosbag2's
+        own compression as ``'zstd/file'`` / ``'zstd/message'``.
 
     Raises
     ------
@@ -324,6 +465,9 @@ class BagReader:
         self.truncated = False
         self._reader = None
         self._topics = None
+        self._stream_qos = None
+        self._stream_types = {}
+        self._tmp = None
         self.mode = "rosbags"
         if not self.path.exists():
             raise BagError(f"{self.path} does not exist")
@@ -349,6 +493,8 @@ class BagReader:
                 self.problems.append(f"{n_files} storage files but no usable metadata.yaml: "
                                      f"reading only {self._file.name}")
         if self.storage == "sqlite3":
+            if self._file.name.endswith(".zstd"):
+                self._file = self._unpack(self._file)
             try:
                 self._reader = Reader(self._file)
                 self._reader.open()
@@ -367,9 +513,55 @@ class BagReader:
                                  "it sequentially up to the last complete record")
 
     def _storage_of_dir(self):
-        if list(self.path.glob("*.mcap")):
+        if list(self.path.glob("*.mcap")) or list(self.path.glob("*.mcap.zstd")):
             return "mcap"
         return "sqlite3"
+
+    def _unpack(self, packed):
+        """Decompress a per-file compressed ``.db3.zstd`` into a private temporary file."""
+        import zstandard
+        self.problems.append(f"{packed.name} is compressed and has no metadata.yaml (killed "
+                             "while closing?); reading a decompressed copy")
+        self._tmp = tempfile.TemporaryDirectory(prefix="quad-bag-")
+        out = Path(self._tmp.name) / packed.name[:-len(".zstd")]
+        try:
+            with open(packed, "rb") as src, open(out, "wb") as dst:
+                zstandard.ZstdDecompressor().copy_stream(src, dst)
+        except (OSError, zstandard.ZstdError) as exc:
+            raise BagError(f"{packed} does not decompress: {exc}") from None
+        return out
+
+    @property
+    def offered_qos(self):
+        """Topic -> list of rosbags ``Qos`` the topic's publishers offered (as recorded;
+        empty when the writer stored none). Stream mode: from the MCAP channel records."""
+        if self._reader is not None:
+            out = {}
+            for c in self._reader.connections:
+                out.setdefault(c.topic, []).extend(getattr(c.ext, "offered_qos_profiles", []))
+            return out
+        if self._stream_qos is None:
+            self.topics        # the scan fills it
+        return {t: list(q) for t, q in (self._stream_qos or {}).items()}
+
+    @property
+    def compression(self):
+        """How the data is compressed (see the class attributes)."""
+        rd = self._reader
+        mode = getattr(rd, "compression_mode", None) if rd is not None else None
+        if mode:
+            return f"{getattr(rd, 'compression_format', None) or 'zstd'}/{mode}"
+        if self.storage != "mcap":
+            return "none"
+        if rd is not None:
+            storages = self._mcap_storages() or []
+            kinds = {c.compression for st in storages for c in st.chunks}
+            if kinds:
+                return ",".join(sorted(k or "none" for k in kinds))
+        f = getattr(self, "_file", None)
+        if f is None:
+            f = next(iter(sorted(self.path.glob("*.mcap"))), None)
+        return _mcap_chunk_compression(f)
 
     def _check_mcap_magic(self):
         with open(self._file, "rb") as f:
@@ -394,6 +586,9 @@ class BagReader:
             except Exception:   # closing a half-open reader must not mask the real error
                 pass
             self._reader = None
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
 
     @property
     def topics(self):
@@ -410,9 +605,15 @@ class BagReader:
                 self._topics = counts
             else:
                 counts = {}
+                self._stream_qos = {}
+                self._stream_types = {}
                 for topic, msgtype, _t, _d in self._stream_records(None, count_only=True):
                     info = counts.get(topic)
                     counts[topic] = TopicInfo(msgtype, (info.count if info else 0) + 1)
+                # channels declared before the cut but without a message yet, as the
+                # indexed path lists them (count 0)
+                for topic, msgtype in self._stream_types.items():
+                    counts.setdefault(topic, TopicInfo(msgtype, 0))
                 self._topics = counts
         return dict(self._topics)
 
@@ -457,7 +658,14 @@ class BagReader:
         """
         want = None if topics is None else set(topics)
         n_bad = 0
+        # A bare .db3 (no metadata.yaml) of a per-message compressed bag: nothing says
+        # so but the rows themselves; a CDR payload starts 00 00/00 01, never with
+        # zstd's frame magic.
+        bare_db = self.storage == "sqlite3" and getattr(self, "_file", None) is not None
         for topic, msgtype, t_ns, data in self._records(want):
+            if bare_db and data[:4] == _ZSTD_MAGIC:
+                import zstandard
+                data = zstandard.ZstdDecompressor().decompress(data)
             if raw:
                 yield topic, t_ns, data
                 continue
@@ -496,9 +704,8 @@ class BagReader:
         """
         want = None if topics is None else set(topics)
         if self.storage == "sqlite3" and self._reader is not None:
-            dbs = ([self._file] if getattr(self, "_file", None) is not None
-                   else sorted(self.path.glob("*.db3")))
-            if len(dbs) == 1:
+            dbs = self._sqlite_files()
+            if dbs is not None and len(dbs) == 1:
                 yield from self._sqlite_batches(dbs[0], want)
                 return
         storages = self._mcap_storages()
@@ -521,6 +728,30 @@ class BagReader:
                 block, n = {}, 0
         if block:
             yield {t: (np.asarray(a, dtype=np.int64), b) for t, (a, b) in block.items()}
+
+    def _sqlite_files(self):
+        """The database files holding plain CDR rows (per-file compressed bags: the
+        reader's decompressed copies), or None when rows are compressed one by one."""
+        if getattr(self, "_file", None) is not None:
+            # a bare database says nothing about per-message compression but its rows
+            con = sqlite3.connect(f"file:{self._file}?immutable=1", uri=True)
+            try:
+                row = con.execute("SELECT data FROM messages LIMIT 1").fetchone()
+            except sqlite3.DatabaseError:
+                row = None
+            finally:
+                con.close()
+            if row is not None and bytes(row[0][:4]) == _ZSTD_MAGIC:
+                return None
+            return [self._file]
+        mode = getattr(self._reader, "compression_mode", None)
+        if mode == "message":
+            return None
+        if mode == "file":
+            storages = getattr(self._reader.storage, "storages", None) or []
+            paths = [getattr(st, "path", None) for st in storages]
+            return None if None in paths or not paths else [Path(x) for x in paths]
+        return sorted(self.path.glob("*.db3"))
 
     def _sqlite_batches(self, db, want, block_ns=5_000_000_000):
         """Blocks of ``block_ns`` log time: one indexed query each, grouped with numpy."""
@@ -672,6 +903,10 @@ class BagReader:
                         schemas[rec.id] = rec.name
                     elif isinstance(rec, Channel):
                         channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ""))
+                        if count_only and self._stream_qos is not None:
+                            self._stream_qos.setdefault(rec.topic, []).extend(
+                                _channel_qos(rec.metadata))
+                            self._stream_types.setdefault(rec.topic, channels[rec.id][1])
             except (McapError, EOFError, OSError, ValueError, IndexError,
                     __import__("struct").error) as exc:
                 if not count_only:
@@ -681,6 +916,32 @@ class BagReader:
                     self.problems.append(
                         f"MCAP data ends inside a record {where} "
                         f"({type(exc).__name__}: {exc}); the rest is lost")
+
+
+def _channel_qos(metadata):
+    """The ``Qos`` list of an MCAP channel's ``offered_qos_profiles`` (``[]`` if unreadable)."""
+    from rosbags.rosbag2.metadata import parse_qos
+    try:
+        return parse_qos(metadata.get("offered_qos_profiles", ""))
+    except Exception:     # foreign or damaged metadata: the messages still read
+        return []
+
+
+def _mcap_chunk_compression(path):
+    """Compression of the first chunk of an MCAP file ('none' if unchunked or unknown)."""
+    from mcap.exceptions import McapError
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+    if path is None:
+        return "none"
+    try:
+        with open(path, "rb") as f:
+            for rec in StreamReader(f, skip_magic=False, emit_chunks=True).records:
+                if isinstance(rec, Chunk):
+                    return rec.compression or "none"
+    except (McapError, EOFError, OSError, ValueError, struct.error):
+        pass
+    return "none"
 
 
 # -------------------------------------------------------------------------- repair
@@ -717,6 +978,15 @@ def repair_bag(path):
     if tmp.exists():
         shutil.rmtree(tmp)
     if kind == "sqlite3":
+        if storage_file.name.endswith(".zstd"):
+            # packed at close, killed before metadata.yaml: unpack it, then as below
+            import zstandard
+            plain = storage_file.with_name(storage_file.name[:-len(".zstd")])
+            with open(storage_file, "rb") as src, open(plain, "wb") as dst:
+                zstandard.ZstdDecompressor().copy_stream(src, dst)
+            storage_file.unlink()
+            storage_file = plain
+            notes.append(f"{plain.name}.zstd decompressed (the repaired bag is uncompressed)")
         with sqlite3.connect(storage_file) as c:
             c.execute("PRAGMA wal_checkpoint(TRUNCATE)")
             c.execute("PRAGMA journal_mode=DELETE")
@@ -736,9 +1006,13 @@ def repair_bag(path):
     try:
         notes.extend(src.problems)
         topics = src.topics
-        with BagWriter(tmp, storage="mcap", flush_period_s=None) as w:
+        qos = src.offered_qos
+        # keep what the recorder chose: its chunk compression and the offered QoS
+        comp = src.compression
+        comp = comp if comp in COMPRESSIONS else "zstd"
+        with BagWriter(tmp, storage="mcap", flush_period_s=None, compression=comp) as w:
             for topic, info in topics.items():
-                w.add_topic(topic, info.msgtype)
+                w.add_topic(topic, info.msgtype, qos.get(topic, ()))
             n = 0
             for topic, t_ns, data in src.messages(raw=True):
                 w.write(topic, t_ns, data)

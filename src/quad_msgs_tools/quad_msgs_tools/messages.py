@@ -755,12 +755,15 @@ class JointStateReader:
     ----------
     names : sequence of str
     field : {'position', 'velocity', 'effort'}
+    frame_id : str
+        The ``header.frame_id`` the writer is expected to send (part of the fast path's
+        template; another frame takes the slower path, with the same result).
     """
 
-    def __init__(self, names, field="position"):
+    def __init__(self, names, field="position", frame_id=""):
         self.names = tuple(names)
         self.field = field
-        enc = JointStateBatchEncoder(self.names, field=field)
+        enc = JointStateBatchEncoder(self.names, field=field, frame_id=frame_id)
         tmpl = enc._tmpl.tobytes()
         lay = _cdr_jointstate_layout(tmpl)
         self._len = len(tmpl)

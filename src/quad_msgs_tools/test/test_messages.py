@@ -253,3 +253,17 @@ def test_domain_ids_are_unique_across_processes():
                                           if k != "ROS_TEST_DOMAIN_ID"})
     theirs = {int(x) for x in out.stdout.split()}
     assert len(theirs) == 3 and not theirs & mine, (mine, theirs, out.stderr)
+
+
+@pytest.mark.parametrize("frame", ["quad/M0", "h1/etmx/M0", "M0"])
+def test_jointstate_reader_takes_the_fast_path_for_its_frame_and_any_frame_slowly(frame):
+    from quad_msgs_tools.messages import JointStateReader, SampleWriter
+    v = np.arange(6.0) * 1e-6
+    raw = SampleWriter.jointstate(OSEM_NAMES, "position", frame_id=frame).encode(7, v)
+    fast = JointStateReader(OSEM_NAMES, "position", frame_id=frame)
+    slow = JointStateReader(OSEM_NAMES, "position")
+    for r in (fast, slow):
+        ns, y, problem = r.decode(raw)
+        assert (ns, problem) == (7, None)
+        np.testing.assert_array_equal(y, v)
+    assert (fast.n_fallback, slow.n_fallback) == (0, 1)

@@ -34,7 +34,7 @@ from std_msgs.msg import String
 from diagnostic_msgs.msg import DiagnosticArray
 
 from quad_msgs_tools import messages as qm
-from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels
+from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels, frame_id
 from quad_msgs_tools.node_runtime import (PeriodicThread, event_qos, publish_status, raw_publish,
                                           run_nodes_main, sample_qos)
 from quad_plant_sim.sim_params import (DISTURBANCE, FAULT, READ_ONLY as _READ_ONLY,
@@ -134,10 +134,12 @@ class SimNode(Node):
 
         # Per-sample messages are published as refilled CDR templates (qm.SampleWriter):
         # the same bytes rclpy would serialize, without converting names each sample.
-        self._osem_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "position")
+        self._osem_writer = qm.SampleWriter.jointstate(
+            OSEM_NAMES, "position", frame_id=frame_id(self.get_namespace(), "M0"))
         self._clock_writer = qm.SampleWriter.clock()
         self._truth_writer = None
-        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort")
+        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort",
+                                                 frame_id=frame_id(self.get_namespace()))
         self.u = np.zeros(len(OSEM_NAMES))   # drive applied over the current sample
         self._warned = set()
         self._gate = StartGate([p[n] for n in ("lockstep_peers", "wait_for_subscribers",
@@ -214,7 +216,9 @@ class SimNode(Node):
                 if len(names) != len(truth):
                     names = list(getattr(self.plant, "truth_names", None) or
                                  getattr(self.plant.model, "dof_names"))
-                self._truth_writer = qm.SampleWriter.jointstate(names, "position")
+                # every stage's Euler displacement, in the suspension's (world) frame
+                self._truth_writer = qm.SampleWriter.jointstate(
+                    names, "position", frame_id=frame_id(self.get_namespace(), "world"))
             self._send_truth(self._truth_writer.encode(ns, truth))
 
     def _advance(self, n=1):
@@ -351,7 +355,7 @@ class SimNode(Node):
         """Publish this node's DiagnosticStatus on /diagnostics (``Stepper.status``;
         latency of the last 4096 samples)."""
         values, level, msg = self.stepper.status(time.perf_counter())
-        status = qm.diagnostic_status(self.get_name(), values, level, msg,
+        status = qm.diagnostic_status(self.get_fully_qualified_name(), values, level, msg,
                                       hardware_id=self.get_namespace())
         publish_status(self, self.pub_diag, status)
 

@@ -25,7 +25,8 @@ from pathlib import Path
 from quad_msgs_tools.conventions import TOPICS
 from quad_msgs_tools.node_params import ParamsFileError
 from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_handlers,
-                                          make_executor, shutdown_context, spin_until)
+                                          make_executor, shutdown_context, spin_until,
+                                          spin_until_future)
 
 from quad_damping.nodes.bringup_plan import (NODES, build_plan, parse_args, print_summary,
                                             run_result, summarize)
@@ -58,6 +59,7 @@ class _Monitor:
         self.diag = {}
         self.switch_results = []
         self.recording = None             # what the recorder received (lockstep, with a bag)
+        self.lifecycle = {}               # the damping node's transitions: label -> ok
         n = self.node
         if a.mode == "lockstep":
             n.create_subscription(Clock, a.clock_topic, self._on_clock, sample_qos())
@@ -96,7 +98,9 @@ class _Monitor:
     def _on_diag(self, msg):
         for st in msg.status:
             if st.hardware_id == self.a.namespace:
-                self.diag[st.name] = ({kv.key: kv.value for kv in st.values}, st.message)
+                # keyed by the node's own name: status names are fully qualified
+                self.diag[st.name.rsplit("/", 1)[-1]] = (
+                    {kv.key: kv.value for kv in st.values}, st.message)
 
     def _tick(self):
         if self.a.mode == "realtime" and self.run_start_wall is not None \
@@ -152,10 +156,11 @@ def _wait_run(a, ex, mon, stop, timeout_s, alive=None, sim_done=None):
     return reason
 
 
-def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0):
+def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0, failed=None):
     """Lockstep with a bag: spin until the recorder has received every osem and drive
-    sample of the run (it may lag the loop; stopping it early loses the tail), or the
-    time-out. Returns ``{"osem": n, "drive": n, "expected": n, "complete": bool}``."""
+    sample of the run (it may lag the loop; stopping it early loses the tail), the
+    recorder has stopped by itself (``failed()`` true: a write error, nothing more will
+    come) or the time-out. Returns ``{"osem": n, "drive": n, "expected": n, "complete": bool}``."""
     rc = run_result(mon, info)
     if a.mode != "lockstep" or not info.get("bag") or "samples" not in rc:
         return None
@@ -167,10 +172,45 @@ def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0):
         c = counts()
         got.update({k: int(float(c.get(t, 0))) for k, t in topics.items()})
         return all(v >= n for v in got.values())
-    ok = spin_until(ex, done, timeout_s)
+    ok = spin_until(ex, lambda: done() or bool(failed and failed()), timeout_s) and done()
     if not ok:
-        _log(a, f"recorder has {got} of {n} samples after {timeout_s:g} s")
+        when = "when it stopped" if failed and failed() else f"after {timeout_s:g} s"
+        _log(a, f"recorder has {got} of {n} samples {when}")
     return {**got, "expected": n, "complete": bool(ok)}
+
+
+def _lifecycle_service(ex, node):
+    """``step(label, timeout_s=30) -> bool``: one transition of the damping node through
+    its ``change_state`` service (lifecycle_msgs/ChangeState), asked from ``node``."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+    ids = {"configure": Transition.TRANSITION_CONFIGURE,
+           "activate": Transition.TRANSITION_ACTIVATE,
+           "deactivate": Transition.TRANSITION_DEACTIVATE}
+    cli = node.create_client(ChangeState, "damping/change_state")
+
+    def step(label, timeout_s=30.0):
+        if not spin_until(ex, cli.service_is_ready, timeout_s):
+            return False
+        fut = cli.call_async(ChangeState.Request(transition=Transition(id=ids[label])))
+        try:
+            res = spin_until_future(ex, fut, timeout_s)
+        except TimeoutError:
+            return False
+        return res is not None and bool(res.success)
+    return step
+
+
+def _drive_lifecycle(a, mon, step, labels):
+    """Run the damping node's transitions ``labels`` in order (``step(label) -> bool``),
+    stopping at the first refused one; recorded in ``mon.lifecycle``."""
+    for label in labels:
+        ok = step(label)
+        mon.lifecycle[label] = ok
+        _log(a, f"damping node {label}: {'ok' if ok else 'FAILED'}")
+        if not ok:
+            return f"damping node refused {label} (see its log)"
+    return None
 
 
 def _recorder_counts_from(mon):
@@ -209,11 +249,17 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
         def sim_done():
             p = procs.procs["sim"]
             return p.poll() is not None and p.returncode == 0
+        step = _lifecycle_service(ex, mon.node)
         t0 = time.monotonic()
-        reason = _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
+        reason = _drive_lifecycle(a, mon, step, ("configure", "activate")) or \
+            _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
         wall = time.monotonic() - t0
         if reason == "complete":
-            mon.recording = _wait_recorder(a, ex, mon, info, _recorder_counts_from(mon))
+            rec = procs.procs.get("recorder")
+            mon.recording = _wait_recorder(a, ex, mon, info, _recorder_counts_from(mon),
+                                           failed=lambda: rec is not None and rec.poll() is not None)
+        if procs.procs["damping"].poll() is None:
+            _drive_lifecycle(a, mon, lambda label: step(label, 5.0), ("deactivate",))
         procs.wait("sim", 5.0)
         codes = procs.stop()
     finally:
@@ -250,10 +296,21 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
         mon = _Monitor(ctx, a, info)
         ex.add_node(mon.node)
         t0 = time.monotonic()
-        reason = _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done)
+        codes_of = {"SUCCESS": True}
+        damping = nodes["damping"]
+        trigger = {"configure": damping.trigger_configure, "activate": damping.trigger_activate,
+                   "deactivate": damping.trigger_deactivate}
+        step = lambda label: codes_of.get(trigger[label]().name, False)   # noqa: E731
+        # an in-process recorder that stopped on a write error is a dead process
+        reason = _drive_lifecycle(a, mon, step, ("configure", "activate")) or \
+            _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done,
+                      alive=lambda: _recorder_failure(nodes.get("recorder")))
         wall = time.monotonic() - t0
         if reason == "complete" and "recorder" in nodes:
-            mon.recording = _wait_recorder(a, ex, mon, info, lambda: nodes["recorder"].counts)
+            mon.recording = _wait_recorder(a, ex, mon, info, lambda: nodes["recorder"].counts,
+                                           failed=lambda: nodes["recorder"].finished)
+        if damping.lifecycle_state == "active":
+            _drive_lifecycle(a, mon, step, ("deactivate",))
         for name, n in nodes.items():
             hook = getattr(n, "on_shutdown", None)
             if hook is not None:
@@ -265,7 +322,16 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     finally:
         shutdown_context(ex, list(nodes.values())[::-1], ctx)
     codes = {name: 0 for name in nodes}
+    if "recorder" in nodes:
+        codes["recorder"] = nodes["recorder"].exit_code     # what quad-record would exit with
     return mon, reason, wall, codes, {}
+
+
+def _recorder_failure(node):
+    """What stopped an in-process recorder (``''`` while it records), for the run monitor."""
+    if node is None or not getattr(node, "finished", False):
+        return ""
+    return f"recorder (exit {node.exit_code}: {node.write_error})"
 
 
 def main(args=None):

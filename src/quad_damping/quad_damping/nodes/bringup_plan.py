@@ -202,7 +202,10 @@ def build_plan(a, out_dir):
                  + sim_time + p("sample_rate_hz", rate) + p("control_law", law) + history
                  + (["-p", "law_schedule:='" + ",".join(f"{t!r}:{law_}" for t, law_ in a.switches)
                      + "'"] if a.switches else [])
-                 + ([] if a.no_supervisor else p("damping_enabled", False))),
+                 + ([] if a.no_supervisor else p("damping_enabled", False))
+                 # a managed node: bring-up configures and activates it (and deactivates
+                 # it at the end, the drive ramped to zero before the processes stop)
+                 + p("autostart", False)),
     ]
     if not a.no_supervisor:
         plan.append(NodeSpec("supervisor", NODES["supervisor"][0],
@@ -255,11 +258,13 @@ def summarize(a, info, mon, reason, wall, codes, logs):
                   "reason": "not applied (no scheduled_switch event from the damping node)"}
                  for sw in info.get("switches", []) if (sw["t"], sw["law"]) not in seen]
     recording = getattr(mon, "recording", None)
+    lifecycle = getattr(mon, "lifecycle", {})
     out = {
         "ok": reason == "complete" and all(c == 0 for c in codes.values())
               and all(r["ok"] for r in switches)
               and (recording is None or recording["complete"]),
         "recording": recording,
+        "lifecycle": lifecycle,
         "end_reason": reason, "wall_time_s": wall, "samples": samples,
         "steps_per_s": samples / wall if wall > 0 else None,
         "missed_cycles": rc.get("missed_cycles", sim_diag.get("missed_cycles")),
@@ -280,6 +285,9 @@ def print_summary(s, out_dir):
       f"{'single process' if s['single_process'] else 'separate processes'})")
     p("-" * 72)
     p(f"result            : {'OK' if s['ok'] else 'FAILED'} ({s['end_reason']})")
+    failed = {n: c for n, c in (s.get("exit_codes") or {}).items() if c != 0}
+    if failed:      # e.g. a recorder that stopped on a write error (quad-record exits 3)
+        p("exit codes        : " + ", ".join(f"{n} {c}" for n, c in failed.items()))
     p(f"simulated         : {s['samples']} samples = {s['samples'] / s['rate_hz']:.1f} s in "
       f"{s['wall_time_s']:.1f} s wall ({s['steps_per_s'] or 0:.0f} steps/s)")
     p(f"missed cycles     : {s['missed_cycles']}")

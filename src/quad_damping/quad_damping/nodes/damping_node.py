@@ -55,9 +55,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
+from std_srvs.srv import SetBool
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -109,8 +110,23 @@ def _with_reliability(qos, name):
     return qos
 
 
-class DampingNode(Node):
-    """The damping node.
+class DampingNode(LifecycleNode):
+    """The damping node, a managed (lifecycle) node.
+
+    ``unconfigured``: parameters declared, nothing subscribed or published but events
+    and diagnostics. ``configure``: builds and checks the law stack (every design and
+    every scheduled law; a failure names the reason and stays unconfigured), creates the
+    guard, the ``osem`` subscription and the ``drive``/``wrench`` publishers.
+    ``inactive``: every sample is answered with a zero drive (the law is ``off``: a
+    lockstep simulator still gets its replies). ``activate``: the chosen law is
+    cross-faded in over ``ramp_time_s`` (on at once if no sample has been answered since
+    configure: it then starts from rest with the first one, as offline). ``deactivate``:
+    the drive ramps to zero over
+    ``ramp_time_s`` and is held there. ``cleanup`` / ``shutdown``: the law state, the
+    subscription and the publishers are freed. An exception in a transition goes to
+    error processing, which zeroes the drive and cleans up (back to unconfigured).
+    With ``autostart`` (the shipped default) the node configures and activates itself
+    at start, as a plain node would.
 
     Parameters
     ----------
@@ -118,11 +134,11 @@ class DampingNode(Node):
         Law stack with ``step(y) -> u``, ``euler_output``, ``reset()``,
         ``prepare(law, gain_state, gains) -> request`` (raises ControllerError with the
         reason) and ``switch(request, ramp_time_s)``: the interface of
-        :class:`quad_damping.control.stack.NodeLawStack`, built from the parameters if
-        omitted.
+        :class:`quad_damping.control.stack.NodeLawStack`, built from the parameters at
+        configure if omitted.
     node_name : str
     **kwargs
-        Passed to ``rclpy.node.Node``.
+        Passed to ``rclpy.lifecycle.LifecycleNode``.
     """
 
     def __init__(self, switcher=None, node_name="damping", **kwargs):
@@ -140,54 +156,32 @@ class DampingNode(Node):
             raise ValueError(f"sample_rate_hz must be a finite number > 0, got {self.fs!r}")
         if p["wrench_decimation"] < 1:
             raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
-        self._wrench_every = int(p["wrench_decimation"])
-        self._schedule = parse_law_schedule(p["law_schedule"])
-        if switcher is None:
-            switcher = build_switcher(self.fs, p)
-        self.switcher = switcher
-        self._settings = {k: p[k] for k in {**_RUNTIME, **_GAINS}}
-        self._request = None
-        reason = self._check(self._settings)
-        if reason:
-            raise ValueError(reason)
-        self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=p["output_limit_n"],
-                                stale_timeout_s=p["stale_timeout_s"],
-                                ramp_time_s=p["ramp_time_s"], sample_rate_hz=self.fs,
-                                stamp_window_s=p["stamp_window_s"],
-                                osem_range_m=p["osem_range_m"],
-                                wall_timeout_s=p["stale_wall_timeout_s"])
-        self.switcher.switch(self._request, ramp_time_s=0.0)
-        self.switcher.reset()
-        for _, law in self._schedule:
-            # built once now, so that a law that cannot be built stops the node at start
-            # and the switch itself (inside a sample's callback) finds its design cached
-            try:
-                self.switcher.prepare(law, p["gain_state"], self._gains(self._settings))
-            except ControllerError as exc:
-                raise ValueError(f"law_schedule: {exc}") from None
-
         if p["history_depth"] < 1:
             raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
-        qos_out = _with_reliability(sample_qos(int(p["history_depth"])), p["drive_reliability"])
-        self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos_out)
-        self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos_out)
-                           if p["publish_wrench"] else None)
-        # per-sample bytes go straight to the handles (node_runtime.raw_publish)
-        self._send_drive = raw_publish(self.pub_drive)
-        self._send_wrench = None if self.pub_wrench is None else raw_publish(self.pub_wrench)
+        self._p = p
+        self._wrench_every = int(p["wrench_decimation"])
+        self._schedule = parse_law_schedule(p["law_schedule"])
+        self._injected = switcher
+        self.switcher = None              # the law stack (configured states only)
+        self.guard = None
+        self.sub_osem = self.pub_drive = self.pub_wrench = None
+        self._send_drive = self._send_wrench = None
+        self._settings = {k: p[k] for k in {**_RUNTIME, **_GAINS}}
+        self._request = None
+        self._active = False              # lifecycle state 'active'
+        self._zeroed = False              # ~/zero_output latch
+        self.lifecycle_state = "unconfigured"
+        self.failure = None               # why the last transition failed
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
-        # raw: the osem CDR bytes are read at fixed offsets (qm.JointStateReader); a
-        # message of another layout falls back to rclpy's decoding, with the same result
-        qos_in = _with_reliability(sample_qos(int(p["history_depth"])), p["osem_reliability"])
-        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem,
-                                                 qos_in, raw=True)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
+        self.create_service(SetBool, "~/zero_output", self._on_zero_output)
 
-        # drive and wrench go out as refilled CDR templates (qm.SampleWriter)
-        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position")
+        # osem read, drive and wrench written as CDR at fixed offsets (qm.JointStateReader,
+        # qm.SampleWriter); a message of another layout falls back to rclpy's decoding
         frame = frame_id(self.get_namespace())
+        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position", frame_id=frame)
         self._drive_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "effort", frame_id=frame)
         self._wrench_writer = qm.SampleWriter.wrench(frame_id=frame)
         self._t_first_ns = None           # stamp of the first answered sample [ns]
@@ -207,6 +201,157 @@ class DampingNode(Node):
         self._stale_timer = self.create_timer(period, self._check_stale, clock=steady)
         self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),
                                              self.publish_diagnostics, clock=steady)
+        if p["autostart"]:
+            if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise ValueError(self.failure or "configure failed")
+            if self.trigger_activate() != TransitionCallbackReturn.SUCCESS:
+                raise ValueError(self.failure or "activate failed")
+
+    # -------------------------------------------------------------- lifecycle
+    def _fail(self, reason):
+        self.failure = reason
+        self.get_logger().error(reason)
+        return TransitionCallbackReturn.FAILURE
+
+    def _entered(self, state):
+        self.lifecycle_state = state
+        self._event({"type": "lifecycle", "state": state, "t": self._t_now()})
+
+    def _t_now(self):
+        return None if self.last_stamp_ns is None else self.last_stamp_ns / 1e9
+
+    def on_configure(self, state):
+        """Build and check the law stack, the guard and the sample topics."""
+        p = self._p
+        try:
+            sw = self._injected if self._injected is not None else build_switcher(self.fs, p)
+        except (ControllerError, ValueError, OSError) as exc:
+            return self._fail(f"cannot build the law stack: {exc}")
+        self.switcher = sw
+        reason = self._check(self._settings)
+        for _, law in ([] if reason else self._schedule):
+            # built once now, so that a law that cannot be built fails the configure and
+            # the switch itself (inside a sample's callback) finds its design cached
+            try:
+                self.switcher.prepare(law, self._settings["gain_state"],
+                                      self._gains(self._settings))
+            except ControllerError as exc:
+                reason = f"law_schedule: {exc}"
+        if reason:
+            self.switcher = None
+            return self._fail(reason)
+        self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=self._settings["output_limit_n"],
+                                stale_timeout_s=self._settings["stale_timeout_s"],
+                                ramp_time_s=self._settings["ramp_time_s"],
+                                sample_rate_hz=self.fs, stamp_window_s=p["stamp_window_s"],
+                                osem_range_m=p["osem_range_m"],
+                                wall_timeout_s=p["stale_wall_timeout_s"])
+        self.switcher.switch(self._request, ramp_time_s=0.0)    # 'off' until activated
+        self.switcher.reset()
+        qos_out = _with_reliability(sample_qos(int(p["history_depth"])), p["drive_reliability"])
+        self.pub_drive = self.create_publisher(JointState, TOPICS["drive"], qos_out)
+        self.pub_wrench = (self.create_publisher(WrenchStamped, TOPICS["wrench"], qos_out)
+                           if p["publish_wrench"] else None)
+        # per-sample bytes go straight to the handles (node_runtime.raw_publish)
+        self._send_drive = raw_publish(self.pub_drive)
+        self._send_wrench = None if self.pub_wrench is None else raw_publish(self.pub_wrench)
+        qos_in = _with_reliability(sample_qos(int(p["history_depth"])), p["osem_reliability"])
+        self.sub_osem = self.create_subscription(JointState, TOPICS["osem"], self._on_osem,
+                                                 qos_in, raw=True)
+        self.failure = None
+        self._entered("inactive")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state):
+        """Cross-fade the chosen law in over ``ramp_time_s`` (autostart: on at once)."""
+        return self._set_active(True)
+
+    def on_deactivate(self, state):
+        """Ramp the drive to zero over ``ramp_time_s`` and hold it there."""
+        return self._set_active(False)
+
+    def _set_active(self, active):
+        was = self._active
+        self._active = active
+        reason = self._check(self._settings)
+        if reason:
+            self._active = was
+            return self._fail(reason)
+        if self._t_first_ns is None:
+            # nothing answered since configure: the law starts from rest with the first
+            # sample (autostart, bring-up), as offline; there is nothing to fade against
+            self.switcher.switch(self._request, ramp_time_s=0.0)
+            self.switcher.reset()
+        else:
+            self.switcher.switch(self._request, ramp_time_s=float(self._settings["ramp_time_s"]))
+        self._entered("active" if active else "inactive")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state):
+        """Free the law state, the subscription and the publishers."""
+        self._release()
+        self._entered("unconfigured")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state=None):
+        """The lifecycle's shutdown transition (``state`` given): as cleanup. Called
+        without a state it is the process's last hook (``run_nodes_main``): the last
+        diagnostics before the node is destroyed."""
+        if state is None:
+            self.publish_diagnostics()
+            return None
+        self._release()
+        self._entered("finalized")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state):
+        """Error processing: a last zero drive, then clean up (back to unconfigured)."""
+        self.get_logger().error(f"error processing (from {state.label}): drive zeroed, "
+                                "law state freed")
+        if self._send_drive is not None and self.last_stamp_ns is not None:
+            self._publish(self._zeros, self.last_stamp_ns + 1, self._zeros)
+        self._release()
+        self._entered("unconfigured")
+        return TransitionCallbackReturn.SUCCESS
+
+    def _release(self):
+        self._active = False
+        for sub in (self.sub_osem,):
+            if sub is not None:
+                self.destroy_subscription(sub)
+        for pub in (self.pub_drive, self.pub_wrench):
+            if pub is not None:
+                self.destroy_publisher(pub)
+        self.sub_osem = self.pub_drive = self.pub_wrench = None
+        self._send_drive = self._send_wrench = None
+        self.switcher = self.guard = None
+        self._t_first_ns = None
+
+    def _on_zero_output(self, request, response):
+        """``~/zero_output`` (std_srvs/SetBool): true ramps the drive to zero over
+        ``disable_ramp_time_s`` and latches it there, whatever the law, the gains or the
+        supervisor ask; false releases the latch (the law ramps back in over
+        ``ramp_time_s`` if the node is active and damping is enabled)."""
+        zero = bool(request.data)
+        was = self._zeroed
+        self._zeroed = zero
+        if self.switcher is not None and zero != was:
+            reason = self._check(self._settings)
+            if reason:
+                self._zeroed = was
+                response.success, response.message = False, reason
+                return response
+            ramp = self._settings["disable_ramp_time_s" if zero else "ramp_time_s"]
+            self.switcher.switch(self._request, ramp_time_s=float(ramp))
+            self.switches += 1
+        self._event({"type": "zero_output", "value": zero, "t": self._t_now()})
+        if zero:
+            self.get_logger().warning("zero_output: drive latched at zero")
+        response.success = True
+        response.message = ("drive latched at zero (zero_output false releases it)" if zero
+                            else "released" + ("" if self._active else
+                                               "; the node is not active"))
+        return response
 
     # ------------------------------------------------------------- parameters
     def _run_schedule(self, ns):
@@ -225,9 +370,9 @@ class DampingNode(Node):
                 self.get_logger().error(f"scheduled switch to {law!r} at t={t_ns / 1e9:g} s "
                                         f"refused: {res.reason}")
 
-    @staticmethod
-    def _effective_law(s):
-        return s["control_law"] if s["damping_enabled"] else "off"
+    def _effective_law(self, s):
+        on = s["damping_enabled"] and self._active and not self._zeroed
+        return s["control_law"] if on else "off"
 
     @staticmethod
     def _gains(s):
@@ -250,6 +395,8 @@ class DampingNode(Node):
                     f"{s['disable_ramp_time_s']!r}")
         if s["control_law"] not in law_names():     # checked also while damping is disabled
             return f"unknown control_law {s['control_law']!r}; expected one of {law_names()}"
+        if self.switcher is None:     # unconfigured: the law is checked at configure
+            return None
         try:
             self._request = self.switcher.prepare(self._effective_law(s), s["gain_state"],
                                                   self._gains(s))
@@ -271,6 +418,8 @@ class DampingNode(Node):
             if q.name in self._settings:
                 self._settings[q.name] = q.value
         s = self._settings
+        if self.switcher is None:     # unconfigured: kept for the configure
+            return
         self.guard.configure(output_limit_n=s["output_limit_n"],
                              stale_timeout_s=s["stale_timeout_s"], ramp_time_s=s["ramp_time_s"])
         law_changed = self._effective_law(s) != self._effective_law(old)
@@ -391,6 +540,8 @@ class DampingNode(Node):
 
     def _publish(self, u, ns, euler, wrench=True):
         # the drive first: it is what the simulator (or the hardware) waits for
+        if self._send_drive is None:
+            return
         try:
             self._send_drive(self._drive_writer.encode(ns, u))
             if wrench and self.pub_wrench is not None:
@@ -403,6 +554,8 @@ class DampingNode(Node):
             self._note([GuardIssue.BAD_STAMP], f"drive not published: {exc}")
 
     def _check_stale(self):
+        if self.guard is None:
+            return
         now = self._clock.now().nanoseconds * 1e-9
         was = self.guard.stale
         u = self.guard.check_stale(now, time.monotonic())
@@ -428,11 +581,20 @@ class DampingNode(Node):
     # ------------------------------------------------------------ diagnostics
     def publish_diagnostics(self):
         """Publish this node's DiagnosticStatus on /diagnostics."""
-        counts = self.guard.counts
-        values = {"cycles": self.samples, "control_law": self._settings["control_law"],
+        values = {"lifecycle": self.lifecycle_state, "cycles": self.samples,
+                  "control_law": self._settings["control_law"],
                   "gain_state": self._settings["gain_state"],
                   "damping_enabled": self._settings["damping_enabled"],
-                  "switches": self.switches, "stale": self.guard.stale}
+                  "zero_output": self._zeroed, "switches": self.switches}
+        if self.guard is None:           # not configured: nothing to judge
+            level = "ERROR" if self.failure else "OK"
+            msg = self.failure or f"{self.lifecycle_state}: not answering osem"
+            publish_status(self, self.pub_diag, qm.diagnostic_status(
+                self.get_fully_qualified_name(), values, level, msg,
+                hardware_id=self.get_namespace()))
+            return
+        counts = self.guard.counts
+        values["stale"] = self.guard.stale
         values.update({k: counts[k] for k in GuardIssue.ALL})
         if self._t_rx:
             a = np.fromiter(self._t_rx, float)
@@ -450,14 +612,14 @@ class DampingNode(Node):
             level = "ERROR" if GuardIssue.CONTROLLER_ERROR in fresh else "WARN"
             msg = f"{', '.join(sorted(fresh))} since last report; latest: {self.last_issue[1]}"
         else:
-            level, msg = "OK", "running" if self.samples else "waiting for osem"
+            level = "OK"
+            msg = ("running" if self.samples else "waiting for osem") + (
+                "" if self._active else f" ({self.lifecycle_state}: zero drive)") + (
+                "; zero_output latched" if self._zeroed else "")
         status = qm.diagnostic_status(self.get_fully_qualified_name(), values, level, msg,
                                       hardware_id=self.get_namespace())
         publish_status(self, self.pub_diag, status)
 
-    def on_shutdown(self):
-        """Last diagnostics before the node is destroyed."""
-        self.publish_diagnostics()
 
 
 def main(args=None):

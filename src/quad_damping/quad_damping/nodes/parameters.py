@@ -39,6 +39,8 @@ DAMPING_READ_ONLY = {
     "osem_reliability": ("osem subscription QoS: reliable (matches reliable publishers only; "
                          "lockstep needs it) | best_effort (matches both)"),
     "drive_reliability": "drive and wrench publishers' QoS: reliable | best_effort",
+    "autostart": ("configure and activate at start, the law on from the first sample "
+                  "(false: a managed node, driven through its lifecycle services)"),
 }
 DAMPING_RUNTIME = {
     "control_law": "control law (a name of quad_damping.control.registry.LAWS)",
