@@ -129,7 +129,7 @@ def test_requests_and_refusals(tmp_path):
             h, tmp_path, engage_after_s=-1.0, damped_gain_state="refuse_me")
         t = np.arange(int(1 * FS)) / FS
         send_block(h, pub, 0.0, np.zeros((t.size, 6)))
-        assert states == ["SAFE"]
+        assert h.spin_until(lambda: states == ["SAFE"], 5), states
         req_pub.publish(String(data="BOGUS"))
         req_pub.publish(String(data="DAMPED"))
         h.spin_for(0.1)
@@ -192,3 +192,64 @@ def test_streams_that_end_with_the_run_are_no_fault(tmp_path):
         assert h.spin_until(lambda: sup.run_over, 3)
         h.spin_for(1.0)
         assert states[-1] == "DAMPING" and not sup.sup.silent
+
+
+def test_engage_disengage_and_reset_trip_services(tmp_path):
+    from std_srvs.srv import Trigger
+    with RosHarness() as h:
+        sup, damp, sets, pub, _, _, states, _ = make_rig(h, tmp_path, engage_after_s=-1.0,
+                                                         auto_recover=False)
+        io = h.node("operator", namespace="/quad")
+        cli = {n: io.create_client(Trigger, f"supervisor/{n}")
+               for n in ("engage", "disengage", "reset_trip")}
+        assert h.spin_until(lambda: all(c.service_is_ready() for c in cli.values()), 10)
+
+        def call(name):
+            return h.call(cli[name].call_async(Trigger.Request()))
+        t0 = [0.0]
+
+        def run(seconds, Y=None):
+            n = int(seconds * FS)
+            send_block(h, pub, t0[0], np.zeros((n, 6)) if Y is None else Y)
+            t0[0] += n / FS
+        run(0.5)
+        assert h.spin_until(lambda: states == ["SAFE"], 5), states
+        res = call("reset_trip")                  # not tripped: refused, nothing changes
+        assert not res.success and "SAFE" in res.message
+        res = call("engage")
+        assert res.success and "DAMPING requested" in res.message
+        run(0.5)
+        assert h.spin_until(lambda: states[-1] in ("DAMPING", "DAMPED"), 3), states
+        # a fault trips it; reset_trip asks for DAMPING again once the fault is gone
+        n = int(1.0 * FS)
+        tt = np.arange(n) / FS
+        Y = np.zeros((n, 6))
+        Y[:, 3] = 1e-3 * np.sin(2 * np.pi * 3.0 * tt)
+        run(1.0, Y)
+        assert h.spin_until(lambda: states[-1] == "TRIPPED", 3), states
+        run(3.0)                                  # the fault is gone; no auto-recovery here
+        assert states[-1] == "TRIPPED"
+        assert call("reset_trip").success
+        run(0.5)
+        assert h.spin_until(lambda: states[-1] == "DAMPING", 3), states
+        assert call("disengage").success
+        run(0.5)
+        assert h.spin_until(lambda: states[-1] == "SAFE", 3), states
+        assert ("damping_enabled", False) in sets
+
+
+def test_thresholds_change_at_run_time_and_filters_do_not(tmp_path):
+    from rclpy.parameter import Parameter as P
+    with RosHarness() as h:
+        sup = make_rig(h, tmp_path)[0]
+        (res,) = sup.set_parameters([P("trip_rms_m", value=2e-4)])
+        assert res.successful and sup.sup.config.trip_rms_m == 2e-4
+        (res,) = sup.set_parameters([P("clear_fraction", value=1.5)])      # range: [0, 1]
+        assert not res.successful and sup.sup.config.clear_fraction != 1.5
+        (res,) = sup.set_parameters([P("trip_rms_m", value=0.0)])          # validate: > 0
+        assert not res.successful and "trip_rms_m" in res.reason
+        assert sup.sup.config.trip_rms_m == 2e-4
+        (res,) = sup.set_parameters([P("band_order", value=3)])            # read-only
+        assert not res.successful
+        (res,) = sup.set_parameters([P("redamp_rms_m", value=-1.0)])       # -1 = never
+        assert res.successful and sup.sup.config.redamp_rms_m == float("inf")

@@ -131,6 +131,40 @@ def flush_publishers(nodes, timeout_s=5.0):
 EXECUTOR_KINDS = ("events", "single")
 
 
+def accept_integers_for_floats(node, defaults):
+    """Let a double parameter be given as a whole number (``duration_s:=10``).
+
+    rclpy refuses an integer for a parameter declared with a float default
+    (``InvalidParameterTypeException``), at start and at run time, while a launch file or a
+    hand-written params file writes ``10`` as easily as ``10.0``. Call before the node
+    declares its parameters: the integer overrides of every name whose default is a float
+    become floats, and a pre-set callback does the same for later sets.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+    defaults : dict
+        ``{name: default}`` of the parameters the node will declare.
+
+    Notes
+    -----
+    The start-up overrides live in rclpy's ``Node._parameter_overrides`` (Jazzy), read by
+    ``declare_parameter``; without that attribute only run-time sets are converted.
+    """
+    from rclpy.parameter import Parameter
+    floats = {n for n, v in defaults.items() if isinstance(v, float)}
+
+    def convert(params):
+        return [Parameter(p.name, value=float(p.value))
+                if p.name in floats and p.type_ == Parameter.Type.INTEGER else p
+                for p in params]
+    overrides = getattr(node, "_parameter_overrides", None)
+    if isinstance(overrides, dict):
+        for name in floats & set(overrides):
+            (overrides[name],) = convert([overrides[name]])
+    node.add_pre_set_parameters_callback(convert)
+
+
 def make_executor(kind="events", context=None):
     """Build an executor of the given kind.
 

@@ -27,7 +27,6 @@ import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -35,8 +34,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels, frame_id
-from quad_msgs_tools.node_runtime import (PeriodicThread, event_qos, publish_status, raw_publish,
-                                          run_nodes_main, sample_qos)
+from quad_msgs_tools.node_runtime import (PeriodicThread, accept_integers_for_floats, event_qos,
+                                          publish_status, raw_publish, run_nodes_main,
+                                          sample_qos)
 from quad_plant_sim.sim_params import (DISTURBANCE, FAULT, READ_ONLY as _READ_ONLY,
                                        REALTIME_CLOCKS, RUNTIME as _RUNTIME, check_runtime,
                                        check_static)
@@ -82,12 +82,19 @@ class SimNode(Node):
 
     def __init__(self, plant=None, node_name="sim", **kwargs):
         super().__init__(node_name, **kwargs)
+        accept_integers_for_floats(self, {n: d for t in (_READ_ONLY, _RUNTIME)
+                                          for n, (d, _) in t.items()})
         for table, read_only in ((_READ_ONLY, True), (_RUNTIME, False)):
             for name, (default, text) in table.items():
-                self.declare_parameter(
-                    name, Parameter.Type.STRING_ARRAY if default is list else default,
-                    ParameterDescriptor(description=text, read_only=read_only))
+                # kicks: a string array or one comma-separated string, so that it has a
+                # value (gettable, dumpable) when no kick is scheduled
+                self.declare_parameter(name, "" if default is list else default,
+                                       ParameterDescriptor(description=text,
+                                                           read_only=read_only,
+                                                           dynamic_typing=default is list))
         p = {n: self._value(n) for n in list(_READ_ONLY) + list(_RUNTIME)}
+        if isinstance(p.get("kicks"), str):
+            p["kicks"] = [k.strip() for k in p["kicks"].split(",") if k.strip()]
         reason = check_static(p)
         if reason:
             raise ValueError(reason)

@@ -224,3 +224,25 @@ def test_late_ticks_count_only_the_periods_stepped():
         assert sim.done and sim.cycles == 128
         assert sim.late_ticks == 2
         assert sim.missed - missed == 3     # no reply to sample 125 came, nor to the 2 skipped
+
+
+def test_whole_numbers_are_taken_for_float_parameters_and_kicks_is_gettable():
+    # A launch file writes duration_s:=10; rclpy refused an integer for a double. And
+    # GetParameters returned nothing for kicks (declared typed, never set), so
+    # `ros2 param dump` of the simulator failed.
+    from rclpy.parameter import Parameter
+    from quad_msgs_tools.ros_testing import RosHarness
+    from quad_plant_sim.sim_node import SimNode
+    with RosHarness() as h:
+        sim = h.add(SimNode(context=h.context, parameter_overrides=[
+            Parameter("duration_s", value=10), Parameter("sample_rate_hz", value=128)]))
+        assert sim.get_parameter("duration_s").value == 10.0
+        assert isinstance(sim.get_parameter("sample_rate_hz").value, float)
+        assert sim.fs == 128.0
+        assert sim.get_parameter("kicks").value == ""
+        (res,) = sim.set_parameters([Parameter("ground_scale", value=3)])
+        assert res.successful and sim.get_parameter("ground_scale").value == 3.0
+    with RosHarness() as h:                     # a comma-separated string works too
+        sim = h.add(SimNode(context=h.context, parameter_overrides=[
+            Parameter("kicks", value="1.0:L:1e-3, 2.0:Y:1e-4")]))
+        assert [k.t for k in sim.stepper.schedule.kicks] == [1.0, 2.0]

@@ -53,8 +53,7 @@ from collections import deque
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
@@ -64,8 +63,9 @@ from std_msgs.msg import String
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS, frame_id
-from quad_msgs_tools.node_runtime import (event_qos, publish_status, raw_publish, run_nodes_main,
-                                          sample_qos, steady_clock)
+from quad_msgs_tools.node_runtime import (accept_integers_for_floats, event_qos, publish_status,
+                                          raw_publish, run_nodes_main, sample_qos,
+                                          steady_clock)
 
 from quad_damping.control.drive_guard import STAMP_LIMIT_S, DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
@@ -73,7 +73,7 @@ from quad_damping.control.registry import law_names
 from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher
 from quad_damping.nodes.parameters import (DAMPING_CHOICES, DAMPING_DEFAULTS, DAMPING_GAINS,
                                            DAMPING_RANGES, DAMPING_READ_ONLY, DAMPING_RUNTIME,
-                                           DAMPING_SAFETY, parse_law_schedule)
+                                           DAMPING_SAFETY, descriptor, parse_law_schedule)
 
 __all__ = ["DampingNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
@@ -90,18 +90,7 @@ def _finite(v):
 
 def _descriptor(name, text, read_only):
     """The parameter's descriptor: description, read-only flag, range (DAMPING_RANGES)."""
-    d = ParameterDescriptor(description=text, read_only=read_only)
-    lo_hi = DAMPING_RANGES.get(name)
-    if lo_hi is not None:
-        lo, hi = lo_hi
-        if isinstance(lo, int) and not isinstance(lo, bool) and isinstance(hi, int):
-            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
-                                                         to_value=float(hi), step=0.0)]
-    if name in DAMPING_CHOICES:
-        d.additional_constraints = "one of " + ", ".join(DAMPING_CHOICES[name])
-    return d
+    return descriptor(text, read_only, DAMPING_RANGES.get(name), DAMPING_CHOICES.get(name))
 
 
 def _with_reliability(qos, name):
@@ -143,6 +132,7 @@ class DampingNode(LifecycleNode):
 
     def __init__(self, switcher=None, node_name="damping", **kwargs):
         super().__init__(node_name, **kwargs)
+        accept_integers_for_floats(self, DEFAULTS)
         for name, text in _READ_ONLY.items():
             self.declare_parameter(name, DEFAULTS[name], _descriptor(name, text, True))
         for name, text in {**_RUNTIME, **_GAINS}.items():

@@ -14,7 +14,8 @@ from quad_damping.supervisor import SupervisorConfig
 __all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAFETY",
            "DAMPING_RANGES", "DAMPING_CHOICES",
            "DAMPING_DEFAULTS", "SUPERVISOR_NODE_PARAMS", "SUPERVISOR_CONFIG_NAMES",
-           "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "parse_law_schedule"]
+           "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "SUPERVISOR_RUNTIME", "SUPERVISOR_RANGES",
+           "parse_law_schedule", "descriptor"]
 
 # ----------------------------------------------------------------- damping node
 DAMPING_READ_ONLY = {
@@ -98,6 +99,26 @@ SUPERVISOR_NODE_PARAMS = {
 }
 #: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
 SUPERVISOR_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)
+#: The settings that may change while running (thresholds and hold times, read live by
+#: the state machine); the others shape its filters and stay read-only.
+SUPERVISOR_RUNTIME = ("settle_rms_m", "settle_hold_s", "redamp_rms_m", "trip_rms_m",
+                      "output_limit_n", "saturation_level", "trip_saturation_fraction",
+                      "clear_fraction", "trip_holdoff_s", "saturation_grace_s", "auto_recover")
+#: Ranges of the supervisor's numeric parameters, [lo, hi] inclusive (descriptors); -1
+#: means "never" (inf) for redamp_rms_m and engage_after_s. Upper bounds: design choices,
+#: far beyond any sensible value.
+SUPERVISOR_RANGES = {
+    "fs": (1.0, 65536.0), "band_order": (1, 8), "rms_time_s": (1e-3, 3600.0),
+    "watchdog_time_s": (1e-3, 3600.0), "settle_rms_m": (0.0, 1.0),
+    "settle_hold_s": (0.0, 3600.0), "redamp_rms_m": (-1.0, 1.0), "trip_rms_m": (0.0, 1.0),
+    "output_limit_n": (0.0, 100.0), "saturation_level": (0.0, 1.0),
+    "trip_saturation_fraction": (0.0, 1.0), "clear_fraction": (0.0, 1.0),
+    "trip_holdoff_s": (0.0, 3600.0), "saturation_grace_s": (0.0, 3600.0),
+    "engage_after_s": (-1.0, 86400.0), "evaluate_period_s": (1e-3, 60.0),
+    "metrics_period_s": (0.01, 3600.0), "param_timeout_s": (0.01, 600.0),
+    "history_depth": (1, 1 << 22), "silence_timeout_s": (0.01, 3600.0),
+    "silence_timeout_sim_s": (0.01, 3600.0),
+}
 #: Safety parameters: a params file given to bring-up must set them (no silent default).
 SUPERVISOR_SAFETY = ("trip_rms_m", "trip_saturation_fraction", "output_limit_n",
                      "watchdog_time_s", "saturation_level")
@@ -125,3 +146,21 @@ def parse_law_schedule(text):
                              f"expected one of {law_names()}")
         out.append((int(round(t * 1e9)), law))
     return sorted(out, key=lambda e: e[0])     # stable: equal times keep their order
+
+
+def descriptor(text, read_only, lo_hi=None, choices=None):
+    """A ``rcl_interfaces/ParameterDescriptor`` with the description, the read-only flag,
+    the range ``(lo, hi)`` (an integer range if both are ints) and the allowed values
+    (``additional_constraints``). Imports rclpy's message types only when called."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    d = ParameterDescriptor(description=text, read_only=read_only)
+    if lo_hi is not None:
+        lo, hi = lo_hi
+        if isinstance(lo, int) and not isinstance(lo, bool) and isinstance(hi, int):
+            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                         to_value=float(hi), step=0.0)]
+    if choices:
+        d.additional_constraints = "one of " + ", ".join(choices)
+    return d

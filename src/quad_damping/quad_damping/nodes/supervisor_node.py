@@ -22,8 +22,15 @@ A request that the damping node rejects, or that gets no answer within
 diagnostics.
 
 Requests: publish a state name (SAFE, DAMPING, DAMPED) on ``supervisor/request``
-(std_msgs/String). At shutdown the metrics are written to ``summary_path`` (JSON) when
-that parameter is set.
+(std_msgs/String), or call a service (std_srvs/Trigger): ``~/engage`` (DAMPING),
+``~/disengage`` (SAFE), ``~/reset_trip`` (DAMPING, only from TRIPPED: the operator's
+reset after a trip, which the watchdog trips again if its cause persists). A request is
+applied at the next evaluated block (``evaluate_period_s`` of sample time); the answer
+says so and names the state at the time of the call. At shutdown the metrics are written
+to ``summary_path`` (JSON) when that parameter is set.
+
+Liveness: a silent ``osem`` or ``drive`` stream trips DAMPING or DAMPED and reports
+ERROR (docs/nodes.md, "Liveness").
 """
 
 import json
@@ -33,19 +40,21 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from std_srvs.srv import Trigger
 
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
-from quad_msgs_tools.node_runtime import (event_qos, publish_status, run_nodes_main, sample_qos,
-                                          steady_clock)
+from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_docs,
+                                          event_qos, publish_status, run_nodes_main,
+                                          sample_qos, steady_clock)
 
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
+                                           SUPERVISOR_RANGES, SUPERVISOR_RUNTIME, descriptor,
                                            SUPERVISOR_NODE_PARAMS, SUPERVISOR_SAFETY)
 from quad_damping.supervisor import BlockAligner, Supervisor, SupervisorConfig
 
@@ -70,23 +79,25 @@ class SupervisorNode(Node):
 
     def __init__(self, node_name="supervisor", **kwargs):
         super().__init__(node_name, **kwargs)
+        accept_integers_for_floats(self, DEFAULTS)
         for name, text in _NODE_PARAMS.items():
-            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
-                description=text, read_only=True))
+            self.declare_parameter(name, DEFAULTS[name], descriptor(
+                text, True, SUPERVISOR_RANGES.get(name)))
+        docs = attribute_docs(SupervisorConfig)
         for name in _CONFIG_NAMES:
-            self.declare_parameter(name, DEFAULTS[name], ParameterDescriptor(
-                description=f"supervisor setting {name} (see quad_damping.supervisor; "
-                            "-1 = inf for *_s and redamp_rms_m)", read_only=True))
-        cfg = {}
-        for name in _CONFIG_NAMES:
-            v = self.get_parameter(name).value
-            if isinstance(v, float) and v == -1.0 and name in ("redamp_rms_m", "engage_after_s"):
-                v = math.inf
-            if name == "band_hz":
-                v = tuple(v)
-            cfg[name] = v
-        self.config = SupervisorConfig.from_dict(cfg)       # ValueError with the reason
+            text = docs.get(name, f"supervisor setting {name} (quad_damping.supervisor)")
+            if name in ("redamp_rms_m", "engage_after_s"):
+                text += " (-1 = never)"
+            self.declare_parameter(name, DEFAULTS[name], descriptor(
+                text, name not in SUPERVISOR_RUNTIME, SUPERVISOR_RANGES.get(name)))
+        self.config = SupervisorConfig.from_dict(
+            self._config_values({n: self.get_parameter(n).value for n in _CONFIG_NAMES}))
         self.sup = Supervisor(self.config)
+        # thresholds and hold times change at run time: checked as a whole config in the
+        # on-set callback, applied in the post-set one
+        self._candidate = None
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
         p = {n: self.get_parameter(n).value for n in _NODE_PARAMS}
         self.gain_states = {"DAMPING": p["damping_gain_state"], "DAMPED": p["damped_gain_state"]}
         self.param_timeout_s = float(p["param_timeout_s"])
@@ -106,6 +117,10 @@ class SupervisorNode(Node):
         self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos)
         self.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
         self.create_subscription(String, "supervisor/request", self._on_request, 10)
+        self.create_service(Trigger, "~/engage", lambda q, r: self._serve(r, "DAMPING"))
+        self.create_service(Trigger, "~/disengage", lambda q, r: self._serve(r, "SAFE"))
+        self.create_service(Trigger, "~/reset_trip",
+                            lambda q, r: self._serve(r, "DAMPING", only_from="TRIPPED"))
         self.client = AsyncParameterClient(self, p["damping_node"])
 
         # drives paired with the OSEM samples they answered (by stamp); a block waits at
@@ -139,6 +154,40 @@ class SupervisorNode(Node):
         self.create_timer(float(p["metrics_period_s"]), self.publish_metrics)
         self.create_timer(1.0, self.publish_diagnostics, clock=steady_clock())
         self.create_timer(0.1, self._check_liveness, clock=steady_clock())
+
+    # ------------------------------------------------------------- parameters
+    @staticmethod
+    def _config_values(values):
+        """Parameter values -> SupervisorConfig fields (-1 = inf, band as a tuple)."""
+        out = dict(values)
+        for name in ("redamp_rms_m", "engage_after_s"):
+            if name in out and isinstance(out[name], float) and out[name] == -1.0:
+                out[name] = math.inf
+        if "band_hz" in out:
+            out["band_hz"] = tuple(out["band_hz"])
+        return out
+
+    def _validate(self, params):
+        from dataclasses import replace
+        from rcl_interfaces.msg import SetParametersResult
+        changes = self._config_values({q.name: q.value for q in params
+                                       if q.name in SUPERVISOR_RUNTIME})
+        self._candidate = None
+        if changes:
+            try:
+                cand = replace(self.sup.config, **changes)
+                cand.validate()
+            except (TypeError, ValueError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            self._candidate = cand
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params):
+        if self._candidate is not None:
+            self.config = self.sup.config = self._candidate
+            self._candidate = None
+            self.get_logger().info("settings changed: " + ", ".join(
+                f"{q.name}={q.value}" for q in params if q.name in SUPERVISOR_RUNTIME))
 
     # ---------------------------------------------------------------- streams
     def _on_osem(self, msg):
@@ -236,6 +285,22 @@ class SupervisorNode(Node):
         except ValueError as exc:
             self.get_logger().warning(f"request refused: {exc}")
             self._event({"type": "request_refused", "state": msg.data, "reason": str(exc)})
+
+    def _serve(self, response, state, only_from=None):
+        """A Trigger service: request ``state`` (if the state is ``only_from``)."""
+        now = self.sup.state
+        if only_from is not None and now != only_from:
+            response.success = False
+            response.message = f"state is {now}, not {only_from}: nothing to reset"
+            return response
+        self.sup.request(state)
+        self._event({"type": "request", "state": state, "from": now, "via": "service",
+                     "t": self.sup.t_last or 0.0})
+        self.get_logger().info(f"{state} requested by service (state {now})")
+        response.success = True
+        response.message = (f"{state} requested (state {now}); applied at the next "
+                            f"evaluation")
+        return response
 
     # ---------------------------------------------------------- state machine
     def _evaluate_ready(self):
