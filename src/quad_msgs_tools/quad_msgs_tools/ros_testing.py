@@ -150,8 +150,10 @@ class ProcessGroup:
         self.procs = {}
         self._logs = {}
 
-    def start(self, name, module, ros_args=(), extra_args=()):
+    def start(self, name, module, ros_args=(), extra_args=(), nice=0):
         """Start ``python -m module [extra_args] --ros-args ros_args`` as ``name``.
+
+        ``nice`` > 0 lowers the process's scheduling priority (``os.nice`` in the child).
 
         Returns
         -------
@@ -164,8 +166,9 @@ class ProcessGroup:
             cmd += ["--ros-args", *ros_args]
         log_path = os.path.join(self.log_dir, f"{name.replace('/', '_')}.log")
         log = open(log_path, "wb")
+        lower = (lambda: os.nice(int(nice))) if nice else None
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=lower)
         self.procs[name] = proc
         self._logs[name] = (log, log_path)
         return proc
@@ -177,6 +180,21 @@ class ProcessGroup:
             log.flush()
         with open(path, "rb") as f:
             return f.read().decode(errors="replace")
+
+    def cpu_seconds(self):
+        """``{name: CPU seconds (user + system)}`` of the processes still running, from
+        ``/proc/<pid>/stat`` (Linux; empty elsewhere)."""
+        tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+        out = {}
+        for name, p in self.procs.items():
+            try:
+                with open(f"/proc/{p.pid}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            # fields after the command: state is [0]; utime, stime are [11], [12]
+            out[name] = (int(fields[11]) + int(fields[12])) / tick
+        return out
 
     def alive(self):
         """Names of the processes still running."""

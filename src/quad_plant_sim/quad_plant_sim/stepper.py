@@ -299,10 +299,13 @@ class Stepper:
 
     # ---------------------------------------------------------------- results
     def summary(self):
-        """The ``run_complete`` event's fields (without ``t``), a dict."""
+        """The ``run_complete`` event's fields (without ``t``), a dict: counts and the
+        publish-to-drive latency percentiles [s] (None without data)."""
+        p50, p99, mx = self.latency_stats()
         return {"type": "run_complete", "samples": self.k, "missed_cycles": self.missed,
                 "late_ticks": self.late_ticks, "late_drives": self.late,
-                "bad_drives": self.bad_drives}
+                "bad_drives": self.bad_drives, "latency_p50_s": p50, "latency_p99_s": p99,
+                "latency_max_s": mx}
 
     def latency_stats(self, last=None):
         """p50, p99 and max of the publish-to-drive latency [s]; (None, None, None)

@@ -80,8 +80,11 @@ def test_run_completes_once_at_n_total():
     assert s.advance(0) is False and s.k == 3            # nothing more
     assert s.drive(2 * DT_NS, 100.03) == (False, False) and s.late == 1
     assert s.timed_out(1e9) is False and s.tick() is False
-    assert s.summary() == {"type": "run_complete", "samples": 3, "missed_cycles": 0,
-                           "late_ticks": 0, "late_drives": 1, "bad_drives": 0}
+    summary = s.summary()
+    lat = {k: summary.pop(k) for k in ("latency_p50_s", "latency_p99_s", "latency_max_s")}
+    assert summary == {"type": "run_complete", "samples": 3, "missed_cycles": 0,
+                       "late_ticks": 0, "late_drives": 1, "bad_drives": 0}
+    assert lat == dict(zip(lat, s.latency_stats()))
     forever = lockstep(n_total=None)
     assert forever.advance(10_000) is False and not forever.done
 

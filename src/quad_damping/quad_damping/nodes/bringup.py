@@ -31,7 +31,11 @@ from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_ha
 from quad_damping.nodes.bringup_plan import (NODES, build_plan, parse_args, print_summary,
                                             run_result, summarize)
 
-__all__ = ["main", "parse_args", "build_plan"]
+__all__ = ["main", "parse_args", "build_plan", "OBSERVERS"]
+
+#: The processes that watch the loop rather than close it: started at a lower priority
+#: (``--observer-nice``) so that on a small host they cannot starve the control path.
+OBSERVERS = ("supervisor", "recorder")
 
 # ------------------------------------------------------------------ the monitor
 
@@ -60,6 +64,7 @@ class _Monitor:
         self.switch_results = []
         self.recording = None             # what the recorder received (lockstep, with a bag)
         self.lifecycle = {}               # the damping node's transitions: label -> ok
+        self.cpu_s = {}                   # CPU seconds per node process (separate processes)
         n = self.node
         if a.mode == "lockstep":
             n.create_subscription(Clock, a.clock_topic, self._on_clock, sample_qos())
@@ -239,7 +244,8 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
     try:
         # Listeners first, the simulator last: it waits for them anyway.
         for spec in sorted(plan, key=lambda s: s.name == "sim"):
-            procs.start(spec.name, spec.module, ros_args=spec.ros_args)
+            procs.start(spec.name, spec.module, ros_args=spec.ros_args,
+                        nice=a.observer_nice if spec.name in OBSERVERS else 0)
             _log(a, f"started {spec.name} (pid {procs.procs[spec.name].pid})")
 
         def dead():
@@ -258,6 +264,7 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
             rec = procs.procs.get("recorder")
             mon.recording = _wait_recorder(a, ex, mon, info, _recorder_counts_from(mon),
                                            failed=lambda: rec is not None and rec.poll() is not None)
+        mon.cpu_s = procs.cpu_seconds()    # before the stop: what each node cost the run
         if procs.procs["damping"].poll() is None:
             _drive_lifecycle(a, mon, lambda label: step(label, 5.0), ("deactivate",))
         procs.wait("sim", 5.0)

@@ -107,6 +107,10 @@ def parse_args(argv=None):
     ap.add_argument("--single-process", action="store_true",
                     help="all nodes in this process on one executor")
     ap.add_argument("--executor", choices=EXECUTOR_KINDS, default="events")
+    ap.add_argument("--observer-nice", type=int, default=10, metavar="N",
+                    help="niceness of the supervisor and recorder processes (default 10): "
+                         "on a small host they must not take the CPU from the control "
+                         "path (simulator -> damping node); 0 = as the others")
     ap.add_argument("--timeout", type=float, default=None,
                     help="wall-clock limit [s] (default: generous, from the duration)")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID for all nodes")
@@ -223,7 +227,8 @@ def build_plan(a, out_dir):
             "duration_s": a.duration, "seed": a.seed,
             "kicks": [k.to_event() for k in a.kicks],
             "switches": [{"t": t, "law": law_} for t, law_ in a.switches],
-            "single_process": a.single_process, "executor": a.executor}
+            "single_process": a.single_process, "executor": a.executor,
+            "observer_nice": a.observer_nice}
     return plan, info
 
 
@@ -268,6 +273,9 @@ def summarize(a, info, mon, reason, wall, codes, logs):
         "end_reason": reason, "wall_time_s": wall, "samples": samples,
         "steps_per_s": samples / wall if wall > 0 else None,
         "missed_cycles": rc.get("missed_cycles", sim_diag.get("missed_cycles")),
+        "late_ticks": rc.get("late_ticks"),
+        "cpu_s": getattr(mon, "cpu_s", {}),
+        "latency_s": {k: rc.get(f"latency_{k}_s") for k in ("p50", "p99", "max")},
         "exit_codes": codes, "states": seq, "law_switches": switches,
         "kicks": [e for e in mon.events if e.get("type") == "kick"],
         "supervisor": sup, **info,
@@ -290,7 +298,15 @@ def print_summary(s, out_dir):
         p("exit codes        : " + ", ".join(f"{n} {c}" for n, c in failed.items()))
     p(f"simulated         : {s['samples']} samples = {s['samples'] / s['rate_hz']:.1f} s in "
       f"{s['wall_time_s']:.1f} s wall ({s['steps_per_s'] or 0:.0f} steps/s)")
-    p(f"missed cycles     : {s['missed_cycles']}")
+    missed, n = s["missed_cycles"], s["samples"]
+    frac = f" ({100 * float(missed) / n:.2f} %)" if missed is not None and n else ""
+    p(f"missed cycles     : {missed}{frac}")
+    if s.get("cpu_s"):
+        p("CPU per node      : " + ", ".join(f"{n} {c:.1f} s" for n, c in s["cpu_s"].items()))
+    lat = s.get("latency_s") or {}
+    if lat.get("p50") is not None:
+        p(f"osem->drive       : p50 {1e3 * lat['p50']:.2f} ms, p99 {1e3 * lat['p99']:.2f} ms, "
+          f"max {1e3 * lat['max']:.2f} ms (wall, at the simulator)")
     p(f"supervisor states : {' -> '.join(s['states']) or '(none seen)'}")
     for k in s["kicks"]:
         p(f"kick              : t={k['t']:.2f} s {k['dof']} {k['size']:g} ({k['kind']})")

@@ -43,12 +43,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from quad_msgs_tools import messages as qm
-from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS
+from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, frame_id
 from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_docs,
                                           event_qos, publish_status, run_nodes_main,
                                           sample_qos, steady_clock)
@@ -111,10 +112,18 @@ class SupervisorNode(Node):
         self.pub_metrics = self.create_publisher(String, TOPICS["metrics"], event_qos(10))
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
-        self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos)
-        sub = self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos)
+        # raw: the per-sample CDR bytes are read at fixed offsets (qm.JointStateReader),
+        # not turned into message objects (about a third of the supervisor's time per
+        # sample went to rclpy's deserialization); another layout takes rclpy's path
+        frame = frame_id(self.get_namespace())
+        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position", frame_id=frame)
+        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort", frame_id=frame)
+        self._truth_reader = None    # built from the first truth message's names
+        self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos, raw=True)
+        sub = self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos,
+                                       raw=True)
         self._drive_topic = sub.topic_name
-        self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos)
+        self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos, raw=True)
         self.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
         self.create_subscription(String, "supervisor/request", self._on_request, 10)
         self.create_service(Trigger, "~/engage", lambda q, r: self._serve(r, "DAMPING"))
@@ -190,15 +199,14 @@ class SupervisorNode(Node):
                 f"{q.name}={q.value}" for q in params if q.name in SUPERVISOR_RUNTIME))
 
     # ---------------------------------------------------------------- streams
-    def _on_osem(self, msg):
-        try:
-            y = qm.jointstate_to_array(msg, OSEM_NAMES, "position")
-            t = qm.stamp_to_sec(msg.header.stamp)
-        except qm.MessageError:
+    def _on_osem(self, raw):
+        ns, y, _ = self._osem_reader.decode(raw)
+        if ns is None or y is None:
             self.bad_samples += 1
             return
+        t = ns * 1e-9
         last = self.aligner.last_osem_t if self.aligner.last_osem_t is not None else self._t_done
-        if not np.all(np.isfinite(y)) or (last is not None and t <= last):
+        if not qm.all_finite(y) or (last is not None and t <= last):
             # The damping node guards itself; the supervisor just skips such samples.
             self.bad_samples += 1
             return
@@ -206,24 +214,27 @@ class SupervisorNode(Node):
         self.aligner.add_osem(t, y)
         self._evaluate_ready()
 
-    def _on_drive(self, msg):
-        try:
-            u = qm.jointstate_to_array(msg, OSEM_NAMES, "effort")
-        except qm.MessageError:
-            return
-        if not np.all(np.isfinite(u)):
+    def _on_drive(self, raw):
+        ns, u, _ = self._drive_reader.decode(raw)
+        if ns is None or u is None or not qm.all_finite(u):
             return
         self._alive("drive")
-        self.aligner.add_drive(qm.stamp_to_sec(msg.header.stamp), u)
+        self.aligner.add_drive(ns * 1e-9, u)
         self._evaluate_ready()
 
-    def _on_truth(self, msg):
-        if self._truth_names is None:
+    def _on_truth(self, raw):
+        if self._truth_reader is None:
+            try:
+                msg = deserialize_message(bytes(raw), JointState)
+            except Exception:  # noqa: BLE001 -- not a JointState: skip it
+                return
             self._truth_names = list(msg.name)
-        try:
-            self._truth.append(qm.jointstate_to_array(msg, self._truth_names, "position"))
-        except qm.MessageError:
+            self._truth_reader = qm.JointStateReader(self._truth_names, "position",
+                                                     frame_id=msg.header.frame_id)
+        _, x, _ = self._truth_reader.decode(raw)
+        if x is None:
             return
+        self._truth.append(x)
         if len(self._truth) >= 4 * self.block:
             self._flush_truth()
 
