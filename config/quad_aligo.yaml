@@ -108,6 +108,28 @@ suspension:
       lower_points_m: [[0.015, 0.1712, 0.001], [-0.015, 0.1712, 0.001],
                        [0.015, -0.1712, 0.001], [-0.015, -0.1712, 0.001]]
 
+  # OSEM layout of the top stage (M0): a file beside this one or a name in config/.
+  osems: quad_osems.yaml
+
+  # What the suite needs to damp this suspension (docs/suspensions.md).
+  control:
+    # Modes at or above this frequency are not damped. Paper Sec. II: 22 modes lie below
+    # about 5 Hz and must be damped, the two highest (vertical bounce 8.76 Hz and roll
+    # 12.47 Hz of the lowest stage) need not be; this model's 22nd mode is at 5.55 Hz.
+    damped_below_hz: 6.0        # Hz, between the 22nd (5.55 Hz) and 23rd (8.76 Hz) mode
+    # Noise requirement of the lowest stage (L3, the test mass) at 10 Hz, Table I of the
+    # paper [m/sqrt(Hz) for L, T, V; rad/sqrt(Hz) for R, P, Y].
+    noise_limits_at_10hz:
+      L: 1.0e-20                # m/sqrt(Hz), Table I (x)
+      T: 1.0e-17                # m/sqrt(Hz), Table I (y)
+      V: 1.0e-17                # m/sqrt(Hz), Table I (z)
+      R: 1.0e-17                # rad/sqrt(Hz); ASSUMPTION: Table I has no roll limit, the other angles' value
+      P: 1.0e-17                # rad/sqrt(Hz), Table I (pitch)
+      Y: 1.0e-17                # rad/sqrt(Hz), Table I (yaw)
+    # The design bundle of this suspension: config/ itself holds the quad's designs
+    # (multimode_design.yaml, modal_design.yaml, gain_states.yaml, bundle.yaml).
+    designs: .                  # directory relative to this file: config/ itself
+
   # Parameter-variation test of Strain & Shapiro 2012 (Secs. V, VI.A). The four planes
   # "most subject to assembly error": wires below the top mass (their upper ends, on
   # M0), wires below the 2nd mass (upper ends, on the UIM), top and bottom of the fibres.

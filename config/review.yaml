@@ -22,6 +22,33 @@ review:
     segment_s: 8.0              # s, Welch segment length (rounded to a power of two samples; 0.125 Hz bins)
     overlap: 0.5                # fraction, Hann window 50 % overlap (scipy.signal.welch default)
     asd_at_hz: 10.0             # Hz, frequency reported as asd_at_10hz (Table I)
+  noise_spectrum:               # test-mass noise of the noise-only stretches (issue 17;
+                                #   quad_msgs_tools.review.spectrum, docs/review.md)
+    segment_s: [256.0, 64.0, 16.0, 8.0]  # s, candidate Hann segments, each rounded down to a
+                                #   power of two samples; the longest with min_segments in the
+                                #   noise-only stretches is used (suite choice: 256 s resolves
+                                #   the damped modes (1/e 37-75 s) and leaks (f T)^-6)
+    min_segments: 3             # count (suite choice)
+    orders: [0, 2, 4, 6]        # differencing orders; per bin the one with the lowest floor
+                                #   relative to its estimate (suite choice: d = 3-4 whitens the
+                                #   test mass's f^-8 fall above the modes)
+    overlap: 0.5                # fraction (Hann 50 %, as the Welch spectra)
+    resolve_factor: 2.0         # an ASD is a measurement when >= this x its floor, else
+                                #   "below the floor" (suite choice: the floor then adds
+                                #   <= 12 % to it)
+    main_lobe_bins: 4           # bins; Hann main lobe is +-2, the floor counts leakage beyond
+    at_band_rel: 0.01           # relative half-width of the band reported at asd_at_hz
+                                #   (9.9-10.1 Hz: 51 bins of 256 s; the budget uses the same)
+    exclude:                    # transients kept out of the segments
+      before_s: 2.0             # s before every event (event times are exact; margin)
+      start_s: 0.0              # s at the start of the bag (0: the state events cover it)
+      disturbance_s: 60.0       # s after a kick, trip or watchdog (suite choice: > the 1/e
+                                #   decay of every design, 37-75 s for x with multi-mode
+                                #   laws, so the tail is below the noise at 10 Hz)
+      switch_s: 20.0            # s after a state change, and after a law switch's pre-roll
+                                #   + cross-fade (2 x its ramp_time_s) or a gain ramp
+      gain_ramp_s: 10.0         # s, gain-state ramp (config/gain_states.yaml ramp_time_s)
+    hold_s: 5.0                 # s, samples held back so a late event still excludes them
   plots:
     overview_bin_s: 0.1         # s, bin of the min/max envelope kept for the whole run
     event_window_s: [5.0, 30.0] # s, time series shown before / after a non-kick event

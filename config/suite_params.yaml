@@ -11,8 +11,10 @@
     realtime_clock: thread        # realtime sample clock: thread (drift-free) | timer (rclpy
                                   #   timer; skips ticks under load, measured in bench_ros)
     seed: 0                       # seed of the ground-motion and OSEM-noise streams
-    suspension_config: quad_aligo.yaml   # config/ file of the plant (quad-parameters.md)
-    osem_config: quad_osems.yaml         # config/ file of the OSEM geometry
+    suspension: quad_aligo.yaml   # the plant: a YAML path or a name in config/ (its file
+                                  #   names its OSEM layout; docs/suspensions.md)
+    suspension_config: ""         # older name of `suspension`; used instead when set
+    osem_config: ""               # OSEM layout replacing the suspension's own ('' = its own)
     duration_s: 0.0               # s of simulated time; 0 = until stopped (bring-up sets it)
     lockstep_timeout_s: 10.0      # s wall; a drive later than this counts as a miss (design
                                   #   choice: a miss breaks lockstep determinism, and a 2 s
@@ -89,6 +91,11 @@
     gain.R: 1.0
     gain.P: 1.0
     gain.Y: 1.0
+    suspension: quad_aligo.yaml   # the plant (a YAML path or a name in config/); must be the
+                                  #   simulator's (bring-up sets both), read-only
+    designs: ""                   # design bundle directory ('' = the suspension's own: for
+                                  #   the quad config/ itself); its fingerprint is checked at
+                                  #   configure, read-only
     gain_states_file: gain_states.yaml        # config/ file, read-only
     multimode_design: multimode_design.yaml   # config/ file, read-only
     modal_design: modal_design.yaml           # config/ file, read-only

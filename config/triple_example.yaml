@@ -92,6 +92,16 @@ suspension:
         tips: [[0, 1], [2, 3]]
         uncoupled_frequency_hz: 1.78   # Hz, ufc2; k = m_L2 (2 pi f)^2 / 2 per blade
 
+  # OSEM layout of the top stage (M0, the quad's top mass): the quad's file.
+  osems: quad_osems.yaml
+
+  control:
+    # All 18 modes are damped (the highest is 5.10 Hz; config/modal_design_triple.yaml
+    # explains why the two highest cannot be left undamped here).
+    damped_below_hz: 6.0        # Hz, above every mode of this triple (highest 5.10 Hz)
+    # noise limits: the quad's Table I values (the default); no design bundle is shipped
+    # for this example (quad-design bundle --suspension triple_example --out DIR makes one)
+
   # Parameter-variation test of Strain & Shapiro 2012 (Secs. V, VI.A). The four planes
   # "most subject to assembly error": wires below the top mass (their upper ends, on
   # M0), wires below the 2nd mass (upper ends, on the UIM), top and bottom of the fibres.

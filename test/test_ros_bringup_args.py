@@ -162,7 +162,8 @@ def test_scenario_switches_are_the_damping_nodes_schedule(tmp_path):
 
 @pytest.mark.parametrize("text, match", [
     ("/**/sim:\n  ros__parameters:\n    sample_rate_hz: fast\n", r"sim.sample_rate_hz must be a float .*got str 'fast'"),
-    ("/**/sim:\n  ros__parameters:\n    duration_s: 10\n", r"sim.duration_s must be a float .*got int 10"),
+    # a whole number is a float's value (the nodes take it: accept_integers_for_floats)
+    ("/**/sim:\n  ros__parameters:\n    duration_s: [10]\n", r"sim.duration_s must be a float .*got list"),
     ("/**/damping: !!python/object:os.system {}\n", r"not valid YAML"),
     ("[1, 2\n", r"not valid YAML"),
 ])

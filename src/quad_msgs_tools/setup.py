@@ -21,6 +21,15 @@ if not _config:   # an empty share/.../config would only fail later, at run time
                      + os.path.normpath(os.path.join(_here, '..', '..', 'config'))
                      + '); build from the whole repository (docs/install.md)')
 data_files += [('share/' + package_name + '/config', _config)]
+# the example suspensions and their design bundles (config/suspensions/<name>/...), each
+# directory installed as such so that relative references between the files hold
+_root = os.path.join(_here, '..', '..', 'config')
+for _dir, _subdirs, _files in sorted(os.walk(os.path.join(_root, 'suspensions'))):
+    _yaml = sorted(os.path.relpath(os.path.join(_dir, f), _here) for f in _files
+                   if f.endswith('.yaml'))
+    if _yaml:
+        data_files += [('share/' + package_name + '/config/'
+                        + os.path.relpath(_dir, _root).replace(os.sep, '/'), _yaml)]
 
 setup(
     name=package_name,

@@ -11,6 +11,10 @@
                 the package that installs the configuration)
     mode        lockstep | realtime; use_sim_time follows it (true only in lockstep, the
                 mode that publishes /clock) and is not an argument
+    suspension  the plant: a suspension YAML path or a name in config/ (default the aLIGO
+                quad); the simulator and the damping node get the same one
+    designs     its design bundle directory ('' = the suspension's own); the damping node
+                refuses (fails its configure) a bundle made for another suspension
     law         initial control law
     duration_s  simulated seconds (0 = until stopped); an integer such as 10 is accepted
     bag_path    bag directory of the recorder
@@ -25,6 +29,8 @@
   <arg name="namespace" default="quad"/>
   <arg name="params" default="$(find-pkg-share quad_msgs_tools)/config/suite_params.yaml"/>
   <arg name="mode" default="lockstep"/>
+  <arg name="suspension" default="quad_aligo.yaml"/>
+  <arg name="designs" default=""/>
   <arg name="law" default="simple"/>
   <arg name="duration_s" default="0.0"/>
   <arg name="bag_path" default="quad_bag"/>
@@ -39,6 +45,7 @@
     <node pkg="quad_plant_sim" exec="quad-sim" name="sim" output="screen">
       <param from="$(var params)"/>
       <param name="mode" value="$(eval 'repr(\'$(var mode)\')')"/>
+      <param name="suspension" value="$(eval 'repr(\'$(var suspension)\')')"/>
       <param name="duration_s" value="$(eval 'float($(var duration_s))')"/>
       <param name="wait_for_subscribers" value="3"/>
     </node>
@@ -46,6 +53,8 @@
     <node pkg="quad_damping" exec="quad-damping" name="damping" output="screen">
       <param from="$(var params)"/>
       <param name="control_law" value="$(eval 'repr(\'$(var law)\')')"/>
+      <param name="suspension" value="$(eval 'repr(\'$(var suspension)\')')"/>
+      <param name="designs" value="$(eval 'repr(\'$(var designs)\')')"/>
       <param name="damping_enabled" value="false"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
     </node>

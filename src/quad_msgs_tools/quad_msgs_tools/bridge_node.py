@@ -40,7 +40,6 @@ from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -48,6 +47,7 @@ from sensor_msgs.msg import JointState
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, frame_id as stage_frame_id
 from quad_msgs_tools.daq import DEFAULT_FAKE_OFFSET_M, DriveDeadline, FakeDaq
+from quad_msgs_tools.node_params import parameter_descriptor
 from quad_msgs_tools.node_runtime import (PeriodicThread, node_usage, publish_status,
                                           raw_publish, run_nodes_main, steady_clock)
 
@@ -105,17 +105,10 @@ FAKE_PARAMETERS = {
 
 
 def _descriptor(text, limits, read_only):
-    d = ParameterDescriptor(description=text, read_only=read_only)
+    # limits: a (lo, hi) range or a tuple of allowed strings
     if isinstance(limits, tuple) and len(limits) == 2 and not isinstance(limits[0], str):
-        lo, hi = limits
-        if isinstance(lo, int) and isinstance(hi, int):
-            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
-                                                         to_value=float(hi), step=0.0)]
-    elif limits:
-        d.additional_constraints = "one of " + ", ".join(limits)
-    return d
+        return parameter_descriptor(text, read_only, lo_hi=limits)
+    return parameter_descriptor(text, read_only, choices=limits or None)
 
 
 def declare_table(node, table):

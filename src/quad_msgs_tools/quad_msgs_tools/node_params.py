@@ -7,6 +7,7 @@ user passes before anything starts: a missing safety parameter (output limit, wa
 thresholds) or an unknown key is an error naming the key, not a silent code default.
 """
 
+import re
 from pathlib import Path
 
 import yaml
@@ -14,13 +15,25 @@ import yaml
 from quad_msgs_tools.paths import config_path
 
 __all__ = ["SUITE_PARAMS_FILE", "ParamsFileError", "load_params_file", "shipped_defaults",
-           "check_params_file"]
+           "check_params_file", "parameter_descriptor"]
 
 SUITE_PARAMS_FILE = "suite_params.yaml"
 
 
 class ParamsFileError(ValueError):
     """A params file that cannot be used (with the file, node and key)."""
+
+
+class _Yaml12Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading floats as YAML 1.2 (and rcl's parser) do: ``5e-2``
+    and ``1e300`` are floats (YAML 1.1 wants a '.' and a signed exponent, so PyYAML reads
+    them as strings; bring-up then refused a value every node accepts)."""
+
+
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
 
 
 def load_params_file(path):
@@ -37,7 +50,7 @@ def load_params_file(path):
     p = Path(path)
     try:
         with open(p) as f:
-            data = yaml.safe_load(f)
+            data = yaml.load(f, Loader=_Yaml12Loader)   # noqa: S506 -- a safe loader
     except OSError as exc:
         raise ParamsFileError(f"{p}: cannot read: {exc.strerror or exc}") from None
     except yaml.YAMLError as exc:
@@ -101,7 +114,7 @@ def _kind(v):
     return {bool: "bool", int: "int", float: "float", str: "str"}.get(type(v), type(v).__name__)
 
 
-def check_params_file(path, declared, required):
+def check_params_file(path, declared, required, ranges=None):
     """Check a user's params file against the nodes' parameters.
 
     Parameters
@@ -115,6 +128,9 @@ def check_params_file(path, declared, required):
     required : dict
         ``{node_name: set of safety parameters the file must give}`` (for the nodes it
         has a section for, and for every node of ``required`` it must have one).
+    ranges : dict, optional
+        ``{node_name: {parameter: (lo, hi)}}``: a number outside ``[lo, hi]`` is refused
+        (the node's descriptor would refuse it at start, after everything else started).
 
     Returns
     -------
@@ -141,12 +157,38 @@ def check_params_file(path, declared, required):
                 if k not in declared[node]:
                     continue
                 want, got = _kind(declared[node][k]), _kind(v)
-                if want != got and not (want.startswith("list") and got == "list of any"):
+                # a whole number is taken for a float (node_runtime.accept_integers_for_floats)
+                if want != got and not (want.startswith("list") and got == "list of any") \
+                        and not (want == "float" and got == "int"):
                     raise ParamsFileError(f"{path}: {node}.{k} must be a {want} (like "
                                           f"{declared[node][k]!r}), got {got} {v!r}")
+        for k, (lo, hi) in ((ranges or {}).get(node) or {}).items():
+            v = keys.get(k)
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and not lo <= v <= hi:
+                raise ParamsFileError(f"{path}: {node}.{k} = {v!r} is out of its range "
+                                      f"[{lo:g}, {hi:g}]")
     for node, keys in required.items():
         missing = sorted(set(keys) - set(sections.get(node, {})))
         if missing:
             raise ParamsFileError(f"{path}: node {node!r} must set {missing} (safety "
                                   "parameters have no code default)")
     return warnings
+
+
+def parameter_descriptor(text, read_only, lo_hi=None, choices=None):
+    """A ``rcl_interfaces/ParameterDescriptor``: the description, the read-only flag, the
+    range ``(lo, hi)`` (an integer range if both are ints, else a floating-point one;
+    inclusive) and the allowed values (``additional_constraints``). rclpy's message types
+    are imported only when called, so this module stays importable without ROS."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    d = ParameterDescriptor(description=text, read_only=read_only)
+    if lo_hi is not None:
+        lo, hi = lo_hi
+        if isinstance(lo, int) and not isinstance(lo, bool) and isinstance(hi, int):
+            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                         to_value=float(hi), step=0.0)]
+    if choices:
+        d.additional_constraints = "one of " + ", ".join(choices)
+    return d

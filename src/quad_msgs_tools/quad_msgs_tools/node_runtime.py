@@ -165,6 +165,20 @@ def accept_integers_for_floats(node, defaults):
     node.add_pre_set_parameters_callback(convert)
 
 
+#: Parameters rclpy or rcl declare or read themselves: never "unknown" to a node.
+_FRAMEWORK_PARAMETERS = ("use_sim_time", "start_type_description_service")
+
+
+def undeclared_overrides(node):
+    """Names given to ``node`` at start (``--params-file``, ``-p``, overrides) that it
+    does not declare, sorted: rclpy keeps such overrides unused, so a misspelled
+    ``output_limit_N`` would run the node at its default without a word. Call after the
+    node has declared its parameters. (Reads rclpy's ``Node._parameter_overrides``.)"""
+    given = getattr(node, "_parameter_overrides", None) or {}
+    return sorted(n for n in given if not node.has_parameter(n)
+                  and n not in _FRAMEWORK_PARAMETERS and not n.startswith("qos_overrides."))
+
+
 def make_executor(kind="events", context=None):
     """Build an executor of the given kind.
 

@@ -90,9 +90,11 @@ def test_rms_asd_latency_missed(run):
     assert res["rms"]["DAMPED"]["testmass"]["L3.Y"]["rms"] > 10 * safe["L3.Y"]["rms"]
     a = res["asd_at_10hz"]["all"]["testmass"]
     assert a["f_hz"] == pytest.approx(10.0, abs=0.07)
-    assert a["L3.L_limit"] == pytest.approx(1e-20) and "L3.R_limit" not in a
-    # white noise of rms s sampled at fs: one-sided ASD sqrt(2/fs) s (plus a tail of the kick)
-    assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 512), rel=0.25)
+    # every stretch of this run is inside a transient's exclusion window (two kicks, a law
+    # switch, a gain change, a watchdog and a trip in 110 s): no noise-only test-mass
+    # spectrum, and the review says so instead of giving a number
+    assert a["method"] == "hdr" and a["n_segments"] == 0 and "noise-only" in a["note"]
+    assert "L3.L" not in a
     lat = res["latency"]
     assert lat["n"] == 512 * 110 and lat["n_drive_unmatched"] == 0 and lat["n_osem_unanswered"] == 0
     assert lat["p50"] == pytest.approx(4e-4, rel=0.05) and lat["max"] == pytest.approx(4e-4, rel=1e-6)
@@ -100,6 +102,29 @@ def test_rms_asd_latency_missed(run):
     assert (m["cycles"], m["missed_cycles"]) == (512 * 110, 56)
     txt = summary_text(res)
     assert "law_switch" in txt and "2 % in" in txt and "missed cycles (sim): 56" in txt
+
+
+def test_noise_only_stretch_of_white_noise(tmp_path):
+    """A run without transients after its first state: the test-mass ASD at 10 Hz is the
+    white noise's, with its floor and the Table I limits."""
+    p = tmp_path / "quiet"
+    synth_run(p, duration_s=60.0, kicks=(), states=((0.0, "DAMPING"),), law_switches=(),
+              gain_changes=())
+    res, _ = review_bag(p)
+    a = res["asd_at_10hz"]["all"]["testmass"]
+    # noise-only from 20 s (the state change at 0 s is a transient) to 60 s: 16 s segments
+    assert a["segment_s"] == 16.0 and a["n_segments"] == 3
+    assert a["band_hz"] == pytest.approx([9.9, 10.1])
+    assert a["L3.L_limit"] == pytest.approx(1e-20) and "L3.R_limit" not in a
+    # white noise of rms s sampled at fs: one-sided ASD sqrt(2/fs) s; 0.2 Hz x 16 s = 3
+    # bins x 3 segments: the band mean's std ~ 25 % in PSD, 3 sigma 38 % in ASD
+    for n in ("L3.L", "L3.T", "L3.Y"):
+        assert a[n] == pytest.approx(1e-12 * math.sqrt(2 / 512), rel=0.4)
+        assert not a[n + "_below_floor"] and a[n + "_floor"] < 1e-2 * a[n]
+    assert a["L3.L_ratio"] == pytest.approx(a["L3.L"] / 1e-20)
+    assert [(r["state"], r["law"]) for r in res["noise_spectra"]] == [("DAMPING", "unknown")]
+    txt = summary_text(res)
+    assert "of the noise-only stretches (3 segments of 16 s" in txt and "(floor " in txt
 
 
 def test_json_cli_is_strict_and_documented_keys(run, capsys):
@@ -130,11 +155,12 @@ def test_sqlite3_bag_gives_same_numbers(run, tmp_path):
 
 
 def _flat(d, prefix=""):
+    """The numbers of a nested dict (strings, lists and None left out)."""
     out = {}
     for k, v in d.items():
         if isinstance(v, dict):
             out.update(_flat(v, f"{prefix}{k}/"))
-        else:
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
             out[prefix + k] = v
     return out
 
@@ -299,10 +325,15 @@ def test_decimated_truth_uses_its_own_rate(tmp_path):
     synth_run(p, duration_s=90.0, kicks=((35.0, "L", 1e-6),), tau_s=TAU, mode_hz=F_MODE,
               states=((0.0, "SAFE"), (30.0, "DAMPING")), law_switches=(), gain_changes=(),
               truth_decimation=4)
-    res, _ = review_bag(p)
+    cfg = copy.deepcopy(load_review_config())
+    cfg["noise_spectrum"]["exclude"]["switch_s"] = 0.0   # SAFE's noise: 0 .. 28 s
+    res, _ = review_bag(p, config=cfg)
     assert res["sample_rates_hz"] == {"osem": 512.0, "truth": 128.0, "drive": 512.0}
-    a = res["asd_at_10hz"]["SAFE"]["testmass"]          # 30 s of white noise only
-    assert a["f_hz"] == pytest.approx(10.0, abs=0.07) and a["n_segments"] == 6
-    assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 128), rel=0.3)   # white noise at 128 Hz
+    a = res["asd_at_10hz"]["SAFE"]["testmass"]          # 28 s of white noise only
+    # 8 s segments (1024 samples at 128 Hz, + 6 for the differences), 50 % overlap
+    assert a["f_hz"] == pytest.approx(10.0, abs=0.07) and a["n_segments"] == 5
+    assert a["segment_s"] == 8.0
+    # white noise at 128 Hz; 1 Hz band (2 % x 10 Hz... the nearest 9 bins) x 5 segments
+    assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 128), rel=0.3)
     ch = res["settling"][0]["channels"]["L3.L"]
     assert ch["t_2pct_envelope"] == pytest.approx(TAU * math.log(1 / (0.02 * ch["peak"] / 1e-6)), rel=0.02)

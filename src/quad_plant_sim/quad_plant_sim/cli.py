@@ -2,13 +2,16 @@
 
 Usage::
 
-    quad-model modes [--config FILE] [--json] [--perturb-seed N]
-    quad-model plot --out DIR [--config FILE] [--fmin HZ] [--fmax HZ] [--points N]
+    quad-model modes [--suspension S] [--json] [--perturb-seed N]
+    quad-model plot --out DIR [--suspension S] [--fmin HZ] [--fmax HZ] [--points N]
 
-``modes --json`` prints ``{"config": ..., "modes": [{"frequency_hz", "family",
-"dominant"}, ...]}`` with ``family`` one of ``L/P``, ``T/R``, ``Y``, ``V`` and
-``dominant`` the channel with the largest share of the mode's kinetic energy.
-A bad configuration prints its error (naming the field) and exits with status 2.
+``S`` is a suspension YAML path or a name in ``config/`` (default the aLIGO quad;
+``--config`` is the older spelling). ``modes --json`` prints ``{"config": ..., "name",
+"stages", "osems", "damped_below_hz", "damped_modes", "modes": [{"frequency_hz",
+"family", "dominant"}, ...]}`` with ``family`` one of ``L/P``, ``T/R``, ``Y``, ``V`` and
+``dominant`` the channel with the largest share of the mode's kinetic energy. A bad
+configuration (the suspension file or its OSEM layout) prints its error (naming the
+field) and exits with status 2.
 """
 
 from __future__ import annotations
@@ -22,10 +25,11 @@ import numpy as np
 
 __all__ = ["main", "mode_table", "KEY_TRANSFER_FUNCTIONS", "write_bode_plots"]
 
-#: (input, output) pairs plotted by ``quad-model plot``, when both exist in the model.
+#: (input, output) pairs plotted by ``quad-model plot``, when both exist in the model;
+#: ``TOP`` and ``BOTTOM`` stand for the model's first and last stage.
 KEY_TRANSFER_FUNCTIONS = (
-    ("M0.L", "M0.L"), ("M0.L", "BOTTOM.L"), ("M0.P", "BOTTOM.P"), ("M0.Y", "BOTTOM.Y"),
-    ("M0.T", "BOTTOM.T"), ("M0.V", "BOTTOM.V"), ("M0.R", "BOTTOM.R"),
+    ("TOP.L", "TOP.L"), ("TOP.L", "BOTTOM.L"), ("TOP.P", "BOTTOM.P"), ("TOP.Y", "BOTTOM.Y"),
+    ("TOP.T", "BOTTOM.T"), ("TOP.V", "BOTTOM.V"), ("TOP.R", "BOTTOM.R"),
     ("SP.L", "BOTTOM.L"), ("SP.V", "BOTTOM.V"),
 )
 
@@ -37,10 +41,11 @@ def mode_table(model):
 
 
 def _key_pairs(model):
-    bottom = model.stages[-1]
+    top, bottom = model.stages[0], model.stages[-1]
     pairs = []
     for i, o in KEY_TRANSFER_FUNCTIONS:
-        o = o.replace("BOTTOM", bottom)
+        i = i.replace("TOP", top)
+        o = o.replace("TOP", top).replace("BOTTOM", bottom)
         if (i in model.dof_names or i in model.suspoint_names) and o in model.dof_names:
             if (i, o) not in pairs:
                 pairs.append((i, o))
@@ -117,13 +122,12 @@ def write_bode_plots(model, out_dir, fmin=0.05, fmax=50.0, n=2000):
 
 
 def _build(args):
-    from .config import load_suspension
-    from .model import build_model
-    spec = load_suspension(args.config)
-    model = build_model(spec)
+    from .suspension import load
+    sus = load(args.suspension)
+    model = sus.model
     if getattr(args, "perturb_seed", None) is not None:
         model = model.perturbed(args.perturb_seed)
-    return model
+    return sus, model
 
 
 def main(argv=None):
@@ -133,13 +137,13 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="quad-model", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p_modes = sub.add_parser("modes", help="print the mode table")
-    p_modes.add_argument("--config", default="quad_aligo.yaml",
-                         help="suspension YAML (path or name in config/)")
+    p_plot = sub.add_parser("plot", help="write PNG Bode plots of key transfer functions")
+    for p in (p_modes, p_plot):
+        p.add_argument("--suspension", "--config", dest="suspension", default="quad_aligo.yaml",
+                       help="suspension YAML (path or name in config/; default the aLIGO quad)")
     p_modes.add_argument("--json", action="store_true", help="print JSON")
     p_modes.add_argument("--perturb-seed", type=int, default=None,
                          help="use the paper's random perturbation drawn with this seed")
-    p_plot = sub.add_parser("plot", help="write PNG Bode plots of key transfer functions")
-    p_plot.add_argument("--config", default="quad_aligo.yaml")
     p_plot.add_argument("--out", required=True, help="output directory")
     p_plot.add_argument("--fmin", type=float, default=0.05, help="lowest frequency [Hz]")
     p_plot.add_argument("--fmax", type=float, default=50.0, help="highest frequency [Hz]")
@@ -147,24 +151,33 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     try:
-        model = _build(args)
+        sus, model = _build(args)
     except (ConfigError, OSError) as exc:
         print(f"quad-model: error: {exc}", file=sys.stderr)
         return 2
 
     if args.command == "modes":
         rows = mode_table(model)
+        cut = sus.damped_below_hz
+        n_damped = sus.damped_modes(model.frequencies_hz())
         if args.json:
-            doc = {"config": model.spec.source, "name": model.spec.name, "modes": rows}
+            doc = {"config": model.spec.source, "name": model.spec.name,
+                   "stages": list(model.stages), "osems": list(sus.geometry.names),
+                   "osem_layout": str(sus.osem_path), "damped_below_hz": cut,
+                   "damped_modes": n_damped, "modes": rows}
             if model.perturbation:
                 doc["perturbation"] = model.perturbation
             print(json.dumps(doc, indent=2))
         else:
             print(f"# {model.spec.name} ({model.spec.source}): {len(rows)} modes")
-            print(f"{'#':>3} {'frequency [Hz]':>15} {'family':>7} {'dominant':>9}")
+            print(f"# stages {' '.join(model.stages)}; OSEMs {' '.join(sus.geometry.names)} "
+                  f"on {sus.top} ({sus.osem_path.name}); damped: {n_damped} modes"
+                  + (f" (below {cut:g} Hz)" if cut is not None else " (no cutoff set)"))
+            print(f"{'#':>3} {'frequency [Hz]':>15} {'family':>7} {'dominant':>9} {'damped':>7}")
             for k, r in enumerate(rows, 1):
+                damped = "yes" if cut is None or r["frequency_hz"] < cut else "no"
                 print(f"{k:3d} {r['frequency_hz']:15.4f} {r['family']:>7} "
-                      f"{r['dominant']:>9}")
+                      f"{r['dominant']:>9} {damped:>7}")
         return 0
 
     if not (0 < args.fmin < args.fmax) or args.points < 2:

@@ -18,6 +18,15 @@ Geometry conventions
   (each wire's ``length_m`` is its loaded length in the nominal geometry), unless a set
   gives ``vertical_span_m``, which is then checked against the wire lengths.
 
+Besides the mechanics, a suspension file names what the suite needs to damp it
+(docs/suspensions.md): ``osems`` (the OSEM layout file of the top stage, relative to the
+suspension file or a name in ``config/``) and ``control`` (``damped_below_hz``: the modes
+above it are left undamped; ``noise_limits_at_10hz``: the lowest stage's noise
+requirement, default Table I of Strain & Shapiro 2012; ``designs``: the directory of
+the suspension's design bundle, relative to the file). A stage may give its outer
+``size_m`` [x, y, z] (the OSEM positions are checked against it; default: the uniform
+box with the stage's mass and inertia).
+
 Bad input raises :class:`ConfigError` whose message starts with the path of the
 offending field, e.g. ``stages[1].mass_kg: must be > 0 (got -3.0)``.
 """
@@ -25,6 +34,7 @@ offending field, e.g. ``stages[1].mass_kg: must be > 0 (got -3.0)``.
 from __future__ import annotations
 
 import copy
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -33,13 +43,24 @@ import yaml
 
 __all__ = [
     "ConfigError", "StageSpec", "BladeSpec", "WireSetSpec", "PerturbationSpec",
-    "SuspensionSpec", "load_suspension", "parse_suspension", "SUSPOINT",
+    "ControlSpec", "SuspensionSpec", "load_suspension", "parse_suspension", "SUSPOINT",
+    "TABLE_I_LIMITS", "equivalent_box",
 ]
 
 #: Name of the suspension point (the cage / isolation table), a moving input.
 SUSPOINT = "SP"
 
 _G_DEFAULT = 9.81
+
+#: A stage name is used in channel names (``M0.L``) and frames: a letter, then letters,
+#: digits or ``_``.
+_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+#: Noise limits at 10 Hz of the lowest stage [m/sqrt(Hz) for L, T, V; rad/sqrt(Hz) for
+#: R, P, Y]: Table I of Strain & Shapiro (2012) for the aLIGO test mass; roll has no
+#: limit of its own there, the other angles' value is used (docs/multimode.md).
+TABLE_I_LIMITS = {"L": 1.0e-20, "T": 1.0e-17, "V": 1.0e-17, "R": 1.0e-17, "P": 1.0e-17,
+                  "Y": 1.0e-17}
 
 
 class ConfigError(ValueError):
@@ -67,6 +88,33 @@ class StageSpec:
     name: str
     mass_kg: float
     inertia_kg_m2: np.ndarray
+    size_m: np.ndarray | None = None
+
+    @property
+    def box_m(self):
+        """Outer size [x, y, z] [m]: ``size_m`` if given, else :func:`equivalent_box`."""
+        return self.size_m if self.size_m is not None else equivalent_box(
+            self.mass_kg, self.inertia_kg_m2)
+
+
+def equivalent_box(mass_kg, inertia_kg_m2):
+    """Edges [x, y, z] [m] of the uniform box with this mass and these principal moments.
+
+    ``I_xx = m (b^2 + c^2) / 12`` etc., so ``a = sqrt(6 (I_yy + I_zz - I_xx) / m)``.
+
+    Parameters
+    ----------
+    mass_kg : float
+    inertia_kg_m2 : array_like, shape (3, 3)
+        Only the diagonal is used (body axes).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+    """
+    ix, iy, iz = np.diag(np.asarray(inertia_kg_m2, dtype=float))
+    sq = np.array([iy + iz - ix, ix + iz - iy, ix + iy - iz]) * 6.0 / float(mass_kg)
+    return np.sqrt(np.maximum(sq, 0.0))
 
 
 @dataclass(frozen=True)
@@ -160,6 +208,27 @@ class PerturbationSpec:
 
 
 @dataclass(frozen=True)
+class ControlSpec:
+    """What the suite needs to damp the suspension (the ``control`` mapping).
+
+    Attributes
+    ----------
+    damped_below_hz : float or None
+        Modes at or above this frequency [Hz] are not damped (the paper leaves the
+        quad's two highest undamped); None: the modal design file's ``n_undamped``.
+    noise_limits_at_10hz : dict
+        Lowest-stage noise limit at 10 Hz per DOF ``L .. Y`` [m or rad /sqrt(Hz)]
+        (default :data:`TABLE_I_LIMITS`).
+    designs : str or None
+        Directory of the suspension's design bundle (relative to the suspension file).
+    """
+
+    damped_below_hz: float | None = None
+    noise_limits_at_10hz: dict = field(default_factory=lambda: dict(TABLE_I_LIMITS))
+    designs: str | None = None
+
+
+@dataclass(frozen=True)
 class SuspensionSpec:
     """A complete, validated suspension description (see module docstring).
 
@@ -188,6 +257,8 @@ class SuspensionSpec:
     perturbation: PerturbationSpec = field(default_factory=PerturbationSpec)
     source: str = "<dict>"
     damping_model: str = "modal"
+    osems: str | None = None
+    control: ControlSpec = field(default_factory=ControlSpec)
 
     @property
     def stage_names(self):
@@ -385,9 +456,22 @@ def parse_suspension(data, source="<dict>"):
         sname = str(_req(s, "name", w))
         if sname == SUSPOINT or sname in [x.name for x in stages]:
             raise ConfigError(f"{w}.name: {sname!r} is reserved or used twice")
+        if not _NAME_RE.match(sname):
+            raise ConfigError(f"{w}.name: {sname!r} is not a valid stage name (a letter, then "
+                              "letters, digits or '_'; it is used in channel names)")
         mass = _num(_req(s, "mass_kg", w), f"{w}.mass_kg", positive=True)
         inertia = _inertia(_req(s, "inertia_kg_m2", w), f"{w}.inertia_kg_m2")
-        stages.append(StageSpec(sname, mass, inertia))
+        size = None
+        if s.get("size_m") is not None:
+            raw = s["size_m"]
+            if not isinstance(raw, list) or len(raw) != 3:
+                raise ConfigError(f"{w}.size_m: expected [x, y, z] edges in m")
+            size = np.array([_num(v, f"{w}.size_m[{j}]", positive=True)
+                             for j, v in enumerate(raw)])
+        unknown = set(s) - {"name", "mass_kg", "inertia_kg_m2", "size_m"}
+        if unknown:
+            raise ConfigError(f"{w}: unknown entries {sorted(unknown)}")
+        stages.append(StageSpec(sname, mass, inertia, size))
     names = [s.name for s in stages]
 
     sets_raw = _req(data, "wire_sets", "suspension")
@@ -438,10 +522,48 @@ def parse_suspension(data, source="<dict>"):
         raise ConfigError("wire_sets: names must be unique")
 
     pert = _perturbation(data.get("perturbation"), sets, names)
+    osems = data.get("osems")
+    if osems is not None and (not isinstance(osems, str) or not osems):
+        raise ConfigError(f"osems: expected the name or path of an OSEM layout file, got "
+                          f"{osems!r}")
+    control = _control(data.get("control"))
+    unknown = set(data) - {"name", "gravity_m_s2", "loss", "stages", "wire_sets",
+                           "perturbation", "osems", "control"}
+    if unknown:
+        raise ConfigError(f"suspension: unknown entries {sorted(unknown)}")
     spec = SuspensionSpec(name, g, q, tuple(stages), tuple(sets), pert, str(source),
-                          damping_model)
+                          damping_model, osems, control)
     check_geometry(spec)
     return spec
+
+
+def _control(d):
+    if d is None:
+        return ControlSpec()
+    w = "control"
+    if not isinstance(d, dict):
+        raise ConfigError(f"{w}: expected a mapping")
+    unknown = set(d) - {"damped_below_hz", "noise_limits_at_10hz", "designs"}
+    if unknown:
+        raise ConfigError(f"{w}: unknown entries {sorted(unknown)}")
+    cut = d.get("damped_below_hz")
+    if cut is not None:
+        cut = _num(cut, f"{w}.damped_below_hz", positive=True)
+    limits = dict(TABLE_I_LIMITS)
+    raw = d.get("noise_limits_at_10hz")
+    if raw is not None:
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{w}.noise_limits_at_10hz: expected a mapping DOF -> limit")
+        bad = set(raw) - set(TABLE_I_LIMITS)
+        if bad:
+            raise ConfigError(f"{w}.noise_limits_at_10hz: unknown DOFs {sorted(bad)} "
+                              f"(valid: {', '.join(TABLE_I_LIMITS)})")
+        for k, v in raw.items():
+            limits[k] = _num(v, f"{w}.noise_limits_at_10hz.{k}", positive=True)
+    designs = d.get("designs")
+    if designs is not None and (not isinstance(designs, str) or not designs):
+        raise ConfigError(f"{w}.designs: expected a directory (relative to this file)")
+    return ControlSpec(cut, limits, designs)
 
 
 def _perturbation(d, sets, names):

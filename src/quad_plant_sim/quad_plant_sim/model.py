@@ -50,13 +50,24 @@ from .config import SUSPOINT, ConfigError, SuspensionSpec, load_suspension
 
 __all__ = [
     "Mode", "StateSpaceModel", "DiscreteStateSpaceModel", "SuspensionModel",
-    "build_model", "build_quad_model", "perturb_spec", "FAMILIES",
+    "build_model", "build_quad_model", "perturb_spec", "nominal_com_m", "FAMILIES",
+    "MIN_TENSION_FRACTION",
 ]
 
 #: Mode families by the Euler DOFs that carry their kinetic energy.
 FAMILIES = {"L/P": ("L", "P"), "T/R": ("T", "R"), "Y": ("Y",), "V": ("V",)}
 
 _DOF_FAMILY = {d: fam for fam, ds in FAMILIES.items() for d in ds}
+
+#: A wire carrying less than this fraction of its set's mean tension at the nominal
+#: geometry is near-slack, an error at load time. The sets of a suspension share their
+#: load nearly equally by design, and the paper's perturbation (whole attachment planes
+#: moved by +-1 mm, inertias varied) moves no wire's share by more than 1e-13 of the mean
+#: (100 draws of the quad and the triple example); a wire below a tenth of the mean is
+#: one whose attachment the configured geometry puts (nearly) on the balance line of
+#: the others, so a sub-millimetre assembly error slackens it, and its pendulum
+#: stiffness T / l is a tenth of its neighbours'. Design choice.
+MIN_TENSION_FRACTION = 0.1
 
 
 def _skew(v):
@@ -329,6 +340,7 @@ class _Assembly:
                     f"wire_sets[{si}]: wire {j} would need a tension of {t:.3g} N to hold "
                     "the nominal geometry; a wire cannot push, so no hanging equilibrium "
                     "exists")
+        self.check_near_slack(tension, "at the configured geometry")
         l0 = length - tension / self.k_w
         # tip equilibrium along the compliance axis: k_t (w - w0) + sum T (u . n) = 0
         w0 = np.array(w, dtype=float)
@@ -337,6 +349,28 @@ class _Assembly:
             if t >= 0:
                 w0[t] += tension[i] * ga[6] / self.tip_k[t]
         return l0, w0
+
+    def check_near_slack(self, tension, where):
+        """Raise :class:`ConfigError` if a wire carries less than
+        :data:`MIN_TENSION_FRACTION` of its set's mean tension (the message names the
+        set, the wire and the tensions)."""
+        sets = {}
+        for i, (si, j) in enumerate(self.wire_id):
+            sets.setdefault(si, []).append((j, float(tension[i])))
+        for si, wires in sets.items():
+            mean = float(np.mean([t for _, t in wires]))
+            for j, t in wires:
+                if t < MIN_TENSION_FRACTION * mean:
+                    ws = self.spec.wire_sets[si]
+                    tens = ", ".join(f"{x:.3g}" for _, x in wires)
+                    raise ConfigError(
+                        f"wire_sets[{si}] ({ws.name}): wire {j} is near-slack {where}: "
+                        f"{t:.3g} N, {100 * t / mean:.2g} % of the set's mean {mean:.3g} N "
+                        f"(tensions {tens} N; limit {100 * MIN_TENSION_FRACTION:g} %); the "
+                        f"statics leave it (almost) unloaded, so an assembly error of a "
+                        f"fraction of a mm slackens it: place upper_points_m / "
+                        f"lower_points_m so that the set shares the weight of {ws.lower} "
+                        f"(e.g. symmetric about its centre of mass)")
 
     def solve_equilibrium(self, c, rot, w, l0, w0, max_iter=60):
         """Newton iteration to the static equilibrium (SP fixed)."""
@@ -686,6 +720,8 @@ def _build(spec, rest=None, perturbation=None):
             si, j = asm.wire_id[i]
             raise ConfigError(f"wire_sets[{si}]: wire {j} is slack at the equilibrium "
                               f"(tension {t:.3g} N)")
+    if rest is None:        # the nominal build: near-slack is a configuration error
+        asm.check_near_slack(tension, "at the equilibrium")
     nq, nt = asm.nq, asm.nt
     q = np.arange(nq)
     t = np.arange(nq, nq + nt)
@@ -729,6 +765,17 @@ def build_model(spec):
     if not isinstance(spec, SuspensionSpec):
         spec = load_suspension(spec)
     return _build(spec)
+
+
+def nominal_com_m(spec):
+    """Centres of mass of the stages in the configured geometry [m], shape (n_stages, 3).
+
+    In the suspension-point frame (origin about which ``SP.R .. SP.Y`` turn); the
+    vertical positions follow from the wire lengths as in the model's nominal state.
+    """
+    if not isinstance(spec, SuspensionSpec):
+        spec = load_suspension(spec)
+    return _Assembly(spec).nominal_state()[0][1:].copy()
 
 
 @functools.lru_cache(maxsize=4)

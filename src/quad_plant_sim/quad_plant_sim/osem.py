@@ -11,6 +11,11 @@ A coil force ``f_i`` along ``a_i`` applied at ``r_i`` gives the force ``f_i a_i`
 torque ``r_i x (f_i a_i)`` about the centre of mass: the wrench is ``T.T @ f`` (this is
 why a co-located sensor/actuator set has actuation matrix ``inv(T.T)``).
 
+The OSEM names and the stage that carries them come from the layout file (``stage:``;
+``osems:`` in the file's order): aLIGO's quad names its top-mass OSEMs F1 F2 F3 LF RT
+SD, its small triples T1 T2 T3 LF RT SD. The suite's topics carry six channels in the
+file's order under the suite's slot names (:data:`quad_msgs_tools.conventions.OSEM_NAMES`).
+
 The controller's matrices may carry a configured error (misalignment, gain error) for
 robustness studies: ``sensing_matrix = inv(T) @ (I + E_s)`` and
 ``actuation_matrix = (I + E_a) @ inv(T.T)``; both errors act on the OSEM side (sensor or
@@ -18,6 +23,8 @@ coil), where a 6 x 6 error of a few per cent is dimensionally meaningful.
 """
 
 from pathlib import Path
+
+import re
 
 import numpy as np
 import yaml
@@ -34,6 +41,23 @@ __all__ = [
 AXIS_NORM_TOL = 1e-6
 #: Condition number of T above which a placement is rejected as singular.
 MAX_CONDITION = 1e8
+#: An OSEM name: a letter, then letters, digits or ``_``.
+_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+def check_names(names):
+    """Six unique OSEM names (tuple of str); raises ValueError naming the problem."""
+    names = tuple(names)
+    if len(names) != len(OSEM_NAMES):
+        raise ValueError(f"OSEM names must be six (the suite's six-channel layout), got "
+                         f"{len(names)}: {list(names)}")
+    bad = [n for n in names if not isinstance(n, str) or not _NAME_RE.match(n)]
+    if bad:
+        raise ValueError(f"OSEM names must be a letter then letters, digits or '_', got {bad}")
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise ValueError(f"OSEM names must be unique, {dup} used twice")
+    return names
 
 
 def skew(v):
@@ -99,12 +123,16 @@ class OsemGeometry:
     axes : array_like, shape (6, 3)
         Unit sensing (and coil force) axes, same order.
     names : sequence of str
-        OSEM names; must be ``('F1', 'F2', 'F3', 'LF', 'RT', 'SD')``.
+        Six unique OSEM names (default the quad's ``F1 F2 F3 LF RT SD``), in the order of
+        the suite's six channels.
     sensing_error, actuation_error : array_like, shape (6, 6), optional
         Configured errors of the controller's matrices (see module docstring).
     suspension_point_to_com : array_like, shape (3,), optional
         Vector from the suspension point to the M0 centre of mass [m]; defines where the
-        cage (which carries the OSEM bodies) is relative to M0. Zeros if not given.
+        cage (which carries the OSEM bodies) is relative to M0. Zeros if not given
+        (``suspension_point_given`` False).
+    stage : str, optional
+        The stage that carries the OSEMs (None: the top stage of the suspension).
 
     Raises
     ------
@@ -114,10 +142,8 @@ class OsemGeometry:
     """
 
     def __init__(self, positions, axes, names=OSEM_NAMES, sensing_error=None,
-                 actuation_error=None, suspension_point_to_com=None):
-        names = tuple(names)
-        if names != tuple(OSEM_NAMES):
-            raise ValueError(f"OSEM names must be {OSEM_NAMES} in that order, got {names}")
+                 actuation_error=None, suspension_point_to_com=None, stage=None):
+        names = check_names(names)
         pos = np.asarray(positions, dtype=float)
         ax = np.asarray(axes, dtype=float)
         for arr, what in ((pos, "positions"), (ax, "axes")):
@@ -150,11 +176,36 @@ class OsemGeometry:
         self.condition_number = float(cond)
         self.sensing_error = _check_error(sensing_error, "sensing")
         self.actuation_error = _check_error(actuation_error, "actuation")
+        self.suspension_point_given = suspension_point_to_com is not None
         p = np.zeros(3) if suspension_point_to_com is None else np.asarray(
             suspension_point_to_com, dtype=float)
         if p.shape != (3,) or not np.all(np.isfinite(p)):
             raise ValueError("suspension_point_to_com must be 3 finite numbers [m]")
         self.suspension_point_to_com = p
+        if stage is not None and (not isinstance(stage, str) or not stage):
+            raise ValueError(f"OSEM stage must be a stage name, got {stage!r}")
+        self.stage = stage
+
+    def replaced(self, **changes):
+        """A copy with constructor arguments replaced (``suspension_point_to_com``,
+        ``stage``, ``names`` ...)."""
+        kw = {"positions": self.positions, "axes": self.axes, "names": self.names,
+              "sensing_error": self.sensing_error, "actuation_error": self.actuation_error,
+              "suspension_point_to_com": (self.suspension_point_to_com
+                                          if self.suspension_point_given else None),
+              "stage": self.stage}
+        kw.update(changes)
+        return OsemGeometry(**kw)
+
+    def slot(self, name):
+        """Index (0..5) of an OSEM given by its own name or by the suite's slot name
+        (``F1 .. SD``); raises ValueError for neither."""
+        if name in self.names:
+            return self.names.index(name)
+        if name in OSEM_NAMES:
+            return OSEM_NAMES.index(name)
+        raise ValueError(f"unknown OSEM {name!r}; this layout has {list(self.names)} "
+                         f"(suite channels {list(OSEM_NAMES)})")
 
     def euler_to_osem(self):
         """Euler -> OSEM matrix ``T``: readings = ``T @ x_M0``.
@@ -233,7 +284,8 @@ class OsemGeometry:
         return lam
 
     def __repr__(self):
-        return f"OsemGeometry(names={self.names}, cond(T)={self.condition_number:.3g})"
+        return (f"OsemGeometry(names={self.names}, stage={self.stage!r}, "
+                f"cond(T)={self.condition_number:.3g})")
 
 
 def _error_from_config(entry, what):
@@ -255,8 +307,9 @@ def osem_geometry_from_dict(cfg):
     Parameters
     ----------
     cfg : dict
-        With ``osems`` (name -> ``{position_m, axis}``), optional
-        ``suspension_point_to_com_m`` and ``errors`` (``sensing``, ``actuation``).
+        With ``osems`` (name -> ``{position_m, axis}``, six of them, in the order of the
+        suite's channels), optional ``stage``, ``suspension_point_to_com_m`` and
+        ``errors`` (``sensing``, ``actuation``).
 
     Returns
     -------
@@ -265,17 +318,24 @@ def osem_geometry_from_dict(cfg):
     Raises
     ------
     ValueError
-        On missing or unknown OSEMs or keys, or any geometry error.
+        On a number of OSEMs other than six, bad names or keys, or any geometry error.
     """
     if not isinstance(cfg, dict) or not isinstance(cfg.get("osems"), dict):
         raise ValueError("OSEM config needs a mapping 'osems: {F1: {...}, ...}'")
     osems = cfg["osems"]
-    missing = [n for n in OSEM_NAMES if n not in osems]
-    extra = [n for n in osems if n not in OSEM_NAMES]
-    if missing or extra:
-        raise ValueError(f"OSEM config: missing {missing}, unknown {extra}")
+    if len(osems) != len(OSEM_NAMES):
+        # say it against the quad's names, the usual starting point of a layout file
+        missing = [n for n in OSEM_NAMES if n not in osems]
+        extra = [n for n in osems if n not in OSEM_NAMES]
+        raise ValueError(f"OSEM config: six OSEMs needed (the suite's six-channel layout), "
+                         f"got {len(osems)}: missing {missing}, unknown {extra} "
+                         f"(against {list(OSEM_NAMES)})")
+    names = check_names([str(n) for n in osems])
+    unknown = set(cfg) - {"stage", "osems", "suspension_point_to_com_m", "errors"}
+    if unknown:
+        raise ValueError(f"OSEM config: unknown entries {sorted(unknown)}")
     pos, ax = [], []
-    for n in OSEM_NAMES:
+    for n in names:
         entry = osems[n]
         if not isinstance(entry, dict) or "position_m" not in entry or "axis" not in entry:
             raise ValueError(f"OSEM {n}: needs 'position_m' and 'axis'")
@@ -285,11 +345,13 @@ def osem_geometry_from_dict(cfg):
         pos.append(p)
         ax.append(a)
     errors = cfg.get("errors") or {}
+    stage = cfg.get("stage")
     return OsemGeometry(
-        pos, ax, OSEM_NAMES,
+        pos, ax, names,
         sensing_error=_error_from_config(errors.get("sensing"), "sensing"),
         actuation_error=_error_from_config(errors.get("actuation"), "actuation"),
-        suspension_point_to_com=cfg.get("suspension_point_to_com_m"))
+        suspension_point_to_com=cfg.get("suspension_point_to_com_m"),
+        stage=None if stage is None else str(stage))
 
 
 def load_osem_geometry(name="quad_osems.yaml"):

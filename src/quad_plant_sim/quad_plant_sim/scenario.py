@@ -32,10 +32,11 @@ class Kick:
     size: float
     kind: str = "impulse"
 
-    def to_event(self, t=None):
-        """The ``events``-topic JSON object of this kick (docs/architecture.md)."""
+    def to_event(self, t=None, stage="M0"):
+        """The ``events``-topic JSON object of this kick (docs/architecture.md); ``stage``
+        is the top stage it acts on (the suspension's; default the quad's M0)."""
         return {"type": "kick", "t": self.t if t is None else t, "dof": self.dof,
-                "size": self.size, "kind": self.kind, "stage": "M0"}
+                "size": self.size, "kind": self.kind, "stage": stage}
 
 
 def _number(text, what, spec):

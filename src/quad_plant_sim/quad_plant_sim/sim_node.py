@@ -45,14 +45,13 @@ from quad_plant_sim.stepper import MODES, StartGate, Stepper
 __all__ = ["SimNode", "main", "MODES", "REALTIME_CLOCKS"]
 
 
-def _build_plant(fs, seed, suspension_config, osem_config):
-    """The default plant: PlantSimulator over the configured model and geometry."""
-    from quad_plant_sim import model as qmodel
-    from quad_plant_sim import osem as qosem
+def _build_plant(fs, seed, suspension, osem_config=""):
+    """The default plant: PlantSimulator over the suspension's model and OSEM layout
+    (:func:`quad_plant_sim.suspension.load`; ``osem_config`` replaces its layout)."""
+    from quad_plant_sim import suspension as qsus
     from quad_plant_sim.simulator import PlantSimulator
-    model = qmodel.build_quad_model(suspension_config)
-    geo = qosem.load_osem_geometry(osem_config)
-    return PlantSimulator(model, geo, fs, seed=seed)
+    sus = qsus.load(suspension, osems=osem_config or None)
+    return PlantSimulator(sus.model, sus.geometry, fs, seed=seed)
 
 
 def _run_attr(name):
@@ -116,7 +115,8 @@ class SimNode(Node):
         self.finished = False
 
         self.plant = plant if plant is not None else _build_plant(
-            self.fs, int(p["seed"]), p["suspension_config"], p["osem_config"])
+            self.fs, int(p["seed"]), p["suspension_config"] or p["suspension"],
+            p["osem_config"])
         self.plant.reset()
         self._apply_disturbance(p)
         self._set_fault()
@@ -208,7 +208,8 @@ class SimNode(Node):
         # order): a kick at k is visible in the outputs of k.
         for kick in s.kicks_due():
             self.plant.kick(kick.dof, kick.size, kick.kind)
-            self._event(kick.to_event(t=k / self.fs))
+            self._event(kick.to_event(t=k / self.fs,
+                                      stage=getattr(self.plant, "osem_stage", "M0")))
         y, truth = self.plant.output()
         # /clock first: followers' clocks (the recorder's log time, timers) are at k when
         # the sample arrives (docs/simulator.md)

@@ -27,8 +27,11 @@ READ_ONLY = {
     "realtime_clock": ("thread", "realtime sample clock: thread (drift-free wall-clock "
                                  "thread) or timer (rclpy timer)"),
     "seed": (0, "seed of the ground-motion and sensor-noise generators"),
-    "suspension_config": ("quad_aligo.yaml", "suspension parameter file (name in config/ or path)"),
-    "osem_config": ("quad_osems.yaml", "OSEM geometry file (name in config/ or path)"),
+    "suspension": ("quad_aligo.yaml", "the suspension: a YAML path or a name in config/ "
+                                      "(its file names its OSEM layout)"),
+    "suspension_config": ("", "older name of suspension; when set it is used instead"),
+    "osem_config": ("", "OSEM layout file to use instead of the one the suspension names "
+                        "('' = the suspension's own)"),
     "duration_s": (0.0, "simulated time to run [s]; 0 runs until stopped"),
     "kicks": (list, "scheduled kicks 'T:DOF:SIZE[:KIND]'"),
     "lockstep_timeout_s": (0.5, "wall time to wait for a drive before counting a miss [s]"),

@@ -206,16 +206,23 @@ class PlantSimulator:
                              f"got {osem_reference!r}")
         if int(noise_block) != noise_block or noise_block < 1:
             raise ValueError(f"noise_block must be an integer >= 1, got {noise_block!r}")
-        if tuple(geometry.names) != tuple(OSEM_NAMES):
-            raise ValueError(f"geometry must have the OSEMs {OSEM_NAMES}")
+        if len(tuple(geometry.names)) != len(OSEM_NAMES):
+            raise ValueError(f"geometry must have six OSEMs (the suite's channels "
+                             f"{OSEM_NAMES}), got {tuple(geometry.names)}")
+        top = getattr(geometry, "stage", None) or model.stages[0]
+        if top not in model.stages:
+            raise ValueError(f"the OSEMs are on stage {top!r}, which the model "
+                             f"{tuple(model.stages)} does not have")
         self.model, self.geometry, self.fs, self.dt = model, geometry, fs, 1.0 / fs
         self.seed = int(seed)
         self.osem_reference = osem_reference
+        #: The suite's six channel (slot) names, in the geometry's order.
         self.osem_names = tuple(OSEM_NAMES)
+        #: The stage that carries the OSEMs (the geometry's ``stage``, else the top one).
+        self.osem_stage = top
 
         forces = list(model.dof_names)
         sp = suspoint_channels()
-        top = model.stages[0]
         self._top = np.array([forces.index(f"{top}.{d}") for d in DOFS], dtype=np.intp)
         self.force_names = forces
         disc = model.discretize(fs, inputs=forces + sp, outputs=forces)
@@ -416,7 +423,7 @@ class PlantSimulator:
         Parameters
         ----------
         channel : str
-            OSEM F1..SD, or ``''``.
+            A suite channel F1..SD, an OSEM name of the geometry (its slot), or ``''``.
         amplitude_m : float
             Amplitude [m], >= 0.
         frequency_hz : float
@@ -427,6 +434,9 @@ class PlantSimulator:
         ValueError
             A bad setting; the fault is unchanged.
         """
+        names = tuple(getattr(self.geometry, "names", OSEM_NAMES))
+        if channel and channel not in OSEM_NAMES and channel in names:
+            channel = OSEM_NAMES[names.index(channel)]
         self._fault = OsemFault(channel, amplitude_m, frequency_hz)
 
     def _noise_now(self):
@@ -531,7 +541,7 @@ class PlantSimulator:
     def _force_index(self, dof):
         if not isinstance(dof, str):
             raise ValueError(f"kick DOF must be a string, got {dof!r}")
-        name = f"{self.model.stages[0]}.{dof}" if dof in DOFS else dof
+        name = f"{self.osem_stage}.{dof}" if dof in DOFS else dof
         if name not in self.force_names:
             raise ValueError(f"unknown kick DOF {dof!r}: use one of {DOFS} (top mass) or a "
                              f"channel {self.force_names[0]} ... {self.force_names[-1]}")

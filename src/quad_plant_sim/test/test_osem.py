@@ -203,8 +203,13 @@ def test_bad_error_matrices(geo, cfg):
 
 
 def test_wrong_names_and_shapes_direct():
-    with pytest.raises(ValueError, match="OSEM names"):
-        OsemGeometry(np.zeros((6, 3)), np.eye(3)[[0] * 6], names=list("ABCDEF"))
+    # names are per suspension (six unique ones), not only the quad's F1 .. SD
+    with pytest.raises(ValueError, match="OSEM names must be unique"):
+        OsemGeometry(np.zeros((6, 3)), np.eye(3)[[0] * 6], names=["F1"] * 6)
+    with pytest.raises(ValueError, match="OSEM names must be six"):
+        OsemGeometry(np.zeros((6, 3)), np.eye(3)[[0] * 6], names=list("ABCDE"))
+    with pytest.raises(ValueError, match="OSEM names must be a letter"):
+        OsemGeometry(np.zeros((6, 3)), np.eye(3)[[0] * 6], names=["F.1", "B", "C", "D", "E", "F"])
     with pytest.raises(ValueError, match=r"shape \(6, 3\)"):
         OsemGeometry(np.zeros((5, 3)), np.zeros((5, 3)))
 

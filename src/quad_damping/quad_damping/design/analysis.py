@@ -354,8 +354,8 @@ def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=Non
     ``e = -G K u`` and drives coils ``A_c e``, which apply the wrench ``T^T A_c e``.
     With the nominal matrices ``S T = T^T A_c = I``.
     """
-    n = model.n
-    ss = model.state_space(inputs=[f"M0.{d}" for d in DOFS], outputs=list(model.dof_names))
+    top = model.stages[0]
+    ss = model.state_space(inputs=[f"{top}.{d}" for d in DOFS], outputs=list(model.dof_names))
     Ap, Bp, Cp = ss.A, ss.B, ss.C
     if geometry is not None:
         T = geometry.euler_to_osem()
@@ -366,7 +366,7 @@ def mimo_closed_loop(model, channels, geometry=None, sensing=None, actuation=Non
     else:
         s_eff = np.eye(6) if sensing is None else np.asarray(sensing, float)
         a_eff = np.eye(6) if actuation is None else np.asarray(actuation, float)
-    i_m0 = [model.dof_names.index(f"M0.{d}") for d in DOFS]
+    i_m0 = [model.dof_names.index(f"{top}.{d}") for d in DOFS]
     Cm = Cp[i_m0]                      # (6, 2n) M0 Euler displacement
     blocks = []
     for i, d in enumerate(DOFS):

@@ -8,9 +8,12 @@ Always present (:mod:`quad_damping.design.multimode_cli`):
     Table II for a DOF (or all) from the saved designs; ``--write`` re-runs the design
     and saves it to ``config/multimode_design.yaml`` first.
 
-Other modules add their own subcommands: ``quad_damping.design.modal_study`` and
-``quad_damping.design.report`` are imported if present and their ``add_subcommands(subparsers)``
-is called (a missing module is skipped; any other error propagates).
+Other modules add their own subcommands: ``quad_damping.design.modal_study``,
+``quad_damping.design.report`` and ``quad_damping.design.bundle`` (``bundle --suspension S
+--out DIR [--json]``: every law designed for one suspension) are imported if present and
+their ``add_subcommands(subparsers)`` is called (a missing module is skipped; any other
+error propagates). Every study takes ``--suspension S`` (a YAML path or a name in
+``config/``; default the aLIGO quad).
 """
 
 import argparse
@@ -21,7 +24,8 @@ from quad_damping.design import multimode_cli
 
 __all__ = ["main", "build_parser"]
 
-EXTENSIONS = ("quad_damping.design.modal_study", "quad_damping.design.report")
+EXTENSIONS = ("quad_damping.design.modal_study", "quad_damping.design.report",
+              "quad_damping.design.bundle", "quad_damping.design.budget")
 
 
 def build_parser():

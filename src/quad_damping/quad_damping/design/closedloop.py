@@ -93,7 +93,8 @@ def _events(kick, switch_at, fs):
 
 
 def simulate(law, duration_s, fs, seed=0, kick=None, ground=True, sensor_noise=True,
-             switch_at=None, gain_state="damping", ramp_time_s=5.0, plant=None, **make_kwargs):
+             switch_at=None, gain_state="damping", ramp_time_s=5.0, plant=None,
+             suspension=None, designs=None, **make_kwargs):
     """Run the plant with a damping law in the loop.
 
     Parameters
@@ -120,6 +121,11 @@ def simulate(law, duration_s, fs, seed=0, kick=None, ground=True, sensor_noise=T
         Default ramp of the switcher [s].
     plant : PlantSimulator, optional
         A ready plant (it is reset); default :func:`build_plant`.
+    suspension, designs : str or path, optional
+        Another suspension than the quad (a YAML path or a name in ``config/``) and its
+        design bundle (default its own): the plant is its model and OSEM layout, and
+        every law is built from the bundle as the damping node builds it
+        (:meth:`quad_damping.control.stack.NodeLawStack.build`).
 
     Returns
     -------
@@ -132,6 +138,15 @@ def simulate(law, duration_s, fs, seed=0, kick=None, ground=True, sensor_noise=T
     if not (math.isfinite(d) and d > 0):
         raise ValueError(f"duration must be a positive number of seconds, got {duration_s!r}")
     n = int(round(d * fs))
+    if suspension is not None or designs is not None:
+        from quad_plant_sim import suspension as qsus
+        from quad_damping.control.stack import NodeLawStack
+        sus = qsus.load(suspension or qsus.DEFAULT_SUSPENSION)
+        if plant is None:
+            plant = build_plant(fs, seed=seed, ground=ground, sensor_noise=sensor_noise,
+                                model=sus.model, geometry=sus.geometry)
+        if isinstance(law, str) and "factory" not in make_kwargs:
+            make_kwargs["factory"] = NodeLawStack(fs, suspension=sus, designs=designs).build
     sim = plant if plant is not None else build_plant(fs, seed=seed, ground=ground, sensor_noise=sensor_noise)
     if plant is not None:
         sim.set_disturbance(ground=ground, sensor_noise=sensor_noise)

@@ -383,7 +383,12 @@ def add_subcommands(subparsers):
                    help="estimator family (L, V, Y, TRP as in config/modal_design.yaml) or 'all'")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plots", metavar="DIR", help="write Figs. 3-5 style PNGs to DIR")
-    p.add_argument("--config", default=None, help="modal design YAML (default config/modal_design.yaml)")
+    p.add_argument("--config", default=None,
+                   help="modal design YAML (default: the suspension's bundle's, else "
+                        "config/modal_design.yaml with the suspension's damped modes)")
+    p.add_argument("--suspension", default=None, metavar="S",
+                   help="suspension YAML path or name in config/ (default: the design "
+                        "file's suspension, the aLIGO quad)")
     p.set_defaults(func=run_modal)
     r = subparsers.add_parser("robustness", help="Monte Carlo robustness of modal vs multi-mode damping")
     r.add_argument("--trials", type=int, default=100, help="trials per test (default 100)")
@@ -392,20 +397,38 @@ def add_subcommands(subparsers):
     r.add_argument("--plots", metavar="DIR", help="write Fig. 6 style pole maps to DIR")
     r.add_argument("--multimode", default="interrupted",
                    help="multi-mode law of the registry to compare (default interrupted)")
+    r.add_argument("--suspension", default=None, metavar="S",
+                   help="suspension YAML path or name in config/ (default the aLIGO quad)")
+    r.add_argument("--designs", default=None, metavar="DIR",
+                   help="its design bundle (default the suspension's own)")
     r.set_defaults(func=run_robustness)
     return p, r
 
 
 def run_modal(args):
     """``quad-design modal``: returns the exit code."""
-    cfg = modal.load_modal_config(args.config)
+    sus = None
+    if getattr(args, "suspension", None):
+        from quad_plant_sim import suspension as qsus
+        sus = qsus.load(args.suspension)
+    if sus is None or sus.is_default or args.config:
+        cfg = modal.load_modal_config(args.config)
+    elif sus.designs_dir is not None and (sus.designs_dir / "modal_design.yaml").is_file():
+        cfg = modal.load_modal_config(sus.designs_dir / "modal_design.yaml")
+    else:                       # the shipped inputs with this suspension's damped modes
+        from quad_damping.design.bundle import bundle_inputs
+        cfg = bundle_inputs(sus)["modal"]
     names = list(cfg["families"])
     fam = args.family
     if fam != "all" and fam not in names:
         print(f"error: unknown family {fam!r}; choose from {names} or 'all'", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    ctx = StudyContext(cfg=cfg)
+    if sus is None or sus.is_default:
+        ctx = StudyContext(cfg=cfg)
+    else:
+        ctx = StudyContext(model=sus.model, cfg=cfg,
+                           sensing=sus.geometry.sensing_matrix(np.zeros((6, 6))))
     design = modal.design_modal(ctx.model, cfg)
     todo = list(design.families) if fam == "all" else [fam]
     with single_threaded_blas():
@@ -443,8 +466,18 @@ def run_robustness(args):
         print(f"error: --multimode must be one of {MULTIMODE_LAWS + ('velocity',)}, "
               f"got {args.multimode!r}", file=sys.stderr)
         return 2
+    kw = {}
+    if getattr(args, "suspension", None):
+        from quad_plant_sim import suspension as qsus
+        from quad_damping.design.cli_common import designs_of
+        sus = qsus.load(args.suspension)
+        if not sus.is_default or args.designs:
+            mm_file = designs_of(args, sus, "multimode")
+            modal_file = designs_of(args, sus, "modal")
+            kw = {"model": sus.model, "geometry": sus.geometry, "multimode_design": mm_file,
+                  "design": modal.design_modal(sus.model, modal.load_modal_config(modal_file))}
     res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots,
-                               multimode_law=args.multimode)
+                               multimode_law=args.multimode, **kw)
     summary = robustness.summary(res)
     if args.json:
         print(json.dumps(_jsonable(summary), indent=1))

@@ -260,13 +260,15 @@ def _inner_closed(designs_law, dof):
     return _closed_dict(e, designs_law.get(e)) if e is not None else None
 
 
-def evaluate_channel(model, law, dof, design=None, inputs=None):
-    """SISO metrics of a saved design (family plant, inner loop closed as designed)."""
+def evaluate_channel(model, law, dof, design=None, inputs=None, sensing=None):
+    """SISO metrics of a saved design (family plant, inner loop closed as designed);
+    ``sensing``: the OSEM -> Euler matrix of the sensor noise (default the quad's)."""
     model = _model(model)
     d = load_design(design)
     inputs = inputs or d["design_inputs"]
     e = d["designs"][law][dof]
     fn = float(inputs["targets"]["noise_frequency_hz"])
-    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
+    ch = _Channel(model, dof, inputs,
+                  an.euler_sensor_noise_asd([fn], sensing=sensing)[DOFS.index(dof), 0],
                   closed=_inner_closed(d["designs"][law], dof))
     return _clean(ch.evaluate(*entry_cascade(e)))

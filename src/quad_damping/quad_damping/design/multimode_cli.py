@@ -13,6 +13,7 @@ from quad_msgs_tools.conventions import DOFS
 
 from quad_damping.control import load_design
 from quad_damping.design import multimode_study as ms
+from quad_damping.design.cli_common import add_suspension_arguments, designs_of, suspension_of
 from quad_damping.design.numerics import jsonable
 
 __all__ = ["add_subcommands"]
@@ -29,19 +30,23 @@ def add_subcommands(subparsers):
     v = subparsers.add_parser("velocity-sweep", help="Fig. 7: velocity damping sweep on the x modes")
     v.add_argument("--json", action="store_true", help="print JSON")
     v.add_argument("--plots", metavar="DIR", help="write PNG figures to DIR")
+    add_suspension_arguments(v)
     v.set_defaults(func=_velocity_sweep)
     m = subparsers.add_parser("multimode", help="Table II: the four multi-mode laws for a DOF")
     m.add_argument("--dof", choices=list(DOFS) + ["all"], default="Y")
     m.add_argument("--json", action="store_true", help="print JSON")
     m.add_argument("--plots", metavar="DIR", help="write PNG figures to DIR")
     m.add_argument("--write", action="store_true",
-                   help="re-run the design and save it to config/multimode_design.yaml")
+                   help="re-run the design and save it to config/multimode_design.yaml (or "
+                        "the bundle's file with --suspension/--designs)")
+    add_suspension_arguments(m, designs=True)
     m.set_defaults(func=_multimode)
 
 
 def _velocity_sweep(args):
     """``quad-design velocity-sweep``: returns the exit code."""
-    res = ms.velocity_sweep()
+    sus = suspension_of(args)
+    res = ms.velocity_sweep(None if sus.is_default else sus.model)
     if args.plots:
         d = Path(args.plots)
         d.mkdir(parents=True, exist_ok=True)
@@ -50,7 +55,7 @@ def _velocity_sweep(args):
         print(json.dumps(jsonable(res), indent=1))
     else:
         o = res["optimum"]
-        print("velocity damping at M0, four x modes (Fig. 7)")
+        print(f"velocity damping at {sus.top}, the {len(sus.stages)} x modes (Fig. 7)")
         print(f"  optimum: c = {o['damping_kg_per_s']:.0f} kg/s, settling (2 %) "
               f"{o['settling_time_s']:.1f} s, 1/e decay {o['decay_time_s']:.2f} s")
         print(f"  paper:   settling {res['paper']['settling_time_s']} s, decay "
@@ -62,25 +67,31 @@ def _velocity_sweep(args):
 def _multimode(args):
     """``quad-design multimode``: returns the exit code."""
     dofs = list(DOFS) if args.dof == "all" else [args.dof]
+    sus = suspension_of(args)
+    design_file = designs_of(args, sus, "multimode")      # None: config/'s (the quad)
+    model = None if sus.is_default else sus.model
+    geometry = None if sus.is_default else sus.geometry
     if args.write:
         t0 = time.perf_counter()
-        new = ms.design_all(dofs=dofs)
-        elapsed = time.perf_counter() - t0
+        inputs = ms.load_inputs(design_file)
         try:
-            old = load_design().get("designs") or {}
+            old = load_design(design_file).get("designs") or {}
         except Exception:  # noqa: BLE001 - a first write has no designs yet
             old = {}
+        new = ms.design_all(model=model, dofs=dofs, inputs=inputs, saved=old,
+                            suspension=None if sus.is_default else str(sus.path))
+        elapsed = time.perf_counter() - t0
         for law, per in new.items():
             old.setdefault(law, {}).update(per)
-        path = ms.write_design(old)
+        path = ms.write_design(old, design_file)
         print(f"wrote {path} ({elapsed:.1f} s of design)", file=sys.stderr)
-    reports = ms.multimode_report(dofs)
+    reports = ms.multimode_report(dofs, designs=design_file, model=model, geometry=geometry)
     if args.plots:
         d = Path(args.plots)
         d.mkdir(parents=True, exist_ok=True)
         for dof in dofs:
-            ms.plot_open_loops(None, dof, d / f"fig8_open_loop_{dof}.png")
-            ms.plot_noise(None, dof, d / f"fig9_noise_{dof}.png")
+            ms.plot_open_loops(model, dof, d / f"fig8_open_loop_{dof}.png", designs=design_file)
+            ms.plot_noise(model, dof, d / f"fig9_noise_{dof}.png", designs=design_file)
     if args.json:
         out = reports[0] if len(reports) == 1 else {"dofs": reports}
         print(json.dumps(jsonable(out), indent=1))

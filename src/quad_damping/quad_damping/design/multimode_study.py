@@ -289,7 +289,7 @@ def design_channel(model, law, dof, inputs=None, noise_asd_10=None, channel=None
 
 
 def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity=True,
-               workers=None):
+               workers=None, suspension=None, saved=None, executor=None):
     """Design every requested law for every requested DOF (plus the velocity law).
 
     Inside the coupled families (L/P, T/R) each channel is designed with its partner
@@ -306,35 +306,61 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
         Processes over which the independent jobs (per law: L/P, T/R, V, Y; and the
         velocity law) are spread (default: the number of CPUs; 1 runs everything in
         this process). The designs do not depend on it.
+    suspension : str or path, optional
+        A suspension (:func:`quad_plant_sim.suspension.load`): its model (unless
+        ``model`` is given) and its OSEM layout's sensing matrix for the sensor noise;
+        the worker processes load it by name. Default: the nominal quad.
+    saved : dict, optional
+        ``{law: {dof: design}}`` to take a partner outside ``dofs`` from (default the
+        saved file).
+    executor : concurrent.futures.Executor, optional
+        Run the jobs on this pool (shared with other work, e.g. the bundle's modal
+        design) instead of one of ``workers`` processes.
 
     Returns
     -------
     dict
         ``{law: {dof: design}}`` including ``'velocity'`` if requested.
     """
+    sus_ref = None if suspension is None else str(_suspension(suspension).path)
+    if model is None and sus_ref is not None:
+        model = _suspension(sus_ref).model
     model = _model(model)
     inputs = inputs or load_inputs()
-    try:
-        saved = load_design().get("designs") or {}
-    except Exception:  # noqa: BLE001 - no saved designs yet
-        saved = {}
+    if saved is None:
+        try:
+            saved = load_design().get("designs") or {}
+        except Exception:  # noqa: BLE001 - no saved designs yet
+            saved = {}
     # velocity optima: the first-pass partner stand-ins now (the multi-mode jobs need
     # them), the other DOFs' Fig. 7 laws as one more job
     stand_ins = [d for d in DOFS if d in {PARTNER[x] for x in ("L", "T") if x in dofs}]
-    vel_designs = _velocity_designs(model, stand_ins, inputs)
+    if executor is not None and len(stand_ins) > 1:
+        # a shared pool: the other stand-ins there while this process designs the first
+        futs = [executor.submit(_design_law_job, ("velocity", [d], inputs, {}, {}, sus_ref))
+                for d in stand_ins[1:]]
+        vel_designs = _velocity_designs(model, stand_ins[:1], inputs)
+        for f in futs:
+            vel_designs.update(f.result())
+        vel_designs = {d: vel_designs[d] for d in stand_ins}
+    else:
+        vel_designs = _velocity_designs(model, stand_ins, inputs)
     # independent jobs: per law, each coupled family (L/P, T/R) and each single DOF;
     # the families (two passes) first, so the workers finish together
     jobs = []
     for g in (("L", "P"), ("T", "R"), ("V",), ("Y",)):
         sub = [d for d in g if d in dofs]
         if sub:
-            jobs += [(law, sub, inputs, dict(saved.get(law, {})), vel_designs) for law in laws]
+            jobs += [(law, sub, inputs, dict(saved.get(law, {})), vel_designs, sus_ref)
+                     for law in laws]
     rest = [d for d in DOFS if velocity and d in dofs and d not in vel_designs]
     if rest:
-        jobs.append(("velocity", rest, inputs, {}, {}))
+        jobs.append(("velocity", rest, inputs, {}, {}, sus_ref))
     n = len(jobs) if workers is None else int(workers)
     n = max(1, min(n, len(jobs), os.cpu_count() or 1))
-    if n > 1:
+    if executor is not None:
+        results = list(executor.map(_design_law_job, jobs))
+    elif n > 1:
         import concurrent.futures as cf
         import multiprocessing as mp
         # fork starts a worker at once (spawn re-imports scipy & co), but is only safe
@@ -358,8 +384,20 @@ def design_all(model=None, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=None, velocity
     return out
 
 
+def _suspension(ref):
+    from quad_plant_sim import suspension as qsus
+    return qsus.load(ref)
+
+
+def _sensing(sus_ref):
+    """The OSEM -> Euler matrix of a suspension (None: the nominal quad's)."""
+    return None if sus_ref is None else _suspension(sus_ref).geometry.sensing_matrix()
+
+
 def _design_law_job(job):
-    return _design_law(None, *job)
+    sus_ref = job[-1]
+    model = None if sus_ref is None else _suspension(sus_ref).model
+    return _design_law(model, *job)
 
 
 def _velocity_designs(model, dofs, inputs):
@@ -374,18 +412,19 @@ def _velocity_designs(model, dofs, inputs):
     return out
 
 
-def _design_law(model, law, dofs, inputs, saved_law, vel_designs):
+def _design_law(model, law, dofs, inputs, saved_law, vel_designs, sus_ref=None):
     """One law's channels for ``dofs`` (see :func:`design_all`); ``{dof: design}``."""
     # thousands of small (< 50 x 50) eigenproblems: threaded BLAS only adds contention
     with single_threaded_blas():
         if law == "velocity":
             return _velocity_designs(_model(model), dofs, inputs)
-        return _design_law_1(_model(model), law, dofs, inputs, saved_law, vel_designs)
+        return _design_law_1(_model(model), law, dofs, inputs, saved_law, vel_designs,
+                             _sensing(sus_ref))
 
 
-def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
+def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs, sensing=None):
     fn = float(inputs["targets"]["noise_frequency_hz"])
-    noise = an.euler_sensor_noise_asd([fn])[:, 0]
+    noise = an.euler_sensor_noise_asd([fn], sensing=sensing)[:, 0]
     out = {}
 
     def partner_of(dof):
@@ -417,11 +456,28 @@ def _design_law_1(model, law, dofs, inputs, saved_law, vel_designs):
         out[GENERIC_LP_VARIANT] = design_channel(
             model, law, "Y", inputs, noise[i], _Channel(model, "Y", inputs, noise[i]),
             paper_lowpass=False)
-    # the saved metrics are those of the final loop: partner closed with its final design
-    for dof in coupled:
-        i = DOFS.index(dof)
-        ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof))
-        out[dof]["metrics"] = _clean(ch.evaluate(*entry_cascade(out[dof])))
+    def final_metrics():
+        # the saved metrics are those of the final loop: partner closed with its final design
+        for dof in coupled:
+            i = DOFS.index(dof)
+            ch = _Channel(model, dof, inputs, noise[i], closed=partner_of(dof))
+            out[dof]["metrics"] = _clean(ch.evaluate(*entry_cascade(out[dof])))
+
+    final_metrics()
+    # A channel optimised against its partner's earlier design may be unstable with the
+    # partner's final one (seen on a double: L stable with pass 1's P, unstable with pass
+    # 2's). Then that family is designed again from scratch (scans and all), its channels
+    # in turn with the partner's latest design closed, until its final loops are stable
+    # (at most `stability_passes` times). Families whose final loops are stable (every
+    # family of the quad) are untouched.
+    for _ in range(int(inputs["optimiser"].get("stability_passes", 2))):
+        bad = {d for d in coupled if not out[d]["metrics"].get("stable", False)}
+        bad |= {PARTNER[d] for d in bad if PARTNER[d] in coupled}
+        if not bad:
+            break
+        for dof in [d for d in coupled if d in bad]:
+            out[dof] = one(dof)
+        final_metrics()
     return out
 
 
@@ -457,13 +513,17 @@ def write_design(designs, path=None, provenance="quad-design multimode --dof all
 DAMPED_GRID = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
 
 
-def damped_multipliers(model=None, designs=None, slowdown=1.25, grid=DAMPED_GRID):
+def damped_multipliers(model=None, designs=None, slowdown=1.25, grid=DAMPED_GRID,
+                       sensing=None):
     """Per-DOF gain multipliers of the low-noise 'damped' state.
 
     Rule: for each DOF the smallest multiplier of ``grid`` for which every law whose
     nominal design settles at all keeps its (SISO, family-plant) settling time within
     ``slowdown`` x its nominal value. The 10 Hz noise falls in proportion to the
     multiplier (the loop gain there is far below 1).
+
+    sensing : (6, 6), optional
+        OSEM -> Euler matrix for the reported noise (default the nominal quad's).
 
     Returns
     -------
@@ -474,7 +534,7 @@ def damped_multipliers(model=None, designs=None, slowdown=1.25, grid=DAMPED_GRID
     d = load_design(designs)
     inputs, des = d["design_inputs"], d["designs"]
     fn = float(inputs["targets"]["noise_frequency_hz"])
-    noise = an.euler_sensor_noise_asd([fn])[:, 0]
+    noise = an.euler_sensor_noise_asd([fn], sensing=sensing)[:, 0]
     out = {}
     for dof in DOFS:
         allowed = []

@@ -21,8 +21,10 @@ from quad_damping.control import MULTIMODE_LAWS, entry_cascade, load_design
 __all__ = ["multimode_report"]
 
 
-def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
+def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True, geometry=None):
     """Table II style results for the given DOFs from saved (or given) designs.
+
+    ``model`` and ``geometry`` (its OSEM layout) default to the nominal quad's.
 
     Returns
     -------
@@ -39,12 +41,14 @@ def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
     missing = [law for law in MULTIMODE_LAWS if law not in des]
     if missing:
         raise ValueError(f"design file has no designs for {missing}; run `quad-design multimode --dof all --write`")
-    mim = {law: evaluate_mimo(model, des[law], inputs=inputs) for law in MULTIMODE_LAWS} if mimo else {}
+    sensing = None if geometry is None else geometry.sensing_matrix()
+    mim = ({law: evaluate_mimo(model, des[law], geometry=geometry, inputs=inputs)
+            for law in MULTIMODE_LAWS} if mimo else {})
     reports = []
     for dof in dofs:
         laws = {}
         for law in MULTIMODE_LAWS:
-            siso = evaluate_channel(model, law, dof, d, inputs)
+            siso = evaluate_channel(model, law, dof, d, inputs, sensing=sensing)
             entry = {"settling_time_s": siso["settling_time_s"], "decay_time_s": siso["decay_time_s"],
                      "phase_margin_deg": siso["phase_margin_deg"],
                      "modulus_margin": siso.get("modulus_margin"),
@@ -67,23 +71,27 @@ def multimode_report(dofs, designs=None, model=None, inputs=None, mimo=True):
         rep.update(_paper_comparison(dof, laws, inputs))
         var = des.get(GENERIC_LP_VARIANT, {}).get(dof)
         if var is not None:
-            rep[GENERIC_LP_VARIANT] = _variant_entry(model, dof, var, des, inputs, laws, mimo)
+            rep[GENERIC_LP_VARIANT] = _variant_entry(model, dof, var, des, inputs, laws, mimo,
+                                                     geometry)
             rep["difference"] += "; " + rep[GENERIC_LP_VARIANT]["note"]
         reports.append(rep)
     return reports
 
 
-def _variant_entry(model, dof, var, des, inputs, laws, mimo):
+def _variant_entry(model, dof, var, des, inputs, laws, mimo, geometry=None):
     """Metrics of the interrupted law with the generic low-pass, and how it ranks."""
     fn = float(inputs["targets"]["noise_frequency_hz"])
-    ch = _Channel(model, dof, inputs, an.euler_sensor_noise_asd([fn])[DOFS.index(dof), 0],
+    sensing = None if geometry is None else geometry.sensing_matrix()
+    ch = _Channel(model, dof, inputs,
+                  an.euler_sensor_noise_asd([fn], sensing=sensing)[DOFS.index(dof), 0],
                   closed=_inner_closed(des["interrupted"], dof))
     siso = _clean(ch.evaluate(*entry_cascade(var)))
     e = {k: siso[k] for k in ("settling_time_s", "decay_time_s", "phase_margin_deg",
                               "modulus_margin", "noise_at_10hz", "noise_limit_at_10hz")}
     e["gain"] = var["gain"]
     if mimo:
-        m = evaluate_mimo(model, dict(des["interrupted"], **{dof: var}), inputs=inputs)
+        m = evaluate_mimo(model, dict(des["interrupted"], **{dof: var}), inputs=inputs,
+                          geometry=geometry)
         e.update(siso_settling_time_s=e["settling_time_s"], siso_decay_time_s=e["decay_time_s"],
                  settling_time_s=m["dofs"][dof]["settling_time_s"],
                  decay_time_s=m["dofs"][dof]["decay_time_s"],

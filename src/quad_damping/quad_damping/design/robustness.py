@@ -118,8 +118,8 @@ def multimode_continuous_ss(ctrl):
 class _Channels:
     """``continuous(dof)`` of a registry law without building its discrete bank."""
 
-    def __init__(self, law, gain_state):
-        design = load_design()            # read the YAML once, not once per DOF
+    def __init__(self, law, gain_state, design=None):
+        design = load_design(design)      # read the YAML once, not once per DOF
         mult = gain_state_multipliers(gain_state)
         self._ch = {}
         for i, d in enumerate(DOFS):
@@ -131,14 +131,16 @@ class _Channels:
         return self._ch[dof]
 
 
-def registry_multimode_ss(law="interrupted", gain_state="damping"):
+def registry_multimode_ss(law="interrupted", gain_state="damping", design=None):
     """Continuous form of a registry multi-mode law at a gain state (see
-    :func:`multimode_continuous_ss`); the same channels ``make_controller`` builds."""
-    return multimode_continuous_ss(_Channels(law, gain_state))
+    :func:`multimode_continuous_ss`); the same channels ``make_controller`` builds
+    (``design``: the design file, default ``config/multimode_design.yaml``)."""
+    return multimode_continuous_ss(_Channels(law, gain_state, design))
 
 
 def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=0.1,
-              plots=None, fs=256.0, multimode_law="interrupted"):
+              plots=None, fs=256.0, multimode_law="interrupted", geometry=None,
+              multimode_design=None):
     """Both robustness tests for both controllers.
 
     Parameters
@@ -160,6 +162,10 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
         Directory for the Fig. 6 style pole maps.
     fs : float
         Sample rate used only to instantiate the multi-mode law [Hz].
+    geometry : OsemGeometry, optional
+        The suspension's OSEM layout (default ``config/quad_osems.yaml``).
+    multimode_design : str or dict, optional
+        Design file of ``multimode_law`` (default ``config/multimode_design.yaml``).
 
     Returns
     -------
@@ -172,10 +178,12 @@ def run_study(trials=100, seed=0, model=None, design=None, multimode=None, peak=
     thread (:func:`quad_damping.design.numerics.single_threaded_blas`).
     """
     with single_threaded_blas():
-        return _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law)
+        return _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law,
+                          geometry, multimode_design)
 
 
-def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law):
+def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimode_law,
+               geometry=None, multimode_design=None):
     t0 = time.perf_counter()
     if model is None:
         model = build_quad_model() if design is None else None
@@ -184,9 +192,9 @@ def _run_study(trials, seed, model, design, multimode, peak, plots, fs, multimod
     if model is None:
         model = modal.model_of(design.cfg)
     ctrls = {"modal": design.closed_controller_ss(),
-             "multimode": (registry_multimode_ss(multimode_law, "damping") if multimode is None
-                           else multimode)}
-    geo = load_osem_geometry("quad_osems.yaml")
+             "multimode": (registry_multimode_ss(multimode_law, "damping", multimode_design)
+                           if multimode is None else multimode)}
+    geo = load_osem_geometry("quad_osems.yaml") if geometry is None else geometry
     T = geo.euler_to_osem()
     res = {"trials": int(trials), "seed": int(seed), "poles": {}, "unstable": {},
            "max_real": {}}

@@ -28,8 +28,8 @@ from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_ha
                                           make_executor, shutdown_context, spin_until,
                                           spin_until_future)
 
-from quad_damping.nodes.bringup_plan import (NODES, build_plan, parse_args, print_summary,
-                                            run_result, summarize)
+from quad_damping.nodes.bringup_plan import (NODES, BundleError, build_plan, parse_args,
+                                            print_summary, run_result, summarize)
 
 __all__ = ["main", "parse_args", "build_plan", "OBSERVERS"]
 
@@ -184,9 +184,12 @@ def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0, failed=None):
     return {**got, "expected": n, "complete": bool(ok)}
 
 
-def _lifecycle_service(ex, node):
+def _lifecycle_service(ex, node, dead=None):
     """``step(label, timeout_s=30) -> bool``: one transition of the damping node through
-    its ``change_state`` service (lifecycle_msgs/ChangeState), asked from ``node``."""
+    its ``change_state`` service (lifecycle_msgs/ChangeState), asked from ``node``;
+    gives up at once when ``dead()`` names a process that ended (a node that died at
+    start is reported as such, not as a refusal 30 s later)."""
+    dead = dead or (lambda: "")
     from lifecycle_msgs.msg import Transition
     from lifecycle_msgs.srv import ChangeState
     ids = {"configure": Transition.TRANSITION_CONFIGURE,
@@ -195,26 +198,32 @@ def _lifecycle_service(ex, node):
     cli = node.create_client(ChangeState, "damping/change_state")
 
     def step(label, timeout_s=30.0):
-        if not spin_until(ex, cli.service_is_ready, timeout_s):
+        if not spin_until(ex, lambda: cli.service_is_ready() or bool(dead()), timeout_s) \
+                or dead():
             return False
         fut = cli.call_async(ChangeState.Request(transition=Transition(id=ids[label])))
+        if not spin_until(ex, lambda: fut.done() or bool(dead()), timeout_s) or not fut.done():
+            return False
         try:
-            res = spin_until_future(ex, fut, timeout_s)
+            res = spin_until_future(ex, fut, 0.1)
         except TimeoutError:
             return False
         return res is not None and bool(res.success)
     return step
 
 
-def _drive_lifecycle(a, mon, step, labels):
+def _drive_lifecycle(a, mon, step, labels, dead=None):
     """Run the damping node's transitions ``labels`` in order (``step(label) -> bool``),
-    stopping at the first refused one; recorded in ``mon.lifecycle``."""
+    stopping at the first refused one; recorded in ``mon.lifecycle``. Returns the end
+    reason (a process that ended, named by ``dead()``, or the refusal) or None."""
     for label in labels:
         ok = step(label)
         mon.lifecycle[label] = ok
         _log(a, f"damping node {label}: {'ok' if ok else 'FAILED'}")
         if not ok:
-            return f"damping node refused {label} (see its log)"
+            gone = dead() if dead is not None else ""
+            return f"process ended early: {gone}" if gone else \
+                f"damping node refused {label} (see its log)"
     return None
 
 
@@ -255,9 +264,9 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
         def sim_done():
             p = procs.procs["sim"]
             return p.poll() is not None and p.returncode == 0
-        step = _lifecycle_service(ex, mon.node)
+        step = _lifecycle_service(ex, mon.node, dead=dead)
         t0 = time.monotonic()
-        reason = _drive_lifecycle(a, mon, step, ("configure", "activate")) or \
+        reason = _drive_lifecycle(a, mon, step, ("configure", "activate"), dead=dead) or \
             _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
         wall = time.monotonic() - t0
         if reason == "complete":
@@ -277,6 +286,35 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
     return mon, reason, wall, codes, logs
 
 
+class _ObserverThread:
+    """The observers' own executor, spun in a thread of its own (``--single-process``):
+    the control path (simulator -> damping node) is served by the main executor and does
+    not queue behind the supervisor's and the recorder's callbacks."""
+
+    def __init__(self, executor):
+        import threading
+        self.executor = executor
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="observers", daemon=True)
+
+    def _run(self):
+        while not self._stop.is_set():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception as exc:  # noqa: BLE001 -- teardown races end the thread
+                if not self._stop.is_set():
+                    print(f"[bringup] observer executor stopped: {exc}", file=sys.stderr)
+                return
+
+    def start(self):
+        self._thread.start()
+
+    def stop(self):
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+
+
 def _run_single(a, plan, info, out_dir, stop, timeout_s):
     import rclpy
     from quad_msgs_tools.node_runtime import init_context
@@ -288,6 +326,7 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     ctx = rclpy.Context()
     init_context(args=[], domain_id=domain, context=ctx)
     ex = make_executor(a.executor, context=ctx)
+    observers = _ObserverThread(make_executor(a.executor, context=ctx))
     classes = {"sim": SimNode, "damping": DampingNode, "supervisor": SupervisorNode}
     nodes = {}
     try:
@@ -298,10 +337,11 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                 nodes[spec.name] = RecorderNode(context=ctx, cli_args=cli)
             else:
                 nodes[spec.name] = classes[spec.name](context=ctx, cli_args=cli)
-            ex.add_node(nodes[spec.name])
+            (observers.executor if spec.name in OBSERVERS else ex).add_node(nodes[spec.name])
             _log(a, f"created {spec.name} in-process")
         mon = _Monitor(ctx, a, info)
         ex.add_node(mon.node)
+        observers.start()
         t0 = time.monotonic()
         codes_of = {"SUCCESS": True}
         damping = nodes["damping"]
@@ -318,6 +358,7 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                                            failed=lambda: nodes["recorder"].finished)
         if damping.lifecycle_state == "active":
             _drive_lifecycle(a, mon, step, ("deactivate",))
+        observers.stop()           # the hooks below run with nothing spinning the observers
         for name, n in nodes.items():
             hook = getattr(n, "on_shutdown", None)
             if hook is not None:
@@ -327,6 +368,17 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                     print(f"[bringup] {name}: shutdown hook failed: {exc}", file=sys.stderr)
         spin_until(ex, lambda: False, 0.3)
     finally:
+        observers.stop()
+        for name in OBSERVERS:
+            if name in nodes:
+                try:
+                    observers.executor.remove_node(nodes[name])
+                except Exception:  # noqa: BLE001 -- teardown, best effort
+                    pass
+        try:
+            observers.executor.shutdown()
+        except Exception:  # noqa: BLE001
+            pass
         shutdown_context(ex, list(nodes.values())[::-1], ctx)
     codes = {name: 0 for name in nodes}
     if "recorder" in nodes:
@@ -353,7 +405,7 @@ def main(args=None):
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
         plan, info = build_plan(a, out_dir)
-    except ParamsFileError as exc:
+    except (ParamsFileError, BundleError) as exc:
         print(f"[bringup] {exc}", file=sys.stderr)
         return 2
     if a.domain_id is not None:

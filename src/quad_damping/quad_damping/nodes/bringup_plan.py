@@ -19,11 +19,16 @@ from quad_msgs_tools.node_runtime import EXECUTOR_KINDS
 from quad_msgs_tools.paths import config_path
 from quad_plant_sim.scenario import parse_kick, parse_switch
 
+from quad_plant_sim import suspension as qsus
+from quad_plant_sim.config import ConfigError
+
+from quad_damping.control.bundle import BundleError, bundle_dir, check_bundle
 from quad_damping.control.registry import law_names
-from quad_damping.nodes.parameters import DAMPING_SAFETY, SUPERVISOR_SAFETY
+from quad_damping.nodes.parameters import (DAMPING_RANGES, DAMPING_SAFETY, SUPERVISOR_RANGES,
+                                           SUPERVISOR_SAFETY)
 
 __all__ = ["parse_args", "build_plan", "summarize", "print_summary", "NodeSpec", "NODES",
-           "DEFAULT_KICKS", "DEFAULT_SWITCHES"]
+           "DEFAULT_KICKS", "DEFAULT_SWITCHES", "BundleError", "resolve_suspension"]
 
 #: Largest per-sample history bring-up asks for in lockstep [samples]: 17 min at 256 Hz.
 MAX_HISTORY_DEPTH = 262144
@@ -104,6 +109,15 @@ def parse_args(argv=None):
                     help="topic of the simulated clock (default /clock; give each "
                          "suspension its own to run several lockstep suites at once)")
     ap.add_argument("--params", default=None, help="parameter file (default config/suite_params.yaml)")
+    ap.add_argument("--suspension", default=None, metavar="S",
+                    help="the plant: a suspension YAML path or a name in config/ (default: "
+                         "the params file's, the aLIGO quad)")
+    ap.add_argument("--designs", default=None, metavar="DIR",
+                    help="design bundle directory (default: the suspension's own); refused "
+                         "unless it was made for the suspension (its fingerprint)")
+    ap.add_argument("--expect-trip", action="store_true",
+                    help="the scenario expects a watchdog trip (without it a trip makes the "
+                         "result a failure; with it, no trip does)")
     ap.add_argument("--single-process", action="store_true",
                     help="all nodes in this process on one executor")
     ap.add_argument("--executor", choices=EXECUTOR_KINDS, default="events")
@@ -156,9 +170,41 @@ def _load_params(path, a):
     required = {"damping": DAMPING_SAFETY}
     if not a.no_supervisor:
         required["supervisor"] = SUPERVISOR_SAFETY
-    for w in check_params_file(path, shipped, required):
+    ranges = {"damping": DAMPING_RANGES, "supervisor": SUPERVISOR_RANGES}
+    for w in check_params_file(path, shipped, required, ranges):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
     return load_params_file(path)
+
+
+def resolve_suspension(a, file_params, rate):
+    """The suspension, its design bundle and their check, before anything starts.
+
+    Returns
+    -------
+    (Suspension, pathlib.Path)
+
+    Raises
+    ------
+    BundleError
+        A suspension that does not load, no bundle, or a bundle made for another
+        suspension or a lower rate (one line naming both).
+    """
+    sim = file_params.get("sim", {})
+    name = (a.suspension or sim.get("suspension_config") or sim.get("suspension")
+            or qsus.DEFAULT_SUSPENSION)
+    try:
+        sus = qsus.load(name)
+    except ConfigError as exc:
+        raise BundleError(f"--suspension: {exc}") from None
+    try:
+        designs = bundle_dir(sus, a.designs or file_params.get("damping", {}).get("designs")
+                             or None)
+    except ConfigError as exc:
+        raise BundleError(str(exc)) from None
+    reason = check_bundle(designs, sus, rate)
+    if reason:
+        raise BundleError(reason)
+    return sus, designs
 
 
 def build_plan(a, out_dir):
@@ -169,10 +215,18 @@ def build_plan(a, out_dir):
     plan : list of NodeSpec
     info : dict
         Resolved settings (rate, paths, law, ...) for the summary.
+
+    Raises
+    ------
+    quad_msgs_tools.node_params.ParamsFileError
+        A bad params file.
+    BundleError
+        The design bundle is not the suspension's (:func:`resolve_suspension`).
     """
     params_file = Path(a.params) if a.params else config_path("suite_params.yaml")
     file_params = _load_params(params_file, a)
     rate = a.rate or float(file_params.get("sim", {}).get("sample_rate_hz", 256.0))
+    sus, designs = resolve_suspension(a, file_params, rate)
     bag = None if a.no_bag else str(Path(a.bag) if a.bag else Path(out_dir) / "bag")
     summary_path = str(Path(out_dir) / "supervisor_summary.json")
     sim_summary = str(Path(out_dir) / "sim_summary.json")
@@ -193,8 +247,13 @@ def build_plan(a, out_dir):
     p = lambda name, v: ["-p", f"{name}:={_ros_value(v)}"]  # noqa: E731
     depth = min(int(round(a.duration * rate)) + 1024, MAX_HISTORY_DEPTH)
     history = p("history_depth", depth) if lockstep else []
+    # the plant and its bundle, checked above: the same file for the simulator and the
+    # damping node (quoted: a path is a string whatever it looks like)
+    quoted = lambda name, v: ["-p", f"{name}:='{v}'"]  # noqa: E731
+    plant = quoted("suspension", sus.path)
     plan = [
-        NodeSpec("sim", NODES["sim"][0], common + ["-r", "__node:=sim"]
+        NodeSpec("sim", NODES["sim"][0], common + ["-r", "__node:=sim"] + plant
+                 + quoted("suspension_config", "")
                  + p("sample_rate_hz", rate) + p("mode", a.mode) + p("seed", a.seed)
                  + p("duration_s", a.duration) + p("exit_when_done", True)
                  + p("wait_for_subscribers", n_listeners)
@@ -203,6 +262,7 @@ def build_plan(a, out_dir):
                  + (p("kicks", [f"{k.t!r}:{k.dof}:{k.size!r}:{k.kind}" for k in a.kicks])
                     if a.kicks else [])),
         NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
+                 + plant + quoted("designs", designs)
                  + sim_time + p("sample_rate_hz", rate) + p("control_law", law) + history
                  + (["-p", "law_schedule:='" + ",".join(f"{t!r}:{law_}" for t, law_ in a.switches)
                      + "'"] if a.switches else [])
@@ -221,6 +281,9 @@ def build_plan(a, out_dir):
                              + p("bag_path", bag) + p("namespace", a.namespace)
                              + (p("qos_depth", depth) if lockstep else [])))
     info = {"rate_hz": rate, "mode": a.mode, "law": law, "bag": bag,
+            "suspension": {"name": sus.name, "file": str(sus.path),
+                           "fingerprint": sus.fingerprint(rate), "stages": list(sus.stages)},
+            "designs": str(designs), "expect_trip": bool(getattr(a, "expect_trip", False)),
             "params_file": str(params_file), "namespace": a.namespace,
             "supervisor_summary": None if a.no_supervisor else summary_path,
             "sim_summary": sim_summary,
@@ -264,10 +327,17 @@ def summarize(a, info, mon, reason, wall, codes, logs):
                  for sw in info.get("switches", []) if (sw["t"], sw["law"]) not in seen]
     recording = getattr(mon, "recording", None)
     lifecycle = getattr(mon, "lifecycle", {})
+    # a watchdog trip fails the run unless the scenario asked for one (--expect-trip),
+    # which then fails a run without any
+    n_trips = int((sup or {}).get("n_trips", 0) or 0)
+    tripped = n_trips > 0 or "TRIPPED" in seq
+    expect_trip = bool(info.get("expect_trip", False))
+    trip_ok = tripped == expect_trip if expect_trip else not tripped
     out = {
         "ok": reason == "complete" and all(c == 0 for c in codes.values())
               and all(r["ok"] for r in switches)
-              and (recording is None or recording["complete"]),
+              and (recording is None or recording["complete"]) and trip_ok,
+        "tripped": tripped, "trip_ok": trip_ok,
         "recording": recording,
         "lifecycle": lifecycle,
         "end_reason": reason, "wall_time_s": wall, "samples": samples,
@@ -292,7 +362,15 @@ def print_summary(s, out_dir):
     p(f"quad-bringup summary ({s['namespace']}, {s['mode']}, {s['rate_hz']:g} Hz, "
       f"{'single process' if s['single_process'] else 'separate processes'})")
     p("-" * 72)
-    p(f"result            : {'OK' if s['ok'] else 'FAILED'} ({s['end_reason']})")
+    why = s["end_reason"]
+    if not s.get("trip_ok", True):
+        why += ("; no trip, but --expect-trip" if s.get("expect_trip")
+                else "; the watchdog tripped (not expected: --expect-trip)")
+    p(f"result            : {'OK' if s['ok'] else 'FAILED'} ({why})")
+    sus = s.get("suspension")
+    if sus:
+        p(f"suspension        : {sus['name']} ({sus['file']}, {sus['fingerprint']})")
+        p(f"designs           : {s.get('designs')}")
     failed = {n: c for n, c in (s.get("exit_codes") or {}).items() if c != 0}
     if failed:      # e.g. a recorder that stopped on a write error (quad-record exits 3)
         p("exit codes        : " + ", ".join(f"{n} {c}" for n, c in failed.items()))
@@ -324,9 +402,11 @@ def print_summary(s, out_dir):
               + (f"{st:.1f} s" if st is not None else "(not settled)"))
         p(f"trips             : {sup.get('n_trips', 0)}")
         tr = sup.get("truth_rms") or {}
-        l3 = {k: v for k, v in tr.items() if k.startswith("L3.")}
+        bottom = ((s.get("suspension") or {}).get("stages") or ["L3"])[-1]
+        l3 = {k: v for k, v in tr.items() if k.startswith(f"{bottom}.")}
         if l3:
-            p("test-mass rms     : " + ", ".join(f"{k[3:]} {v:.2e}" for k, v in l3.items())
+            p("test-mass rms     : " + ", ".join(f"{k.split('.', 1)[1]} {v:.2e}"
+                                                 for k, v in l3.items())
               + "  [m, rad]")
     p(f"bag               : {s['bag'] or '(none)'}")
     rec = s.get("recording")

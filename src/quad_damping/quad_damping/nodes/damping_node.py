@@ -31,7 +31,11 @@ changed; applied in the post-set callback):
 ``law_schedule``             scheduled switches ``'T:LAW,...'``, applied at the first
                              sample stamped at or after T (seconds after the first
                              answered sample's stamp), read-only
-``gain_states_file`` ...     design files, read-only
+``suspension``               the plant: a YAML path or a name in config/, read-only
+``designs``                  its design bundle (default the suspension's own); checked
+                             at configure: a bundle made for another suspension (or a
+                             lower rate) fails the configure, read-only
+``gain_states_file`` ...     design files (in the bundle), read-only
 ============================ ========================================================
 
 Every numeric parameter's descriptor carries its range (``parameters.DAMPING_RANGES``).
@@ -65,12 +69,12 @@ from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import DOFS, OSEM_NAMES, TOPICS, frame_id
 from quad_msgs_tools.node_runtime import (accept_integers_for_floats, event_qos, publish_status,
                                           raw_publish, run_nodes_main, sample_qos,
-                                          steady_clock)
+                                          steady_clock, undeclared_overrides)
 
 from quad_damping.control.drive_guard import STAMP_LIMIT_S, DriveGuard, GuardIssue
 from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
-from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher
+from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher, bundle_check
 from quad_damping.nodes.parameters import (DAMPING_CHOICES, DAMPING_DEFAULTS, DAMPING_GAINS,
                                            DAMPING_RANGES, DAMPING_READ_ONLY, DAMPING_RUNTIME,
                                            DAMPING_SAFETY, descriptor, parse_law_schedule)
@@ -191,6 +195,10 @@ class DampingNode(LifecycleNode):
         self._stale_timer = self.create_timer(period, self._check_stale, clock=steady)
         self._diag_timer = self.create_timer(float(p["diagnostics_period_s"]),
                                              self.publish_diagnostics, clock=steady)
+        unknown = undeclared_overrides(self)
+        if unknown:      # a misspelled safety parameter must not run at its default
+            raise ValueError(f"unknown parameter(s) {unknown}: the damping node declares "
+                             "no such name (misspelled?)")
         if p["autostart"]:
             if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
                 raise ValueError(self.failure or "configure failed")
@@ -211,8 +219,14 @@ class DampingNode(LifecycleNode):
         return None if self.last_stamp_ns is None else self.last_stamp_ns / 1e9
 
     def on_configure(self, state):
-        """Build and check the law stack, the guard and the sample topics."""
+        """Check the design bundle against the suspension, then build and check the law
+        stack, the guard and the sample topics."""
         p = self._p
+        if self._injected is None:
+            # no design on the wrong plant: the bundle must be the suspension's
+            reason = bundle_check(self.fs, p)
+            if reason:
+                return self._fail(reason)
         try:
             sw = self._injected if self._injected is not None else build_switcher(self.fs, p)
         except (ControllerError, ValueError, OSError) as exc:

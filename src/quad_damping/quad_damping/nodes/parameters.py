@@ -4,7 +4,7 @@ syntax. Pure (no rclpy): bring-up's plan and the tests read it without ROS.
 """
 
 from quad_msgs_tools.conventions import DOFS
-from quad_msgs_tools.node_params import shipped_defaults
+from quad_msgs_tools.node_params import parameter_descriptor, shipped_defaults
 from quad_plant_sim.scenario import parse_switch
 
 from quad_damping.control.registry import law_names
@@ -20,6 +20,10 @@ __all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAF
 # ----------------------------------------------------------------- damping node
 DAMPING_READ_ONLY = {
     "sample_rate_hz": "sample rate of the osem stream and the laws [Hz]",
+    "suspension": ("the plant the laws run on: a suspension YAML path or a name in config/ "
+                   "(its OSEM layout gives the sensing and actuation matrices)"),
+    "designs": ("design bundle directory ('' = the suspension's own); at configure its "
+                "fingerprint must be the suspension's, else the configure fails"),
     "gain_states_file": "named gain sets (name in config/ or path)",
     "multimode_design": "multi-mode law design file",
     "modal_design": "modal law design file",
@@ -148,19 +152,5 @@ def parse_law_schedule(text):
     return sorted(out, key=lambda e: e[0])     # stable: equal times keep their order
 
 
-def descriptor(text, read_only, lo_hi=None, choices=None):
-    """A ``rcl_interfaces/ParameterDescriptor`` with the description, the read-only flag,
-    the range ``(lo, hi)`` (an integer range if both are ints) and the allowed values
-    (``additional_constraints``). Imports rclpy's message types only when called."""
-    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-    d = ParameterDescriptor(description=text, read_only=read_only)
-    if lo_hi is not None:
-        lo, hi = lo_hi
-        if isinstance(lo, int) and not isinstance(lo, bool) and isinstance(hi, int):
-            d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=0)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(lo),
-                                                         to_value=float(hi), step=0.0)]
-    if choices:
-        d.additional_constraints = "one of " + ", ".join(choices)
-    return d
+#: The nodes' descriptor builder (description, read-only flag, range, choices).
+descriptor = parameter_descriptor

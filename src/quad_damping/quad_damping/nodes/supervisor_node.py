@@ -52,7 +52,7 @@ from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, frame_id
 from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_docs,
                                           event_qos, publish_status, run_nodes_main,
-                                          sample_qos, steady_clock)
+                                          sample_qos, steady_clock, undeclared_overrides)
 
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
                                            SUPERVISOR_RANGES, SUPERVISOR_RUNTIME, descriptor,
@@ -163,6 +163,9 @@ class SupervisorNode(Node):
         self.create_timer(float(p["metrics_period_s"]), self.publish_metrics)
         self.create_timer(1.0, self.publish_diagnostics, clock=steady_clock())
         self.create_timer(0.1, self._check_liveness, clock=steady_clock())
+        unknown = undeclared_overrides(self)
+        if unknown:
+            self.get_logger().warning(f"unknown parameter(s) {unknown} ignored (misspelled?)")
 
     # ------------------------------------------------------------- parameters
     @staticmethod

@@ -1,9 +1,10 @@
-"""``quad-review BAG [--json] [--report DIR]``: review a recorded run."""
+"""``quad-review BAG [--json] [--report DIR] [--budget [FILE]]``: review a recorded run."""
 
 import argparse
 import sys
 
 from ..bag import BagError
+from .budget import BudgetError, BudgetSet, CommandProvider, load_budgets
 from .config import ReviewConfigError, load_review_config
 from .core import review_bag
 from .report import summary_text, to_json, write_report
@@ -26,6 +27,10 @@ def build_parser():
     p.add_argument("--config", help="review settings YAML (default: config/review.yaml)")
     p.add_argument("--progress", choices=("auto", "on", "off"), default="auto",
                    help="progress bar on stderr (auto: only on a terminal)")
+    p.add_argument("--budget", nargs="?", const="", default=None, metavar="FILE",
+                   help="compare the noise-only test-mass ASD with the noise budget of the "
+                        "law and gain state that ran: FILE from `quad-design budget --json` "
+                        "(one budget or a set); without FILE `quad-design` is asked for each")
     return p
 
 
@@ -36,8 +41,13 @@ def main(args=None):
     progress = {"on": True, "off": False}.get(ns.progress, sys.stderr.isatty())
     try:
         cfg = load_review_config(ns.config)
-        res, rv = review_bag(ns.bag, config=cfg, namespace=ns.namespace, progress=progress)
-    except (BagError, ReviewConfigError) as exc:
+        budgets = None
+        if ns.budget is not None:
+            budgets = (BudgetSet(load_budgets(ns.budget), source=ns.budget) if ns.budget
+                       else CommandProvider())
+        res, rv = review_bag(ns.bag, config=cfg, namespace=ns.namespace, progress=progress,
+                             budgets=budgets)
+    except (BagError, ReviewConfigError, BudgetError) as exc:
         print(f"quad-review: {exc}", file=sys.stderr)
         return 2
     if ns.report:

@@ -70,6 +70,31 @@ def load_review_config(path=None):
         _positive(w, "asd_at_hz", "welch")
         if not 0 <= w["overlap"] < 1:
             raise ReviewConfigError(f"welch.overlap must be in [0, 1), got {w['overlap']!r}")
+        ns = cfg["noise_spectrum"]
+        segs = ns["segment_s"]
+        if not isinstance(segs, list) or not segs:
+            raise ReviewConfigError("noise_spectrum.segment_s must be a list of lengths [s]")
+        for v in segs:
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
+                raise ReviewConfigError(f"noise_spectrum.segment_s must be > 0, got {v!r}")
+        orders = ns["orders"]
+        if (not isinstance(orders, list) or not orders
+                or any(not isinstance(d, int) or isinstance(d, bool) or d < 0 for d in orders)):
+            raise ReviewConfigError(f"noise_spectrum.orders must be integers >= 0, got {orders!r}")
+        if not 0 <= ns["overlap"] < 1:
+            raise ReviewConfigError(f"noise_spectrum.overlap must be in [0, 1), got {ns['overlap']!r}")
+        for k in ("min_segments", "resolve_factor", "at_band_rel"):
+            _positive(ns, k, "noise_spectrum")
+        if not isinstance(ns["main_lobe_bins"], int) or ns["main_lobe_bins"] < 0:
+            raise ReviewConfigError("noise_spectrum.main_lobe_bins must be an integer >= 0")
+        _positive(ns, "hold_s", "noise_spectrum")
+        for k in ("before_s", "start_s", "disturbance_s", "switch_s", "gain_ramp_s"):
+            v = ns["exclude"][k]
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not v >= 0:
+                raise ReviewConfigError(f"noise_spectrum.exclude.{k} must be a number >= 0, "
+                                        f"got {v!r}")
+        if ns["hold_s"] < ns["exclude"]["before_s"]:
+            raise ReviewConfigError("noise_spectrum.hold_s must be >= exclude.before_s")
         pl = cfg["plots"]
         _positive(pl, "overview_bin_s", "plots")
         _positive(pl, "max_points", "plots")

@@ -25,6 +25,8 @@ from ..bag import BagError, BagReader, decode_cdr
 from ..conventions import DEFAULT_NAMESPACE, OSEM_NAMES, TOPICS
 from ..messages import JointStateBatchDecoder, diagnostic_values
 from .config import load_review_config
+from .budget import compare as budget_compare, ratio_summary
+from .noise import NoiseSpectra, regime_label
 from .signal_tools import (Envelope, LogHistogram, RunningStats, StreamingWelch,
                            envelope_settling_time, pow2_segment, settling_times)
 
@@ -133,12 +135,20 @@ class Reviewer:
         Suspension namespace; detected from the topic names if omitted.
     batch : int
         Buffered high-rate messages before a decode pass.
+    budgets : callable, optional
+        Budget provider ``(law, gain_state, fs) -> quad-budget/1 dict or None``
+        (:mod:`quad_msgs_tools.review.budget`); with one, the results hold
+        ``budget_comparison``.
 
     Use :meth:`feed` for every message, then :meth:`finish` for the results.
     """
 
-    def __init__(self, topics, config=None, namespace=None, batch=16384):
+    def __init__(self, topics, config=None, namespace=None, batch=16384, budgets=None):
         self.cfg = config if config is not None else load_review_config()
+        self.noise = NoiseSpectra(self.cfg["noise_spectrum"])
+        self.budget_provider = budgets
+        self.noise_states, self.noise_regimes, self.budget_cmp = {}, {}, []
+        self.budget_docs = {}
         self.problems = []
         self.bag_topics = dict(topics)
         ns = namespace or detect_namespace(self.bag_topics)
@@ -349,6 +359,10 @@ class Reviewer:
             self.n_param_new += len(msg.new_parameters)
             for p in msg.new_parameters:
                 self._param_last[(node, str(p.name))] = _param_value(p.value)
+                if str(p.name) == "control_law":       # the law before any switch
+                    self.noise.initial(law=_param_value(p.value))
+                elif str(p.name) == "gain_state":
+                    self.noise.initial(gain_state=_param_value(p.value))
             for p in msg.changed_parameters:
                 key, val = (node, str(p.name)), _param_value(p.value)
                 if key in self._param_last and self._param_last[key] == val:
@@ -386,6 +400,7 @@ class Reviewer:
             t = t_log
             ev = dict(ev, t_from_log=True)
         ev = dict(ev, t=float(t), type=str(ev.get("type", "unknown")))
+        self.noise.event(ev)
         if len(self.events) < _MAX_EVENTS:
             self.events.append(ev)
         else:
@@ -435,6 +450,11 @@ class Reviewer:
             return np.full(t.shape, -1)
         return np.searchsorted(self._state_t, t, side="right") - 1
 
+    def _states_at(self, t):
+        """State name per sample time (``UNKNOWN`` before the first state)."""
+        names = np.array(list(self._state_names) + ["UNKNOWN"], dtype=object)
+        return names[self._state_index(np.asarray(t))]
+
     # ------------------------------------------------------------- samples
     def _signals(self, role, values):
         if role == "truth":
@@ -475,6 +495,7 @@ class Reviewer:
             keep = rt >= rt.max() - pre
             self._truth_ring = (rt[keep], rx[keep])
             self._close_windows(float(t.max()))
+            self.noise.feed(t, x, self.fs_of.get(role), self._tm_names, self._states_at)
         self._per_state(sig, t, x, self.fs_of.get(role))
 
     def _per_state(self, sig, t, x, fs):
@@ -493,7 +514,7 @@ class Reviewer:
             if s is None:
                 s = self.stats[(sig, state)] = RunningStats(x.shape[1])
             s.add(x[a:b])          # 'all' is merged from the states at the end
-            if fs:
+            if fs and sig != "testmass":     # the test mass: NoiseSpectra (pre-whitened)
                 # 'all' is the average over every state's segments (merged at the end)
                 self._welch_feed((sig, state), t[a:b], x[a:b], dt, fs)
 
@@ -619,7 +640,17 @@ class Reviewer:
         res["states"] = self._state_intervals()
         res["settling"] = [d["result"] for d in self.windows_done]
         res["rms"] = self._rms()
+        self.noise.finish(self._states_at)
+        self.noise_regimes = self.noise.regimes()
+        self.noise_states = self.noise.per_state()
         res["asd_at_10hz"], self.spectra = self._asd()
+        res["noise_spectra"] = self._noise_summary()
+        if self.budget_provider is not None:
+            self.budget_cmp = self._budget_comparison()
+            res["budget_comparison"] = self.budget_cmp
+            for p in getattr(self.budget_provider, "problems", []):
+                if p not in self.problems:
+                    self.problems.append(p)
         res["latency"] = dict(self.latency.summary(), n_drive_matched=self.n_drive_matched,
                               n_drive_unmatched=self.n_drive_unmatched,
                               n_osem_unanswered=max(0, self.n_msgs["osem"] - self.n_drive_matched)
@@ -673,6 +704,10 @@ class Reviewer:
             acc[2] += w.n_segments
         for sig, (f, psd_sum, n) in sums.items():
             spectra[(sig, "all")] = (f, np.sqrt(psd_sum / n), n)
+        tm_states = sorted({st for (sig, st) in self.stats if sig == "testmass"})
+        if tm_states:
+            for state in tm_states + ["all"]:
+                at.setdefault(state, {})["testmass"] = self._testmass_at(state, f0)
         for (sig, state), (f, a, nseg) in sorted(spectra.items()):
             i = int(np.argmin(np.abs(f - f0)))
             names = self._names_of(sig)
@@ -685,6 +720,69 @@ class Reviewer:
                     d[n + "_ratio"] = float(a[i, j] / d[n + "_limit"])
             at.setdefault(state, {})[sig] = d
         return at, spectra
+
+    def _testmass_at(self, state, f0):
+        """The test-mass noise at ``f0`` of a state's noise-only stretches (HDR)."""
+        ns = self.cfg["noise_spectrum"]
+        req = self.cfg["requirements"]
+        h = self.noise_states.get(state)
+        d = {"f_hz": float(f0), "method": "hdr", "n_segments": 0}
+        if h is None:
+            d["note"] = (f"no noise-only stretch of {min(ns['segment_s']):g} s (transients "
+                         "excluded: docs/review.md)")
+            return d
+        a = h.at(f0, float(ns["at_band_rel"]))
+        d.update({"band_hz": list(a["band_hz"]), "n_segments": h.n_segments,
+                  "segment_s": h.segment_s})
+        i = int(np.argmin(np.abs(h.f - f0)))
+        for j, n in enumerate(self._tm_names or []):
+            ok = bool(a["resolved"][j])
+            d[n] = float(a["asd"][j]) if ok else None
+            d[n + "_floor"] = float(a["floor"][j])
+            d[n + "_below_floor"] = not ok
+            d[n + "_order"] = int(h.order[i, j])
+            lim = req["limits_at_10hz"].get(n)
+            if lim is not None:
+                d[n + "_limit"] = float(lim * (f0 / req["reference_hz"]) ** req["slope"])
+                d[n + "_ratio"] = float(a["asd"][j] / d[n + "_limit"]) if ok else None
+        return d
+
+    def _noise_summary(self):
+        out = []
+        for key, h in sorted(self.noise_regimes.items()):
+            out.append({"state": key[0], "law": key[1], "gain_state": key[2],
+                        "label": regime_label(key),
+                        "noise_only_s": self.noise.n_noise_samples.get(key, 0) / self.noise.fs,
+                        "n_segments": h.n_segments if h else 0,
+                        "segment_s": h.segment_s if h else None,
+                        "sample_rate_hz": self.noise.fs})
+        return out
+
+    def _budget_comparison(self):
+        """Per regime: the budget of the law and gain state that ran, and the ratios."""
+        out = []
+        for key, h in sorted(self.noise_regimes.items()):
+            state, law, gain = key
+            rec = {"state": state, "law": law, "gain_state": gain, "label": regime_label(key),
+                   "n_segments": h.n_segments if h else 0,
+                   "segment_s": h.segment_s if h else None, "budget": None}
+            if h is None:
+                rec["problem"] = "no noise-only stretch long enough for a segment"
+                out.append(rec)
+                continue
+            b = self.budget_provider(law, gain, self.noise.fs)
+            if b is None:
+                rec["problem"] = f"no budget for law {law!r}, gain state {gain!r}"
+                out.append(rec)
+                continue
+            rec["budget"] = {k: b.get(k) for k in ("law", "gain_state", "suspension",
+                                                    "sample_rate_hz")}
+            rec["budget_ratio"] = budget_compare(h, b, self._tm_names or [],
+                                                 float(self.cfg["noise_spectrum"]["at_band_rel"]))
+            rec["summary"] = ratio_summary(rec["budget_ratio"])
+            self.budget_docs[rec["label"]] = b          # for the figures
+            out.append(rec)
+        return out
 
     def _missed(self):
         out = {}
@@ -703,7 +801,7 @@ class Reviewer:
         return out
 
 
-def review_bag(path, config=None, namespace=None, progress=False):
+def review_bag(path, config=None, namespace=None, progress=False, budgets=None):
     """Review a bag in one streaming pass.
 
     Parameters
@@ -715,6 +813,8 @@ def review_bag(path, config=None, namespace=None, progress=False):
     namespace : str, optional
     progress : bool
         Show a tqdm progress bar (on stderr).
+    budgets : callable, optional
+        Budget provider (see :class:`Reviewer`).
 
     Returns
     -------
@@ -731,7 +831,7 @@ def review_bag(path, config=None, namespace=None, progress=False):
     reader = BagReader(path)
     try:
         topics = reader.topics
-        rv = Reviewer(topics, config=config, namespace=namespace)
+        rv = Reviewer(topics, config=config, namespace=namespace, budgets=budgets)
         total = sum(i.count or 0 for t, i in topics.items() if t in set(rv.read_topics))
         bar = None
         if progress:

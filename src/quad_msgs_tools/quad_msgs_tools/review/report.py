@@ -128,12 +128,9 @@ def summary_text(res):
                     L.append(f"  {state:8s} {sig:9s} {vals}")
     a = res.get("asd_at_10hz", {}).get("all", {}).get("testmass")
     if a:
-        L.append(f"test-mass ASD at {_fmt(a['f_hz'], ' Hz')} over the whole run "
-                 f"({a['n_segments']} segments) vs Table I:")
-        for n in sorted(k for k in a if k.startswith("L3.") and "_" not in k):
-            lim = a.get(n + "_limit")
-            L.append(f"  {n}: {_fmt(a[n])}" + (f"  limit {_fmt(lim)}  ratio {_fmt(a[n + '_ratio'])}"
-                                              if lim else "  (no limit)"))
+        L.extend(_testmass_lines(a))
+    for c in res.get("budget_comparison") or []:
+        L.extend(_budget_lines(c))
     lat = res.get("latency") or {}
     if lat.get("n"):
         zero = (f"; {lat['n_nonpositive']} at zero (same recorder clock reading: sim time in "
@@ -151,6 +148,48 @@ def summary_text(res):
             L.append(f"diagnostics {name}: {d['n_warn']} WARN, {d['n_error']} ERROR; last: "
                      f"{lp.get('message', '')!r} at {_fmt(lp.get('t'), ' s')}")
     return "\n".join(L)
+
+
+def _testmass_lines(a):
+    """Summary lines of the test-mass noise at 10 Hz (noise-only, pre-whitened)."""
+    if not a.get("n_segments"):
+        return [f"test-mass ASD at {_fmt(a['f_hz'], ' Hz')}: {a.get('note', 'no data')}"]
+    lo, hi = a["band_hz"]
+    out = [f"test-mass ASD at {_fmt(a['f_hz'], ' Hz')} ({lo:.4g}-{hi:.4g} Hz) of the noise-only "
+           f"stretches ({a['n_segments']} segments of {_fmt(a['segment_s'], ' s')}, "
+           "pre-whitened) vs Table I:"]
+    for n in [k for k in a if "." in k and "_" not in k]:
+        lim = a.get(n + "_limit")
+        v = a[n]
+        txt = (f"below the floor ({_fmt(a[n + '_floor'])})" if a.get(n + "_below_floor")
+               else f"{_fmt(v)} (floor {_fmt(a[n + '_floor'])})")
+        if lim:
+            txt += f"  limit {_fmt(lim)}" + (f"  ratio {_fmt(a[n + '_ratio'])}"
+                                            if a.get(n + "_ratio") is not None else "")
+        else:
+            txt += "  (no limit)"
+        out.append(f"  {n}: {txt}")
+    return out
+
+
+def _budget_lines(c):
+    """Summary lines of one regime's comparison with its noise budget."""
+    head = f"noise budget, {c['label']}"
+    if c.get("budget") is None:
+        return [f"{head}: {c.get('problem', 'no budget')}"]
+    b = c["budget"]
+    rate = "continuous" if b.get("sample_rate_hz") is None else f"{b['sample_rate_hz']:g} Hz"
+    out = [f"{head} ({c['n_segments']} segments of {_fmt(c['segment_s'], ' s')}; budget "
+           f"{b['law']} ({b['gain_state']}), {rate}): measured / budget"]
+    for n, d in c["budget_ratio"].items():
+        at = d["at_10hz"]
+        s10 = ("below the floor" if at["below_floor"] else
+               f"{_fmt(at['measured'])} / {_fmt(at['budget'])} = {_fmt(at['ratio'])}")
+        sm = c.get("summary", {}).get(n)
+        worst = (f"; bands: worst {_fmt(sm['worst_ratio'])} of {sm['n_bands']}"
+                 + ("" if sm["within"] else " (OUTSIDE 1.5)")) if sm else ""
+        out.append(f"  {n}: at 10 Hz {s10}{worst}")
+    return out
 
 
 # ------------------------------------------------------------------------ figures
@@ -298,6 +337,87 @@ def _fig_asd(res, rv, sig, out, ylabel):
     return _save(fig, out / f"asd_{sig}.png")
 
 
+def _fig_testmass(res, rv, out):
+    """Test-mass ASD of the noise-only stretches per state, with floor and Table I."""
+    specs = {k: v for k, v in rv.noise_states.items() if v is not None}
+    names = rv._names_of("testmass")
+    if not specs or not names:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
+    for j, (ax, n) in enumerate(zip(axes.ravel(), names)):
+        for state, h in specs.items():
+            pos = (h.f >= 0.05) & (h.f <= 0.45 * h.fs)
+            c = "k" if state == "all" else _STATE_COLOURS.get(state)
+            ax.loglog(h.f[pos], h.asd[pos, j], lw=1.2 if state == "all" else 0.8, color=c,
+                      label=f"{state} ({h.n_segments} x {h.segment_s:g} s)")
+            if state == "all":
+                ax.loglog(h.f[pos], h.floor[pos, j], color="0.5", lw=0.8, ls=":",
+                          label="estimate's floor")
+        lc = _limit_curve(rv, n)
+        if lc is not None:
+            ax.loglog(lc[0], lc[1], color="r", lw=2, label="Table I limit")
+        ax.set_title(n, fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        if j % 3 == 0:
+            ax.set_ylabel("ASD [m/rtHz, rad/rtHz]")
+        if j >= 3:
+            ax.set_xlabel("frequency [Hz]")
+    axes.ravel()[0].legend(fontsize=6)
+    fig.suptitle("test-mass ASD of the noise-only stretches (pre-whitened Welch, transients "
+                 "excluded)")
+    fig.tight_layout()
+    return _save(fig, out / "asd_testmass.png")
+
+
+def _budget_arrays(b, name):
+    d = b["dofs"][name]
+    f = np.array(d["frequency_hz"], float)
+    arr = lambda v: np.array([np.nan if x is None else x for x in v], float)   # noqa: E731
+    src = {k: arr(v) for k, v in d["sources"].items()}
+    ground = np.sqrt(np.nansum([v ** 2 for k, v in src.items() if k.startswith("ground")], axis=0))
+    sensor = np.sqrt(np.nansum([v ** 2 for k, v in src.items() if not k.startswith("ground")],
+                               axis=0))
+    return f, arr(d["total"]), ground, sensor, arr(d.get("limit") or [None] * f.size)
+
+
+def _fig_budget(res, rv, c, i, out):
+    """Measured noise-only ASD over the budget of the law that ran (one regime)."""
+    b = rv.budget_docs.get(c["label"])
+    key = (c["state"], c["law"], c["gain_state"])
+    h = rv.noise_regimes.get(key)
+    if b is None or h is None:
+        return None
+    plt = _plt()
+    names = rv._names_of("testmass")
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7), sharex=True)
+    for j, (ax, n) in enumerate(zip(axes.ravel(), names)):
+        if n not in b["dofs"]:
+            continue
+        f, tot, gr, se, lim = _budget_arrays(b, n)
+        pos = (h.f >= f[0]) & (h.f <= f[-1])
+        ax.loglog(h.f[pos], h.asd[pos, j], color="k", lw=0.9, label="measured")
+        ax.loglog(h.f[pos], h.floor[pos, j], color="0.5", lw=0.8, ls=":", label="floor")
+        ax.loglog(f, gr, color="tab:blue", lw=0.9, label="budget: ground")
+        ax.loglog(f, se, color="tab:green", lw=0.9, label="budget: sensors")
+        ax.loglog(f, tot, color="tab:red", lw=1.6, ls="--", label="budget: total")
+        if np.isfinite(lim).any():
+            ax.loglog(f, lim, color="m", lw=2, label="Table I")
+        for ln in b.get("lines", []):
+            ax.axvline(ln["frequency_hz"], color="0.7", lw=0.6, ls=":")
+        top = np.nanmax(tot)
+        ax.set_ylim(max(np.nanmin(tot) * 1e-2, top * 1e-18), top * 10)
+        ax.set_title(n, fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        if j >= 3:
+            ax.set_xlabel("frequency [Hz]")
+    axes.ravel()[0].legend(fontsize=6)
+    fig.suptitle(f"{c['label']}: noise-only test-mass ASD ({h.n_segments} x {h.segment_s:g} s) "
+                 f"and the budget of {b['law']} ({b['gain_state']})")
+    fig.tight_layout()
+    return _save(fig, out / f"budget_{i:02d}.png")
+
+
 def _fig_latency(res, rv, out):
     h = rv.latency
     if h.n == 0:         # nothing positive to draw (e.g. all zero on sim time)
@@ -376,8 +496,9 @@ def write_report(res, rv, out_dir):
     for j, e in enumerate(others[:max(0, maxp - len(event_figs))]):
         event_figs.append((_fig_event_window(res, rv, e, len(rv.windows_done) + j, out),
                            f"{e['type']} at {e['t']:.2f} s"))
-    asd_figs = [(_fig_asd(res, rv, "testmass", out, "ASD [m/rtHz, rad/rtHz]"),
-                 "Test-mass ASD per state with the Table I limits"),
+    asd_figs = [(_fig_testmass(res, rv, out),
+                 "Test-mass ASD per state (noise-only stretches, pre-whitened) with its floor "
+                 "and the Table I limits"),
                 (_fig_asd(res, rv, "drive", out, "ASD [N/rtHz]"), "Drive (coil force) ASD per state"),
                 (_fig_asd(res, rv, "osem", out, "ASD [m/rtHz]"), "OSEM ASD per state")]
     lat_fig = _fig_latency(res, rv, out)
@@ -438,14 +559,46 @@ def write_report(res, rv, out_dir):
     for state, sigs in res["asd_at_10hz"].items():
         for sig, d in sigs.items():
             for n, v in d.items():
-                if n in ("f_hz", "n_segments") or n.endswith("_limit") or n.endswith("_ratio"):
+                if "_" in n or n in ("method", "note"):
                     continue
-                rows.append([state, sig, n, _fmt(d["f_hz"]), _fmt(v), _fmt(d.get(n + "_limit")),
-                             _fmt(d.get(n + "_ratio"))])
-    b.append(_table(["state", "signal", "channel", "f [Hz]", "ASD", "Table I limit", "ratio"], rows))
+                val = "below the floor" if d.get(n + "_below_floor") else _fmt(v)
+                rows.append([state, sig, n, _fmt(d["f_hz"]), val, _fmt(d.get(n + "_floor")),
+                             _fmt(d.get(n + "_limit")), _fmt(d.get(n + "_ratio"))])
+            if d.get("note"):
+                rows.append([state, sig, "-", _fmt(d["f_hz"]), d["note"], "", "", ""])
+    b.append(_table(["state", "signal", "channel", "f [Hz]", "ASD", "floor", "Table I limit",
+                     "ratio"], rows))
     for path, alt in asd_figs:
         if path is not None:
             b.append(_img(path, alt))
+    if res.get("budget_comparison") is not None:
+        b.append("<h2>Noise budget</h2>")
+        b.append("<p>The measured ASD of each regime's noise-only stretches beside the budget of "
+                 "the law and gain state that ran (<code>quad-design budget</code>); ratio = "
+                 "measured / budget, band-mean ASDs. 'floor': the data do not resolve the band; "
+                 "'line': the band's budget is mostly an undamped line, not in steady state in "
+                 "a run this short.</p>")
+        for i, c in enumerate(res["budget_comparison"]):
+            b.append(f"<h3>{html.escape(c['label'])}</h3>")
+            if c.get("budget") is None:
+                b.append(f'<p class="problem">{html.escape(c.get("problem", "no budget"))}</p>')
+                continue
+            path = _fig_budget(res, rv, c, i, out)
+            if path is not None:
+                b.append(_img(path, f"{c['label']}: measured and budget"))
+            dofs = list(c["budget_ratio"])
+            bands = c["budget_ratio"][dofs[0]]["bands"] if dofs else []
+            rows = []
+            for k, band in enumerate(bands):
+                cells = [f"{band['lo_hz']:.3g}-{band['hi_hz']:.3g}"]
+                for n in dofs:
+                    r = c["budget_ratio"][n]["bands"][k]
+                    cells.append("line" if r["line"] else "floor" if r["below_floor"]
+                                 else _fmt(r["ratio"]))
+                rows.append(cells)
+            at = ["10 Hz"] + [("floor" if c["budget_ratio"][n]["at_10hz"]["below_floor"]
+                               else _fmt(c["budget_ratio"][n]["at_10hz"]["ratio"])) for n in dofs]
+            b.append(_table(["band [Hz]"] + dofs, [at] + rows))
     b.append("<h2>Latency and missed cycles</h2>")
     lat = res["latency"]
     b.append(_table(["quantity", "value"], [[k, _fmt(v)] for k, v in lat.items()]))

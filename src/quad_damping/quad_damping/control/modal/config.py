@@ -108,7 +108,8 @@ def model_of(cfg):
     Parameters
     ----------
     cfg : dict
-        ``modal`` mapping; ``suspension`` names a config file (default
+        ``modal`` mapping; ``suspension`` names a suspension (a path, or a name in
+        ``config/`` as :func:`quad_plant_sim.suspension.resolve_path` finds it; default
         ``quad_aligo.yaml``, the cached nominal quad).
 
     Returns
@@ -118,7 +119,11 @@ def model_of(cfg):
     name = cfg.get("suspension", "quad_aligo.yaml")
     if name == "quad_aligo.yaml":
         return build_quad_model()
-    return build_model(load_suspension(name))
+    from quad_plant_sim import suspension as qsus
+    try:
+        return qsus.load(name).model
+    except Exception:  # noqa: BLE001 - not a suspension qsus can check: the file alone
+        return build_model(load_suspension(name))
 
 
 def merge_config(base, over):

@@ -77,7 +77,7 @@ def _registry_defaults(gain_states=None):
 
 
 def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
-                          sensing=None, actuation=None):
+                          sensing=None, actuation=None, gain_states=None):
     """The registry's ``'modal'`` law: all families of the nominal quad.
 
     Parameters
@@ -93,6 +93,8 @@ def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
         A precomputed design (e.g. for a perturbed or identified suspension).
     sensing, actuation : ndarray (6, 6), optional
         Default: the nominal matrices of ``config/quad_osems.yaml``.
+    gain_states : dict or path, optional
+        Gain-state config (named states, coil limit, ramp time; default the file).
 
     Returns
     -------
@@ -100,9 +102,9 @@ def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
     """
     d = _design_from(design, overrides)
     S, A = _default_geometry(sensing, actuation)
-    limit, ramp = _registry_defaults()
-    c = ModalController(d, fs, S, A, gains=gain_vector(gain_state), output_limit_n=limit,
-                        ramp_time_s=ramp)
+    limit, ramp = _registry_defaults(gain_states)
+    c = ModalController(d, fs, S, A, gains=gain_vector(gain_state, gain_states),
+                        output_limit_n=limit, ramp_time_s=ramp)
     c.gain_state = gain_state if isinstance(gain_state, str) else None
     if overrides is not None and not _design_overrides(overrides):
         c.set_overrides(overrides, ramp_time_s=0.0)
@@ -110,16 +112,19 @@ def make_modal_controller(fs, gain_state="damping", overrides=None, design=None,
 
 
 def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None,
-                           sensing=None, actuation=None, multimode="interrupted"):
+                           sensing=None, actuation=None, multimode="interrupted",
+                           multimode_design=None, gain_states=None):
     """The registry's ``'hybrid'`` law: modal L family, multi-mode elsewhere.
 
     Parameters
     ----------
-    fs, gain_state, overrides, design, sensing, actuation
+    fs, gain_state, overrides, design, sensing, actuation, gain_states
         As for :func:`make_modal_controller`.
     multimode : str
         Name of the multi-mode law of :mod:`quad_damping.control.multimode` for the
         other DOFs (default ``'interrupted'``).
+    multimode_design : dict or path, optional
+        Its design file (default ``config/multimode_design.yaml``).
 
     Returns
     -------
@@ -134,13 +139,14 @@ def make_hybrid_controller(fs, gain_state="damping", overrides=None, design=None
     if "L" not in d.families:
         raise ValueError("the hybrid law needs an 'L' modal family")
     S, A = _default_geometry(sensing, actuation)
-    limit, ramp = _registry_defaults()
-    modal_part = ModalController(d, fs, S, A, gains=gain_vector(gain_state), families=["L"],
-                                 output_limit_n=limit, ramp_time_s=ramp)
+    limit, ramp = _registry_defaults(gain_states)
+    modal_part = ModalController(d, fs, S, A, gains=gain_vector(gain_state, gain_states),
+                                 families=["L"], output_limit_n=limit, ramp_time_s=ramp)
     modal_part.gain_state = gain_state if isinstance(gain_state, str) else None
     gain_overrides = overrides if (overrides is not None and not _design_overrides(overrides)) else None
     mm = make_filter_law(multimode, fs, gain_state=gain_state, overrides=gain_overrides,
-                         sensing=S, actuation=A, output_limit_n=np.inf)
+                         sensing=S, actuation=A, output_limit_n=np.inf,
+                         design=multimode_design, gain_states=gain_states)
     if gain_overrides is not None:
         modal_part.set_overrides(gain_overrides, ramp_time_s=0.0)
     return HybridController(modal_part, mm)

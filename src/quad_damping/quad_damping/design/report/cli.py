@@ -39,6 +39,10 @@ def add_subcommands(subparsers):
                    help="copy the key figures to docs/figures/ and the table to docs/paper_comparison.md")
     p.add_argument("--docs-dir", default=None, help="docs directory for --update-docs (default the repo's docs/)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--suspension", default=None, metavar="S",
+                   help="suspension YAML path or name in config/ (default the aLIGO quad; "
+                        "another one is studied with its own design bundle, and compared "
+                        "with the paper's quad figures)")
     p.set_defaults(func=run_report)
     return p
 
@@ -67,8 +71,8 @@ def run_report(args):
                    + (["--update-docs"] if args.update_docs else []))
     try:
         doc = write_report(args.dir, trials=trials, seed=args.seed, quick=args.quick, progress=say,
-                           command=cmd)
-    except ReportError as exc:
+                           command=cmd, suspension=getattr(args, "suspension", None))
+    except (ReportError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.dir)

@@ -35,7 +35,7 @@ def _git_commit():
 
 
 def write_report(outdir, trials=100, seed=0, quick=False, studies=STUDIES, progress=None,
-                 command="quad-design report"):
+                 command="quad-design report", suspension=None):
     """Run the studies and write ``report.html``, ``report.json``, PNGs and ``paper_comparison.md``.
 
     Parameters
@@ -46,6 +46,8 @@ def write_report(outdir, trials=100, seed=0, quick=False, studies=STUDIES, progr
         As :func:`run_studies`.
     command : str
         Shown on the page.
+    suspension : str or path, optional
+        As :func:`run_studies` (default the aLIGO quad).
 
     Returns
     -------
@@ -69,7 +71,7 @@ def write_report(outdir, trials=100, seed=0, quick=False, studies=STUDIES, progr
         raise ReportError(f"cannot create {outdir}: {exc}") from exc
     t0 = time.perf_counter()
     results = run_studies(outdir, trials=trials, seed=seed, quick=quick, studies=studies,
-                          progress=progress)
+                          progress=progress, suspension=suspension)
     meta = {"mode": "quick" if quick else "full", "trials": int(trials), "seed": int(seed),
             "command": command, "elapsed_s": time.perf_counter() - t0}
     return write_outputs(outdir, results, meta, ref)

@@ -88,7 +88,8 @@ def _study_velocity(ctx):
 
 def _study_multimode(ctx):
     model = ctx["model"]
-    saved = load_design()
+    sus = ctx.get("suspension")
+    saved = load_design(ctx.get("multimode_file"))
     inputs = saved["design_inputs"]
     have = saved.get("designs") or {}
     complete = all(isinstance(have.get(law), dict) and all(d in have[law] for d in DOFS)
@@ -102,13 +103,15 @@ def _study_multimode(ctx):
             designs[mm.GENERIC_LP_VARIANT] = have[mm.GENERIC_LP_VARIANT]
         how = "saved designs of config/multimode_design.yaml, not re-designed in quick mode"
     else:
-        designs = mm.design_all(model, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=inputs, velocity=False)
+        designs = mm.design_all(model, dofs=DOFS, laws=MULTIMODE_LAWS, inputs=inputs, velocity=False,
+                                suspension=None if sus is None else str(sus.path))
         how = "re-designed for every DOF and law"
     t_design = time.perf_counter() - t0
     doc = {"design_inputs": inputs, "designs": designs}
     ctx["multimode_doc"] = doc          # the robustness study tests these same designs
     ctx["multimode_how"] = how
-    reports = mm.multimode_report(list(DOFS), doc, model=model, inputs=inputs, mimo=True)
+    reports = mm.multimode_report(list(DOFS), doc, model=model, inputs=inputs, mimo=True,
+                                  geometry=None if sus is None else sus.geometry)
     out = ctx["outdir"]
     figs = []
     for dof in ("Y", "L"):
@@ -126,7 +129,12 @@ def _study_multimode(ctx):
 
 def _study_modal(ctx):
     out = ctx["outdir"]
-    sctx = ms.StudyContext(model=ctx["model"])
+    sus = ctx.get("suspension")
+    if sus is None:
+        sctx = ms.StudyContext(model=ctx["model"])
+    else:
+        sctx = ms.StudyContext(model=ctx["model"], cfg=modal.load_modal_config(ctx["modal_file"]),
+                               sensing=sus.geometry.sensing_matrix(np.zeros((6, 6))))
     design = modal.design_modal(sctx.model, sctx.cfg)
     if ctx["quick"]:
         # Quick: the configured R of every family (not re-optimised); the Eq. (12) sweep
@@ -175,13 +183,18 @@ def _study_robustness(ctx):
     law = "interrupted"             # the multi-mode law the suite's robustness study tests
     doc = ctx.get("multimode_doc")
     if doc is not None:
-        mm_ss = robustness.multimode_continuous_ss(make_controller(law, _LAW_FS_HZ, design=doc))
+        kw = {} if ctx.get("suspension") is None else dict(zip(
+            ("sensing", "actuation"), ctx["suspension"].matrices()))
+        mm_ss = robustness.multimode_continuous_ss(make_controller(law, _LAW_FS_HZ, design=doc,
+                                                                   **kw))
         mm_from = f"the {law} law of this report's multi-mode study: {ctx['multimode_how']}"
     else:
         mm_ss = None
         mm_from = f"the registry's {law} law (config/multimode_design.yaml; the multi-mode study did not run)"
+    sus = ctx.get("suspension")
     res = robustness.run_study(trials=ctx["trials"], seed=ctx["seed"], model=ctx["model"],
-                               design=ctx.get("modal_design"), multimode=mm_ss, plots=str(out))
+                               design=ctx.get("modal_design"), multimode=mm_ss, plots=str(out),
+                               geometry=None if sus is None else sus.geometry)
     summ = robustness.summary(res)
     figs = []
     for test in ("parameter_variation", "sensing_errors"):
@@ -227,7 +240,7 @@ _RUNNERS = {"plant": _study_plant, "velocity": _study_velocity, "multimode": _st
 
 
 def run_studies(outdir, trials=100, seed=0, quick=False, studies=STUDIES, model=None,
-                progress=None):
+                progress=None, suspension=None):
     """Run the design studies, drawing their figures into ``outdir``.
 
     Parameters
@@ -246,6 +259,8 @@ def run_studies(outdir, trials=100, seed=0, quick=False, studies=STUDIES, model=
         Default the nominal quad.
     progress : callable(str), optional
         Receives one line per study started and finished.
+    suspension : str or path, optional
+        Another suspension than the quad: its model, OSEM layout and design bundle.
 
     Returns
     -------
@@ -259,10 +274,22 @@ def run_studies(outdir, trials=100, seed=0, quick=False, studies=STUDIES, model=
     if int(trials) < 1:
         raise ReportError(f"trials must be >= 1, got {trials}")
     say = progress or (lambda s: None)
+    ctx = {}
+    if suspension is not None:
+        # another suspension: its model, OSEM layout and bundle (the comparison with the
+        # paper's numbers stays that of the quad the paper describes)
+        from quad_plant_sim import suspension as qsus
+        from quad_damping.control.bundle import DESIGN_FILES, bundle_dir
+        sus = qsus.load(suspension)
+        if not sus.is_default:
+            d = bundle_dir(sus)
+            ctx = {"suspension": sus, "multimode_file": str(d / DESIGN_FILES["multimode"]),
+                   "modal_file": str(d / DESIGN_FILES["modal"])}
+            model = sus.model if model is None else model
     if model is None:
         model = build_quad_model()
-    ctx = {"model": model, "outdir": Path(outdir), "trials": int(trials), "seed": int(seed),
-           "quick": bool(quick), "reference": load_paper_reference()}
+    ctx.update({"model": model, "outdir": Path(outdir), "trials": int(trials), "seed": int(seed),
+                "quick": bool(quick), "reference": load_paper_reference()})
     order = [s for s in STUDIES if s in studies]
     out = {}
     for i, name in enumerate(order, 1):
