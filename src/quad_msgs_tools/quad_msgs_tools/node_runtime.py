@@ -687,7 +687,15 @@ def run_nodes_main(node_factory, args=None, executor_kind="events", spin_timeout
         pass
     except Exception as exc:  # a node that cannot start: say why, exit non-zero
         if not nodes:
-            print(f"[quad] cannot start: {type(exc).__name__}: {exc}", file=sys.stderr)
+            # one line on stderr (what a user and bring-up read), and the same through
+            # rclpy's logging into the ROS log files, like the nodes' own messages
+            text = f"cannot start: {type(exc).__name__}: {exc}"
+            print(f"[quad] {text}", file=sys.stderr)
+            try:
+                import rclpy.logging
+                rclpy.logging.get_logger(prog or "quad").fatal(text)
+            except Exception:  # noqa: BLE001 -- logging must not mask the reason
+                pass
             code = 1
         else:
             raise

@@ -24,7 +24,7 @@ import threading
 import time
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -37,9 +37,10 @@ from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, euler_channels, fram
 from quad_msgs_tools.node_runtime import (PeriodicThread, accept_integers_for_floats, event_qos,
                                           publish_status, raw_publish, run_nodes_main,
                                           sample_qos)
-from quad_plant_sim.sim_params import (DISTURBANCE, FAULT, READ_ONLY as _READ_ONLY,
-                                       REALTIME_CLOCKS, RUNTIME as _RUNTIME, check_runtime,
-                                       check_static)
+from quad_msgs_tools.node_params import parameter_descriptor
+from quad_plant_sim.sim_params import (CHOICES, DISTURBANCE, FAULT, RANGES,
+                                       READ_ONLY as _READ_ONLY, REALTIME_CLOCKS,
+                                       RUNTIME as _RUNTIME, check_runtime, check_static)
 from quad_plant_sim.stepper import MODES, StartGate, Stepper
 
 __all__ = ["SimNode", "main", "MODES", "REALTIME_CLOCKS"]
@@ -87,10 +88,10 @@ class SimNode(Node):
             for name, (default, text) in table.items():
                 # kicks: a string array or one comma-separated string, so that it has a
                 # value (gettable, dumpable) when no kick is scheduled
-                self.declare_parameter(name, "" if default is list else default,
-                                       ParameterDescriptor(description=text,
-                                                           read_only=read_only,
-                                                           dynamic_typing=default is list))
+                d = parameter_descriptor(text, read_only, RANGES.get(name),
+                                         CHOICES.get(name))
+                d.dynamic_typing = default is list
+                self.declare_parameter(name, "" if default is list else default, d)
         p = {n: self._value(n) for n in list(_READ_ONLY) + list(_RUNTIME)}
         if isinstance(p.get("kicks"), str):
             p["kicks"] = [k.strip() for k in p["kicks"].split(",") if k.strip()]

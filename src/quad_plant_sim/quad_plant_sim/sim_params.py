@@ -15,8 +15,8 @@ from quad_plant_sim.scenario import KickSchedule, parse_kick
 from quad_plant_sim.simulator import check_fault
 from quad_plant_sim.stepper import MODES
 
-__all__ = ["READ_ONLY", "RUNTIME", "DISTURBANCE", "FAULT", "REALTIME_CLOCKS",
-           "check_static", "check_runtime"]
+__all__ = ["READ_ONLY", "RUNTIME", "RANGES", "CHOICES", "DISTURBANCE", "FAULT",
+           "REALTIME_CLOCKS", "check_static", "check_runtime"]
 
 #: Clocks of the realtime mode: a drift-free wall-clock thread or an rclpy timer.
 REALTIME_CLOCKS = ("thread", "timer")
@@ -67,6 +67,21 @@ _COMMANDS = ("kicks", "kick")
 _SHIPPED = shipped_defaults("sim", [n for n in {**READ_ONLY, **RUNTIME} if n not in _COMMANDS])
 READ_ONLY = {n: (_SHIPPED.get(n, d), text) for n, (d, text) in READ_ONLY.items()}
 RUNTIME = {n: (_SHIPPED.get(n, d), text) for n, (d, text) in RUNTIME.items()}
+
+#: Ranges of the numeric parameters, [lo, hi] inclusive (their descriptors carry them;
+#: check_static / check_runtime add the strict bounds). Upper bounds: design choices, far
+#: beyond any sensible value.
+RANGES = {
+    "sample_rate_hz": (1.0, 65536.0), "seed": (0, 2**31 - 1), "duration_s": (0.0, 1e7),
+    "lockstep_timeout_s": (1e-3, 3600.0), "lockstep_peers": (0, 64),
+    "wait_for_subscribers": (0, 64), "wait_for_event_readers": (0, 64),
+    "start_wait_s": (0.0, 3600.0), "clock_period_s": (0.0, 60.0),
+    "history_depth": (1, 1 << 22), "truth_decimation": (1, 1 << 16),
+    "ground_scale": (0.0, 1e6), "sensor_noise_scale": (0.0, 1e6),
+    "fault_amplitude_m": (0.0, 1.0), "fault_frequency_hz": (0.0, 1e4),
+}
+#: The string parameters with a fixed set of values.
+CHOICES = {"mode": MODES, "realtime_clock": REALTIME_CLOCKS}
 
 #: Runtime parameters forwarded to ``PlantSimulator.set_disturbance``.
 DISTURBANCE = ("ground", "sensor_noise", "ground_scale", "sensor_noise_scale")

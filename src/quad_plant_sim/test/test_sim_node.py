@@ -172,8 +172,10 @@ def test_runtime_parameters_validated_and_applied():
     (dict(duration_s=-1.0), "duration_s"),
 ])
 def test_bad_static_parameters_refuse_to_start(bad, match):
+    from rclpy.exceptions import InvalidParameterValueException
     with RosHarness() as h:
-        with pytest.raises(ValueError, match=match):
+        # refused by the check (ValueError) or by the descriptor's range (rclpy's)
+        with pytest.raises((ValueError, InvalidParameterValueException), match=match):
             SimNode(plant=FakePlant(), context=h.context, parameter_overrides=params(**bad))
 
 
@@ -246,3 +248,16 @@ def test_whole_numbers_are_taken_for_float_parameters_and_kicks_is_gettable():
         sim = h.add(SimNode(context=h.context, parameter_overrides=[
             Parameter("kicks", value="1.0:L:1e-3, 2.0:Y:1e-4")]))
         assert [k.t for k in sim.stepper.schedule.kicks] == [1.0, 2.0]
+
+
+def test_numeric_parameters_carry_their_ranges():
+    from quad_msgs_tools.ros_testing import RosHarness
+    from quad_plant_sim.sim_node import SimNode
+    from quad_plant_sim.sim_params import RANGES
+    with RosHarness() as h:
+        sim = h.add(SimNode(context=h.context))
+        for name, (lo, hi) in RANGES.items():
+            d = sim.describe_parameter(name)
+            r = d.floating_point_range or d.integer_range
+            assert r and (r[0].from_value, r[0].to_value) == (lo, hi), name
+        assert "lockstep" in sim.describe_parameter("mode").additional_constraints

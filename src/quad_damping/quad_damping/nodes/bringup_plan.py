@@ -24,6 +24,7 @@ from quad_plant_sim.config import ConfigError
 
 from quad_damping.control.bundle import BundleError, bundle_dir, check_bundle
 from quad_damping.control.registry import law_names
+from quad_plant_sim.sim_params import RANGES as SIM_RANGES
 from quad_damping.nodes.parameters import (DAMPING_RANGES, DAMPING_SAFETY, SUPERVISOR_RANGES,
                                            SUPERVISOR_SAFETY)
 
@@ -170,7 +171,7 @@ def _load_params(path, a):
     required = {"damping": DAMPING_SAFETY}
     if not a.no_supervisor:
         required["supervisor"] = SUPERVISOR_SAFETY
-    ranges = {"damping": DAMPING_RANGES, "supervisor": SUPERVISOR_RANGES}
+    ranges = {"damping": DAMPING_RANGES, "supervisor": SUPERVISOR_RANGES, "sim": SIM_RANGES}
     for w in check_params_file(path, shipped, required, ranges):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
     return load_params_file(path)
