@@ -844,11 +844,19 @@ def test_node_refuses_a_misspelled_key(tmp_path):
         procs.start("damping", "quad_damping.nodes.damping_node",
                     ros_args=["-r", "__ns:=/fk_mis", "--params-file", str(path)])
         client = AsyncParameterClient(node, "/fk_mis/damping")
-        # either it refuses (exits) or it is up and answering its parameter service
+        # either it refuses (exits) or it is up and *answering* its parameter service:
+        # the services exist (and are discovered) while the constructor still runs, but
+        # are answered only once the node spins, after the constructor succeeded
         assert h.spin_until(lambda: client.services_are_ready()
                             or procs.procs["damping"].poll() is not None, WAIT)
+        answered = {}
+        if procs.procs["damping"].poll() is None:
+            fut = client.get_parameters(["output_limit_n"])
+            h.spin_until(lambda: fut.done() or procs.procs["damping"].poll() is not None, WAIT)
+            answered["get"] = fut.done()
         code = procs.procs["damping"].poll()
         text = procs.output("damping")
         procs.stop()
-    assert code is not None and code > 0, "the node started with output_limit_N ignored"
+    assert code is not None and code > 0, ("the node started with output_limit_N ignored",
+                                           answered)
     assert "output_limit_N" in text

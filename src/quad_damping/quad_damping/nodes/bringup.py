@@ -287,7 +287,8 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
 
 
 class _ObserverThread:
-    """The observers' own executor, spun in a thread of its own (``--single-process``):
+    """The observers' own executor, spun in a thread of its own (``--single-process``,
+    realtime):
     the control path (simulator -> damping node) is served by the main executor and does
     not queue behind the supervisor's and the recorder's callbacks."""
 
@@ -326,7 +327,13 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     ctx = rclpy.Context()
     init_context(args=[], domain_id=domain, context=ctx)
     ex = make_executor(a.executor, context=ctx)
-    observers = _ObserverThread(make_executor(a.executor, context=ctx))
+    # Realtime: the observers on their own executor and thread, so that the control path
+    # does not queue behind them. Lockstep keeps one executor: there the supervisor's
+    # commands must land within an evaluation period of the sample that caused them
+    # (test/test_review_settling.py), and a second thread let the loop run ~1 s of
+    # simulated time ahead of them (and starved the recorder: 8518 of 33280 samples).
+    observers = (_ObserverThread(make_executor(a.executor, context=ctx))
+                 if a.mode == "realtime" else None)
     classes = {"sim": SimNode, "damping": DampingNode, "supervisor": SupervisorNode}
     nodes = {}
     try:
@@ -337,11 +344,13 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                 nodes[spec.name] = RecorderNode(context=ctx, cli_args=cli)
             else:
                 nodes[spec.name] = classes[spec.name](context=ctx, cli_args=cli)
-            (observers.executor if spec.name in OBSERVERS else ex).add_node(nodes[spec.name])
+            (observers.executor if observers and spec.name in OBSERVERS else ex).add_node(
+                nodes[spec.name])
             _log(a, f"created {spec.name} in-process")
         mon = _Monitor(ctx, a, info)
         ex.add_node(mon.node)
-        observers.start()
+        if observers:
+            observers.start()
         t0 = time.monotonic()
         codes_of = {"SUCCESS": True}
         damping = nodes["damping"]
@@ -358,7 +367,8 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                                            failed=lambda: nodes["recorder"].finished)
         if damping.lifecycle_state == "active":
             _drive_lifecycle(a, mon, step, ("deactivate",))
-        observers.stop()           # the hooks below run with nothing spinning the observers
+        if observers:
+            observers.stop()       # the hooks below run with nothing spinning the observers
         for name, n in nodes.items():
             hook = getattr(n, "on_shutdown", None)
             if hook is not None:
@@ -368,17 +378,18 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
                     print(f"[bringup] {name}: shutdown hook failed: {exc}", file=sys.stderr)
         spin_until(ex, lambda: False, 0.3)
     finally:
-        observers.stop()
-        for name in OBSERVERS:
-            if name in nodes:
-                try:
-                    observers.executor.remove_node(nodes[name])
-                except Exception:  # noqa: BLE001 -- teardown, best effort
-                    pass
-        try:
-            observers.executor.shutdown()
-        except Exception:  # noqa: BLE001
-            pass
+        if observers:
+            observers.stop()
+            for name in OBSERVERS:
+                if name in nodes:
+                    try:
+                        observers.executor.remove_node(nodes[name])
+                    except Exception:  # noqa: BLE001 -- teardown, best effort
+                        pass
+            try:
+                observers.executor.shutdown()
+            except Exception:  # noqa: BLE001
+                pass
         shutdown_context(ex, list(nodes.values())[::-1], ctx)
     codes = {name: 0 for name in nodes}
     if "recorder" in nodes:
