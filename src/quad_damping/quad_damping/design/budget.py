@@ -167,6 +167,17 @@ def _plant(model, geometry, fs):
     return top, bottom, ss.A, ss.B[:, :6], ss.B[:, 6:]
 
 
+def _reference_matrix(geometry, osem_reference):
+    """(6, 6) suspension-point Euler motion -> what the OSEMs read of it, in Euler terms:
+    the cage's motion for ``'cage'`` (the OSEMs read relative to it), zero for
+    ``'inertial'``."""
+    if osem_reference == "cage":
+        return geometry.cage_motion_matrix()
+    if osem_reference == "inertial":
+        return np.zeros((6, 6))
+    raise ValueError(f"osem_reference must be 'cage' or 'inertial', got {osem_reference!r}")
+
+
 def budget_loop(ctrl, model, geometry, fs=None, osem_reference="cage"):
     """Closed loop from the noise sources to the test-mass coordinates.
 
@@ -195,12 +206,7 @@ def budget_loop(ctrl, model, geometry, fs=None, osem_reference="cage"):
     Ak, Bk, Ck, Dk, S, Act = euler_controller(ctrl, fs)
     T = geometry.euler_to_osem()
     Sm, Am = S @ T, T.T @ Act                     # true sensing / actuation in Euler terms
-    if osem_reference == "cage":
-        Lam = geometry.cage_motion_matrix()
-    elif osem_reference == "inertial":
-        Lam = np.zeros((6, 6))
-    else:
-        raise ValueError(f"osem_reference must be 'cage' or 'inertial', got {osem_reference!r}")
+    Lam = _reference_matrix(geometry, osem_reference)
     # e = Sm (x_M0 - Lam x_sp) + S n ;  u = Ck xk + Dk e ;  wrench = Am u
     A = np.block([[Ap + Bt @ Am @ Dk @ Sm @ Ctop, Bt @ Am @ Ck], [Bk @ Sm @ Ctop, Ak]])
     Bg = np.vstack([Bsp - Bt @ Am @ Dk @ Sm @ Lam, -Bk @ Sm @ Lam])
@@ -327,12 +333,7 @@ def loop_frd(ctrl, model, geometry, points, fs=None, osem_reference="cage", eule
     K, S, Act = controller_frd(ctrl, points, fs)
     T = geometry.euler_to_osem()
     Sm, Am = S @ T, T.T @ Act
-    if osem_reference == "cage":
-        Lam = geometry.cage_motion_matrix()
-    elif osem_reference == "inertial":
-        Lam = np.zeros((6, 6))
-    else:
-        raise ValueError(f"osem_reference must be 'cage' or 'inertial', got {osem_reference!r}")
+    Lam = _reference_matrix(geometry, osem_reference)
     AK = Am @ K                                    # (k, 6, 6) e -> wrench
     W = np.linalg.inv(np.eye(6) - Sm @ Pf0 @ AK)
     PAKW = PfL @ AK @ W

@@ -320,6 +320,7 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
     import rclpy
     from quad_msgs_tools.node_runtime import init_context
     from quad_plant_sim.sim_node import SimNode
+    from rclpy.lifecycle import TransitionCallbackReturn
     from quad_damping.nodes.damping_node import DampingNode
     from quad_damping.nodes.supervisor_node import SupervisorNode
 
@@ -352,11 +353,10 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
         if observers:
             observers.start()
         t0 = time.monotonic()
-        codes_of = {"SUCCESS": True}
         damping = nodes["damping"]
         trigger = {"configure": damping.trigger_configure, "activate": damping.trigger_activate,
                    "deactivate": damping.trigger_deactivate}
-        step = lambda label: codes_of.get(trigger[label]().name, False)   # noqa: E731
+        step = lambda label: trigger[label]() == TransitionCallbackReturn.SUCCESS  # noqa: E731
         # an in-process recorder that stopped on a write error is a dead process
         reason = _drive_lifecycle(a, mon, step, ("configure", "activate")) or \
             _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done,

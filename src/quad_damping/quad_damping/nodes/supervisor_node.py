@@ -291,6 +291,7 @@ class SupervisorNode(Node):
             self._event({"type": "stream_silent", "stream": stream, "age_s": age,
                          "t": self.sup.t_last or 0.0})
             self._handle(changes)
+            self._service_params()
             self.publish_diagnostics()
 
     def _on_request(self, msg):
@@ -337,19 +338,20 @@ class SupervisorNode(Node):
         self._service_params()
 
     def _handle(self, changes):
-        """Log, event and apply the state machine's transitions."""
+        """Log and event the state machine's transitions and set the state the damping
+        node should be in (the caller sends it: ``_service_params``)."""
         for tr in changes:
             self.transitions.append(tr)
             self.get_logger().info(f"{tr.from_state} -> {tr.to_state} at t={tr.t:.2f} s "
                                    f"({tr.reason})")
             self._event(tr.to_event())
-            if tr.to_state == "TRIPPED" and self.sup.metrics()["trips"]:
-                trip = self.sup.metrics()["trips"][-1]
-                self._event({"type": "trip", **trip})
+            if tr.to_state == "TRIPPED":
+                trips = self.sup.metrics()["trips"]
+                if trips:
+                    self._event({"type": "trip", **trips[-1]})
         if changes:
             self._publish_state()
             self._apply_state()
-            self._service_params()
 
     def _apply_state(self):
         state = self.sup.state

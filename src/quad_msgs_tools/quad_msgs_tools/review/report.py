@@ -322,19 +322,24 @@ def _fig_asd(res, rv, sig, out, ylabel):
             ax.loglog(f[pos], a[pos, j], lw=1.2 if state == "all" else 0.8,
                       color="k" if state == "all" else _STATE_COLOURS.get(state),
                       label=f"{state} ({nseg} seg)")
-        lc = _limit_curve(rv, n)
-        if lc is not None:
-            ax.loglog(lc[0], lc[1], color="r", lw=2, label="Table I limit")
-        ax.set_title(n, fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-        if j % 3 == 0:
-            ax.set_ylabel(ylabel)
-        if j >= 3:
-            ax.set_xlabel("frequency [Hz]")
+        _asd_axes(ax, rv, n, j, ylabel)
     axes.ravel()[0].legend(fontsize=6)
     fig.suptitle(f"amplitude spectral density (Welch) of the {sig}")
     fig.tight_layout()
     return _save(fig, out / f"asd_{sig}.png")
+
+
+def _asd_axes(ax, rv, name, j, ylabel):
+    """Table I limit, title, grid and labels of panel ``j`` of a 2 x 3 ASD figure."""
+    lc = _limit_curve(rv, name)
+    if lc is not None:
+        ax.loglog(lc[0], lc[1], color="r", lw=2, label="Table I limit")
+    ax.set_title(name, fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    if j % 3 == 0:
+        ax.set_ylabel(ylabel)
+    if j >= 3:
+        ax.set_xlabel("frequency [Hz]")
 
 
 def _fig_testmass(res, rv, out):
@@ -354,15 +359,7 @@ def _fig_testmass(res, rv, out):
             if state == "all":
                 ax.loglog(h.f[pos], h.floor[pos, j], color="0.5", lw=0.8, ls=":",
                           label="estimate's floor")
-        lc = _limit_curve(rv, n)
-        if lc is not None:
-            ax.loglog(lc[0], lc[1], color="r", lw=2, label="Table I limit")
-        ax.set_title(n, fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-        if j % 3 == 0:
-            ax.set_ylabel("ASD [m/rtHz, rad/rtHz]")
-        if j >= 3:
-            ax.set_xlabel("frequency [Hz]")
+        _asd_axes(ax, rv, n, j, "ASD [m/rtHz, rad/rtHz]")
     axes.ravel()[0].legend(fontsize=6)
     fig.suptitle("test-mass ASD of the noise-only stretches (pre-whitened Welch, transients "
                  "excluded)")
