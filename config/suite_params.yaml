@@ -11,6 +11,9 @@
     realtime_clock: thread        # realtime sample clock: thread (drift-free) | timer (rclpy
                                   #   timer; skips ticks under load, measured in bench_ros)
     seed: 0                       # seed of the ground-motion and OSEM-noise streams
+    perturb_seed: -1              # -1 = the nominal plant; N >= 0 runs model.perturbed(N), the
+                                  #   paper's random assembly errors (a plant that is not the
+                                  #   model the designs were made on; docs/ident.md)
     suspension: quad_aligo.yaml   # the plant: a YAML path or a name in config/ (its file
                                   #   names its OSEM layout; docs/suspensions.md)
     suspension_config: ""         # older name of `suspension`; used instead when set
@@ -95,7 +98,8 @@
                                   #   simulator's (bring-up sets both), read-only
     designs: ""                   # design bundle directory ('' = the suspension's own: for
                                   #   the quad config/ itself); its fingerprint is checked at
-                                  #   configure, read-only
+                                  #   configure; settable at run time: swaps the bundle
+                                  #   (docs/suspensions.md, "Swapping the bundle at run time")
     gain_states_file: gain_states.yaml        # config/ file, read-only
     multimode_design: multimode_design.yaml   # config/ file, read-only
     modal_design: modal_design.yaml           # config/ file, read-only
@@ -107,6 +111,27 @@
     diagnostics_period_s: 1.0     # s wall (steady clock; the stale check runs on it too)
     law_schedule: ""              # scheduled law switches 'T:LAW,...' [s]; bring-up sets it
                                   #   from --switch-at ('' = none)
+    excitation: "off"             # excitation injection (issue 16): off | multisine | sweep |
+                                  #   noise; a kind starts one record, the node sets it back
+                                  #   to off at the end
+    excitation_dofs: L            # excited Euler DOFs, 'L' or 'L,T,...'
+    excitation_band_hz: [0.1, 5.0]  # Hz; design choice: the supervisor's band, where the 22
+                                  #   damped modes lie (paper Sec. II)
+    excitation_amplitude: 5.0e-3  # N (L,T,V) or N m (R,P,Y) rms per DOF; design choice: ~4x
+                                  #   lower than the default kick response's 1.8e-2 N peak
+                                  #   drive, far below the watchdog's trip level in motion,
+                                  #   well above the ground-driven drive
+    excitation_period_s: 20.0     # s; design choice: 0.05 Hz resolution, 99 lines in 0.1-5 Hz
+    excitation_periods: 4         # measured periods (design choice: 4 averages per line)
+    excitation_settle_periods: 1  # periods discarded first (design choice: 20 s > 1/e times
+                                  #   of the damped modes but the slowest; raise it open loop)
+    excitation_ramp_s: 2.0        # s raised-cosine ramp on and off (design choice: > 0.5 periods
+                                  #   of the lowest mode, 0.33 Hz: no kick)
+    excitation_seed: 0            # seed of the multisine phases / the noise
+    excitation_orthogonal: true   # multisine: each DOF its own interleaved lines
+    excitation_shaping: flat      # multisine line amplitudes: flat | pink (~ 1/sqrt(f))
+    excitation_budget_fraction: 0.5  # the excitation's peak coil force <= 0.5 x output_limit_n
+                                  #   (design choice: half the limit is left to the law)
 
 /**/supervisor:
   ros__parameters:

@@ -184,3 +184,20 @@ def test_a_missing_params_file_is_one_line(tmp_path, capsys):
                          "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
     assert "cannot read" in err and len(err.splitlines()) == 1, err
+
+
+def test_perturb_seed_reaches_the_simulator_only(tmp_path):
+    plan, info = build_plan(parse_args(["--perturb-seed", "4"]), tmp_path)
+    assert "perturb_seed:=4" in " ".join(plan[0].ros_args)
+    assert "perturb_seed:=" not in " ".join(plan[1].ros_args)  # the damping node: nominal
+    assert info["perturb_seed"] == 4
+    plan, info = build_plan(parse_args([]), tmp_path)
+    # not given: the params file's value (suite_params.yaml: -1, the nominal plant)
+    assert "perturb_seed:=" not in " ".join(plan[0].ros_args) and info["perturb_seed"] is None
+
+
+@pytest.mark.parametrize("value", ["-2", "x"])
+def test_a_bad_perturb_seed_fails_before_anything_starts(value, capsys):
+    with pytest.raises(SystemExit) as e:
+        parse_args(["--perturb-seed", value])
+    assert e.value.code == 2 and "--perturb-seed" in capsys.readouterr().err

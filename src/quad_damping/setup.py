@@ -37,6 +37,8 @@ setup(
             'quad-damping = quad_damping.nodes.damping_node:main',
             'quad-supervisor = quad_damping.nodes.supervisor_node:main',
             'quad-bringup = quad_damping.nodes.bringup:main',
+            'quad-ident = quad_damping.ident.cli:main',
+            'quad-measure = quad_damping.ident.measure:main',
         ],
     },
 )

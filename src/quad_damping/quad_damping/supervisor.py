@@ -9,6 +9,19 @@ Modelled on the automation that runs LIGO's suspensions. States:
     channel has stayed below ``settle_rms_m`` for ``settle_hold_s``.
 ``DAMPED``
     low-noise gains; back to ``DAMPING`` if the rms rises above ``redamp_rms_m``.
+``MEASURING``
+    an excitation is being injected (system identification, the damping node's
+    ``excitation``): entered from ``DAMPING`` or ``DAMPED`` on its ``excitation`` event
+    with ``state: start``, left back to that state on ``end`` or ``aborted``. Damping
+    stays on with the gains of the state it came from. What it changes: the
+    DAMPING -> DAMPED (``settle_rms_m``) and DAMPED -> DAMPING (``redamp_rms_m``)
+    transitions are suspended, since the injection raises the motion on purpose, and
+    after returning to ``DAMPED`` the ``redamp_rms_m`` check stays held off until the
+    settle criterion (every channel below ``settle_rms_m`` for ``settle_hold_s``) holds
+    again, so the injection's ring-down does not flap the gains. What it does not
+    change: the watchdog (``trip_rms_m``, ``trip_saturation_fraction``, silent streams)
+    trips ``MEASURING`` as any damping state, and requests are applied as usual (a
+    request leaves ``MEASURING``; the record's later end event is then ignored).
 ``TRIPPED``
     damping off; entered from any damping state when the watchdog fires (band-limited
     OSEM rms above ``trip_rms_m`` on any channel, or the fraction of saturated drive
@@ -48,10 +61,13 @@ from scipy import signal
 
 from quad_msgs_tools.conventions import OSEM_NAMES
 
-__all__ = ["BlockAligner", "STATES", "SupervisorConfig", "Transition", "Supervisor"]
+__all__ = ["BlockAligner", "STATES", "DAMPING_STATES", "SupervisorConfig", "Transition",
+           "Supervisor"]
 
 #: Supervisor states.
-STATES = ("SAFE", "DAMPING", "DAMPED", "TRIPPED")
+STATES = ("SAFE", "DAMPING", "DAMPED", "MEASURING", "TRIPPED")
+#: States with damping on (the watchdog and the liveness checks trip them).
+DAMPING_STATES = ("DAMPING", "DAMPED", "MEASURING")
 
 
 @dataclass
@@ -234,6 +250,9 @@ class Supervisor:
         self._below_since = None            # settle criterion true since [s]
         self._clear_since = None            # watchdog clear since [s]
         self._engaged_at = None             # last SAFE/TRIPPED -> damping transition [s]
+        self.measuring_from = None          # DAMPING or DAMPED while MEASURING
+        self._redamp_held = False           # after MEASURING -> DAMPED, until settled again
+        self._measurements = []             # excitation records seen (metrics)
         self._time_in = {s: 0.0 for s in STATES}
         self._trips = []
         self._switches = []
@@ -276,12 +295,16 @@ class Supervisor:
         Raises
         ------
         ValueError
-            For an unknown state or TRIPPED (only the watchdog trips).
+            For an unknown state, TRIPPED (only the watchdog trips) or MEASURING (only an
+            excitation start event enters it).
         """
         if state not in STATES:
             raise ValueError(f"unknown state {state!r}; expected one of {STATES}")
         if state == "TRIPPED":
             raise ValueError("TRIPPED cannot be requested; only the watchdog trips")
+        if state == "MEASURING":
+            raise ValueError("MEASURING cannot be requested; it follows the damping node's "
+                             "excitation (set its excitation parameter)")
         self._pending_request = state
 
     def note_silence(self, stream, age_s):
@@ -301,7 +324,7 @@ class Supervisor:
         """
         out = []
         self.silent.add(str(stream))
-        if self.state in ("DAMPING", "DAMPED"):
+        if self.state in DAMPING_STATES:
             t = self._t if self._t is not None else 0.0
             reason = f"{stream}_silent"
             self._trips.append({"t": t, "reason": reason, "channel": None,
@@ -317,15 +340,53 @@ class Supervisor:
         """Take a JSON event of the ``events`` topic (dict) into the metrics.
 
         ``kick`` events open a disturbance whose settling time is measured;
-        ``law_switch`` and ``gain_state`` events are counted. Other types are ignored.
+        ``law_switch`` and ``gain_state`` events are counted; ``excitation`` events
+        (``state`` start / end / aborted) enter and leave ``MEASURING``. Other types are
+        ignored.
+
+        Returns
+        -------
+        list of Transition
+            The MEASURING entry or exit this event caused (at the last sample's time).
         """
         kind = event.get("type")
         t = event.get("t")
+        if kind == "excitation":
+            return self._note_excitation(event)
         if kind == "kick" and isinstance(t, (int, float)):
             self._disturbances.append(_Disturbance(float(t), "kick", {
                 k: event[k] for k in ("dof", "size", "kind") if k in event}))
         elif kind in ("law_switch", "gain_state"):
             self._switches.append({k: event.get(k) for k in ("type", "t", "from", "to")})
+        return []
+
+    def _note_excitation(self, event):
+        out = []
+        phase = event.get("state")
+        t_ev = event.get("t") if isinstance(event.get("t"), (int, float)) else None
+        # the transition is stamped on the sample clock the state machine runs on (the
+        # event's own t is kept in the measurement record)
+        t = self._t if self._t is not None else (t_ev or 0.0)
+        if self._state_since is None:
+            self._state_since = t
+        if phase == "start":
+            if self._measurements and self._measurements[-1]["end"] is None:
+                self._measurements[-1]["end"] = "lost"      # its end event never came
+            self._measurements.append({"t_start": t_ev, "t_end": None, "end": None,
+                                       "kind": event.get("kind"),
+                                       "dofs": event.get("dofs"), "from": self.state})
+            if self.state in ("DAMPING", "DAMPED"):
+                back = self.state
+                self._goto(t, "MEASURING", "excitation", out)
+                self.measuring_from = back
+        elif phase in ("end", "aborted"):
+            if self._measurements and self._measurements[-1]["end"] is None:
+                self._measurements[-1].update(t_end=t_ev, end=phase)
+            if self.state == "MEASURING":
+                back = self.measuring_from or "DAMPING"
+                self._goto(t, back, f"excitation {phase}", out)
+                self._redamp_held = back == "DAMPED"
+        return out
 
     # ---------------------------------------------------------------- updates
     def update_osem(self, t, Y):
@@ -429,6 +490,8 @@ class Supervisor:
         self.state = new
         self._state_since = t
         self._clear_since = None
+        self.measuring_from = None
+        self._redamp_held = False
 
     def _evaluate(self, t_block, rms_trace):
         c = self.config
@@ -461,7 +524,7 @@ class Supervisor:
                 self._engaged_at is None or t - self._engaged_at >= c.saturation_grace_s):
             watchdog = ("drive_saturation", None, float(self._sat))
 
-        if self.state in ("DAMPING", "DAMPED") and watchdog is not None:
+        if self.state in DAMPING_STATES and watchdog is not None:
             reason, channel, value = watchdog
             self._trips.append({"t": t, "reason": reason, "channel": channel, "value": value})
             self._goto(t, "TRIPPED", reason, out)
@@ -473,8 +536,12 @@ class Supervisor:
             if settled and t - self._state_since >= c.settle_hold_s:
                 self._goto(t, "DAMPED", "settled", out)
         elif self.state == "DAMPED":
-            if np.any(rms > c.redamp_rms_m):
+            if self._redamp_held and settled:
+                self._redamp_held = False      # the measurement's ring-down is over
+            if np.any(rms > c.redamp_rms_m) and not self._redamp_held:
                 self._goto(t, "DAMPING", "disturbed", out)
+        # MEASURING: no settle / redamp transition (the injection raises the motion on
+        # purpose); the watchdog above still trips it
         elif self.state == "TRIPPED":
             # clear on the settling average: the watchdog's short one follows the envelope
             # of a ringing low mode and would flicker across the threshold
@@ -499,7 +566,9 @@ class Supervisor:
             ``state``, ``t`` [s], ``time_in_state_s`` per state, ``trips`` (list),
             ``n_trips``, ``law_switches`` (list of law/gain events), ``n_law_switches``,
             ``disturbances`` (kicks with ``settle_time_s``, None while not settled),
-            ``transitions``, ``osem_rms_m`` (whole-run rms about the mean per channel),
+            ``transitions``, ``measurements`` (excitation records: ``t_start``,
+            ``t_end`` [s, the events' stamps], ``end`` ('end', 'aborted', 'lost' when the
+            next start came first, or None while running), ``kind``, ``dofs``, ``from`` (the state at the start)), ``osem_rms_m`` (whole-run rms about the mean per channel),
             ``osem_blrms_m`` (current), ``osem_peak_blrms_m``, ``truth_rms``
             (per truth channel, about the mean, when fed), ``saturation_fraction``,
             ``config``.
@@ -534,6 +603,7 @@ class Supervisor:
             "disturbances": [{"t": d.t, "kind": d.kind, **d.detail,
                               "settle_time_s": d.settle_time_s} for d in self._disturbances],
             "transitions": [tr.to_event() for tr in self._transitions],
+            "measurements": [dict(m) for m in self._measurements],
             "osem_rms_m": None if osem_rms is None else
             {n: float(v) for n, v in zip(self.channels, osem_rms)},
             "osem_blrms_m": {n: float(v) for n, v in zip(self.channels, self.blrms)},

@@ -345,3 +345,111 @@ def test_silence_in_safe_does_not_trip():
     feed(sup, t, np.zeros((t.size, 6)))
     assert sup.state == "SAFE" and sup.note_silence("osem", 5.0) == []
     assert sup.silent == {"osem"}
+
+
+# ------------------------------------------------------------------ MEASURING
+def _sine(t, a, f=1.0, channel=0):
+    Y = np.zeros((t.size, 6))
+    Y[:, channel] = a * np.sin(2 * np.pi * f * t)
+    return Y
+
+
+def _exc(state, t, **kw):
+    return {"type": "excitation", "state": state, "t": t, "kind": "multisine",
+            "dofs": ["L"], **kw}
+
+
+def _to_damped(sup, t1=10):
+    t = times(0, t1)
+    assert [tr.to_state for tr in feed(sup, t, np.zeros((t.size, 6)))] == ["DAMPING", "DAMPED"]
+    return t1
+
+
+def test_an_injection_in_damped_would_redamp_but_measuring_holds_the_state():
+    # the injection: a 1 Hz line of 2e-5 m (BLRMS 1.4e-5 m), above redamp_rms_m and
+    # settle_rms_m, 7x below trip_rms_m
+    c = cfg(redamp_rms_m=5e-6)
+    plain = Supervisor(c)
+    t0 = _to_damped(plain)
+    t = times(t0, t0 + 20)
+    assert [tr.to_state for tr in feed(plain, t, _sine(t, 2e-5))] == ["DAMPING"]
+
+    sup = Supervisor(c)
+    t0 = _to_damped(sup)
+    (tr,) = sup.note_event(_exc("start", t0))
+    assert (tr.from_state, tr.to_state, tr.reason) == ("DAMPED", "MEASURING", "excitation")
+    assert tr.t == sup.t_last and sup.measuring_from == "DAMPED"
+    assert feed(sup, t, _sine(t, 2e-5)) == []
+    (tr,) = sup.note_event(_exc("end", t0 + 20))
+    assert (tr.to_state, tr.reason) == ("DAMPED", "excitation end")
+    # the ring-down of the injection (the 1 s mean square still holds it) does not redamp
+    t2 = times(t0 + 20, t0 + 30)
+    assert feed(sup, t2, np.zeros((t2.size, 6))) == []
+    # once settled again (below settle_rms_m for settle_hold_s) the redamp check is back
+    t3 = times(t0 + 30, t0 + 40)
+    assert [tr.to_state for tr in feed(sup, t3, _sine(t3, 2e-5))] == ["DAMPING"]
+    m = sup.metrics()
+    assert m["measurements"] == [{"t_start": t0, "t_end": t0 + 20, "end": "end",
+                                  "kind": "multisine", "dofs": ["L"], "from": "DAMPED"}]
+    assert m["time_in_state_s"]["MEASURING"] == pytest.approx(20.0, abs=1 / FS)
+    assert set(m["time_in_state_s"]) == set(STATES)
+
+
+def test_measuring_from_damping_goes_back_to_damping_and_does_not_settle_meanwhile():
+    sup = Supervisor(cfg(engage_after_s=0.5))
+    t = times(0, 1)
+    feed(sup, t, _sine(t, 2e-5))
+    assert sup.state == "DAMPING"
+    assert [tr.to_state for tr in sup.note_event(_exc("start", 1.0))] == ["MEASURING"]
+    t2 = times(1, 20)
+    assert feed(sup, t2, np.zeros((t2.size, 6))) == []       # quiet, yet no DAMPED
+    (tr,) = sup.note_event(_exc("aborted", 20.0))
+    assert (tr.to_state, tr.reason) == ("DAMPING", "excitation aborted")
+    t3 = times(20, 30)
+    assert [tr.to_state for tr in feed(sup, t3, np.zeros((t3.size, 6)))] == ["DAMPED"]
+
+
+@pytest.mark.parametrize("fault", ["blrms", "saturation", "silence"])
+def test_the_watchdog_stays_armed_in_measuring(fault):
+    sup = Supervisor(cfg())
+    t0 = _to_damped(sup)
+    sup.note_event(_exc("start", t0))
+    t = times(t0, t0 + 5)
+    if fault == "blrms":
+        changes = feed(sup, t, _sine(t, 1e-3))             # 7e-4 m BLRMS > 1e-4 m
+    elif fault == "saturation":
+        changes = feed(sup, t, np.zeros((t.size, 6)), U=np.ones((t.size, 6)))
+    else:
+        feed(sup, t, np.zeros((t.size, 6)))
+        changes = sup.note_silence("drive", 3.0)
+    reason = {"blrms": "osem_blrms", "saturation": "drive_saturation",
+              "silence": "drive_silent"}[fault]
+    assert [(tr.from_state, tr.to_state, tr.reason) for tr in changes] == \
+        [("MEASURING", "TRIPPED", reason)]
+    # the damping node's abort that follows the trip leaves TRIPPED alone
+    assert sup.note_event(_exc("aborted", t[-1])) == []
+    assert sup.state == "TRIPPED"
+
+
+def test_excitation_events_outside_damping_and_requests_in_measuring():
+    sup = Supervisor(cfg(engage_after_s=math.inf))
+    assert sup.note_event(_exc("start", 0.0)) == []         # before any block, SAFE
+    t = times(0, 2)
+    feed(sup, t, np.zeros((t.size, 6)))
+    assert sup.note_event(_exc("start", 2.0)) == [] and sup.state == "SAFE"
+    assert sup.note_event(_exc("end", 3.0)) == []
+    sup.request("DAMPED")
+    t2 = times(2, 3)
+    feed(sup, t2, np.zeros((t2.size, 6)))
+    sup.note_event(_exc("start", 3.0))
+    assert sup.state == "MEASURING"
+    with pytest.raises(ValueError, match="unknown state"):
+        sup.request("MEASURING_NOT_A_STATE")
+    with pytest.raises(ValueError, match="MEASURING cannot be requested"):
+        sup.request("MEASURING")
+    sup.request("SAFE")                                      # the operator wins
+    t3 = times(3, 4)
+    assert [tr.to_state for tr in feed(sup, t3, np.zeros((t3.size, 6)))] == ["SAFE"]
+    assert sup.note_event(_exc("end", 4.0)) == [] and sup.state == "SAFE"
+    # the first record's end never came before the next start: 'lost'
+    assert [m["end"] for m in sup.metrics()["measurements"]] == ["lost", "end", "end"]

@@ -19,6 +19,7 @@ from quad_msgs_tools.conventions import OSEM_NAMES
 from quad_msgs_tools.node_runtime import event_qos, sample_qos
 from quad_msgs_tools.ros_testing import RosHarness
 from quad_damping.nodes.supervisor_node import SupervisorNode
+from quad_damping.supervisor import STATES
 
 pytestmark = pytest.mark.ros
 
@@ -118,7 +119,7 @@ def test_states_follow_settling_and_faults_and_drive_the_damping_node(tmp_path):
         sup.on_shutdown()
         summary = json.loads((tmp_path / "summary.json").read_text())
         assert summary["n_trips"] == 1 and summary["state"] == "DAMPED"
-        assert set(summary["time_in_state_s"]) == {"SAFE", "DAMPING", "DAMPED", "TRIPPED"}
+        assert set(summary["time_in_state_s"]) == set(STATES)
         assert h.spin_until(lambda: metrics, 2)
         assert json.loads(metrics[-1])["namespace"] == "/quad"
 
@@ -253,3 +254,23 @@ def test_thresholds_change_at_run_time_and_filters_do_not(tmp_path):
         assert not res.successful
         (res,) = sup.set_parameters([P("redamp_rms_m", value=-1.0)])       # -1 = never
         assert res.successful and sup.sup.config.redamp_rms_m == float("inf")
+
+
+def test_an_excitation_start_event_enters_measuring_and_its_end_leaves_it(tmp_path):
+    with RosHarness() as h:
+        sup, damp, sets, pub, ev_pub, req_pub, states, metrics = make_rig(h, tmp_path)
+        send_block(h, pub, 0.0, np.zeros((int(4 * FS), 6)))
+        assert h.spin_until(lambda: states[-1:] == ["DAMPED"], 5), states
+        assert h.spin_until(lambda: sets[-1:] == [("gain_state", "damped")], 5), sets
+        n = len(sets)
+        ev_pub.publish(qm.json_to_string({"type": "excitation", "state": "start", "t": 4.0,
+                                          "kind": "multisine", "dofs": ["L"]}))
+        assert h.spin_until(lambda: states[-1:] == ["MEASURING"], 5), states
+        # MEASURING keeps damping on with DAMPED's gains: nothing new to tell the node
+        h.spin_for(0.3)
+        assert sets[n:] == []
+        ev_pub.publish(qm.json_to_string({"type": "excitation", "state": "end", "t": 5.0}))
+        assert h.spin_until(lambda: states[-1:] == ["DAMPED"], 5), states
+        m = sup.metrics()
+        assert [x["end"] for x in m["measurements"]] == ["end"]
+        assert sets[n:] == []

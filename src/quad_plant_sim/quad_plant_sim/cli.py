@@ -125,8 +125,9 @@ def _build(args):
     from .suspension import load
     sus = load(args.suspension)
     model = sus.model
-    if getattr(args, "perturb_seed", None) is not None:
-        model = model.perturbed(args.perturb_seed)
+    seed = getattr(args, "perturb_seed", None)
+    if seed is not None and seed >= 0:          # -1: the nominal plant (as the simulator)
+        model = model.perturbed(seed)
     return sus, model
 
 
@@ -143,7 +144,8 @@ def main(argv=None):
                        help="suspension YAML (path or name in config/; default the aLIGO quad)")
     p_modes.add_argument("--json", action="store_true", help="print JSON")
     p_modes.add_argument("--perturb-seed", type=int, default=None,
-                         help="use the paper's random perturbation drawn with this seed")
+                         help="use the paper's random perturbation drawn with this seed "
+                              "(the simulator's perturb_seed; -1 = the nominal plant)")
     p_plot.add_argument("--out", required=True, help="output directory")
     p_plot.add_argument("--fmin", type=float, default=0.05, help="lowest frequency [Hz]")
     p_plot.add_argument("--fmax", type=float, default=50.0, help="highest frequency [Hz]")
@@ -169,7 +171,8 @@ def main(argv=None):
                 doc["perturbation"] = model.perturbation
             print(json.dumps(doc, indent=2))
         else:
-            print(f"# {model.spec.name} ({model.spec.source}): {len(rows)} modes")
+            print(f"# {model.spec.name} ({model.spec.source}): {len(rows)} modes"
+                  + (f", perturbed (seed {args.perturb_seed})" if model.perturbation else ""))
             print(f"# stages {' '.join(model.stages)}; OSEMs {' '.join(sus.geometry.names)} "
                   f"on {sus.top} ({sus.osem_path.name}); damped: {n_damped} modes"
                   + (f" (below {cut:g} Hz)" if cut is not None else " (no cutoff set)"))

@@ -44,7 +44,9 @@ import yaml
 __all__ = [
     "ConfigError", "StageSpec", "BladeSpec", "WireSetSpec", "PerturbationSpec",
     "ControlSpec", "SuspensionSpec", "load_suspension", "parse_suspension", "SUSPOINT",
-    "TABLE_I_LIMITS", "equivalent_box",
+    "TABLE_I_LIMITS", "equivalent_box", "FitParameter", "ADJUSTMENT_KINDS",
+    "FIT_BOUND_WIDENING", "check_adjustments", "default_fit_parameters",
+    "fit_parameter_set", "PROVENANCE_KEYS",
 ]
 
 #: Name of the suspension point (the cage / isolation table), a moving input.
@@ -247,6 +249,16 @@ class SuspensionSpec:
     perturbation : PerturbationSpec
     source : str
         Where the spec came from (file path or ``'<dict>'``).
+    fit_parameters : tuple of FitParameter or None
+        The parameters a model fit may adjust (``fit_parameters:``); None: the
+        perturbation's set (:func:`default_fit_parameters`).
+    adjustments : dict or None
+        Fitted assembly adjustments (``adjustments:``, the form of
+        :func:`quad_plant_sim.model.apply_adjustments`), applied by ``build_model``
+        with the nominal rest lengths; the other fields are the nominal suspension.
+    provenance : dict or None
+        Where the adjustments came from (``provenance:``; ``fitted_from`` names the
+        nominal suspension and its fingerprint).
     """
 
     name: str
@@ -259,6 +271,9 @@ class SuspensionSpec:
     damping_model: str = "modal"
     osems: str | None = None
     control: ControlSpec = field(default_factory=ControlSpec)
+    fit_parameters: tuple | None = None
+    adjustments: dict | None = None
+    provenance: dict | None = None
 
     @property
     def stage_names(self):
@@ -528,12 +543,23 @@ def parse_suspension(data, source="<dict>"):
                           f"{osems!r}")
     control = _control(data.get("control"))
     unknown = set(data) - {"name", "gravity_m_s2", "loss", "stages", "wire_sets",
-                           "perturbation", "osems", "control"}
+                           "perturbation", "osems", "control", "fit_parameters",
+                           "adjustments", "provenance"}
     if unknown:
         raise ConfigError(f"suspension: unknown entries {sorted(unknown)}")
     spec = SuspensionSpec(name, g, q, tuple(stages), tuple(sets), pert, str(source),
                           damping_model, osems, control)
     check_geometry(spec)
+    if data.get("fit_parameters") is not None:
+        spec = replace(spec, fit_parameters=_fit_parameters(data["fit_parameters"], spec))
+    if data.get("adjustments") is not None:
+        spec = replace(spec, adjustments=check_adjustments(data["adjustments"], spec,
+                                                           where="adjustments"))
+    if data.get("provenance") is not None:
+        if spec.adjustments is None:
+            raise ConfigError("provenance: given without adjustments (a fitted file "
+                              "carries both)")
+        spec = replace(spec, provenance=_provenance(data["provenance"]))
     return spec
 
 
@@ -670,3 +696,242 @@ def load_suspension(path_or_name="quad_aligo.yaml"):
     except yaml.YAMLError as exc:
         raise ConfigError(f"{p}: not valid YAML: {exc}") from None
     return parse_suspension(copy.deepcopy(data), source=str(p))
+
+
+# --------------------------------------------------------------- fit and adjustments
+
+#: The kinds of assembly adjustment, with the unit of their values and the nominal
+#: (no-adjustment) value: plane z offsets [m], inertia factors and blade frequency
+#: factors [1].
+ADJUSTMENT_KINDS = {"z_offsets_m": 0.0, "inertia_factors": 1.0,
+                    "blade_frequency_factors": 1.0}
+_INERTIA_KEYS = ("roll", "pitch", "product")
+
+#: The default fit bounds are the perturbation's ranges widened by this factor about
+#: the nominal value: a real build may be outside the paper's tolerances (the fit must
+#: be able to say so instead of stopping on a bound), but not by much more, and a 2x
+#: wider z range (+-2 mm about d = 1 mm) still leaves every plane's pitch stable.
+#: Design choice.
+FIT_BOUND_WIDENING = 2.0
+
+
+@dataclass(frozen=True)
+class FitParameter:
+    """One parameter a model fit may adjust.
+
+    Attributes
+    ----------
+    name : str
+        ``"z_offsets_m.SET.END"``, ``"inertia_factors.STAGE.roll|pitch|product"`` or
+        ``"blade_frequency_factors.SET"``.
+    lower, upper : float
+        Bounds [m for z offsets, 1 for factors].
+    nominal : float
+        The value of the nominal suspension (0 for offsets, 1 for factors).
+    prior_width : float
+        Width (one sigma) of the weak prior toward ``nominal`` [same unit]: a quarter
+        of the bound span, i.e. the perturbation's half-range for the default bounds.
+    """
+
+    name: str
+    lower: float
+    upper: float
+    nominal: float
+    prior_width: float
+
+    @property
+    def kind(self):
+        """The adjustment kind (first part of the name)."""
+        return self.name.split(".", 1)[0]
+
+
+def _parameter(name, lo, hi, where):
+    kind = name.split(".", 1)[0]
+    nominal = ADJUSTMENT_KINDS[kind]
+    if not lo < hi:
+        raise ConfigError(f"{where}: low {lo} must be < high {hi}")
+    if not lo <= nominal <= hi:
+        raise ConfigError(f"{where}: bounds [{lo}, {hi}] exclude the nominal value "
+                          f"{nominal}")
+    if kind != "z_offsets_m" and lo < 0:
+        raise ConfigError(f"{where}: a factor's bounds must be >= 0 (got {lo})")
+    return FitParameter(name, float(lo), float(hi), nominal, (hi - lo) / 4.0)
+
+
+def default_fit_parameters(spec):
+    """The paper's assembly-error set from ``spec.perturbation``, bounds widened by
+    :data:`FIT_BOUND_WIDENING` about nominal (tuple of :class:`FitParameter`)."""
+    p = spec.perturbation
+    w = FIT_BOUND_WIDENING
+    out = []
+    for set_name, end in p.attachment_planes:
+        z = w * p.z_offset_m
+        if z > 0:
+            out.append(_parameter(f"z_offsets_m.{set_name}.{end}", -z, z, "perturbation"))
+    for stage in p.stages:
+        for key, rng in (("roll", p.inertia_factor), ("pitch", p.inertia_factor),
+                         ("product", p.product_factor)):
+            half = w * max(abs(rng[0] - 1.0), abs(rng[1] - 1.0))
+            if half > 0:
+                out.append(_parameter(f"inertia_factors.{stage}.{key}",
+                                      max(0.0, 1.0 - half), 1.0 + half, "perturbation"))
+    return tuple(out)
+
+
+def fit_parameter_set(spec):
+    """``spec.fit_parameters`` or, when the file gives none, :func:`default_fit_parameters`."""
+    return spec.fit_parameters if spec.fit_parameters is not None else \
+        default_fit_parameters(spec)
+
+
+def _bounds(r, where):
+    if not isinstance(r, list) or len(r) != 2:
+        raise ConfigError(f"{where}: expected bounds [low, high]")
+    return _num(r[0], f"{where}[0]"), _num(r[1], f"{where}[1]")
+
+
+def _fit_parameters(d, spec):
+    w = "fit_parameters"
+    if not isinstance(d, dict):
+        raise ConfigError(f"{w}: expected a mapping of z_offsets_m, inertia_factors, "
+                          "blade_frequency_factors")
+    _check_kinds(d, w)
+    out = []
+    for plane, r in _mapping(d.get("z_offsets_m"), f"{w}.z_offsets_m").items():
+        _check_plane(plane, spec, f"{w}.z_offsets_m")
+        lo, hi = _bounds(r, f"{w}.z_offsets_m.{plane}")
+        out.append(_parameter(f"z_offsets_m.{plane}", lo, hi, f"{w}.z_offsets_m.{plane}"))
+    for stage, facs in _mapping(d.get("inertia_factors"), f"{w}.inertia_factors").items():
+        sw = f"{w}.inertia_factors.{stage}"
+        _check_stage(stage, spec, f"{w}.inertia_factors")
+        for key, r in _mapping(facs, sw).items():
+            if key not in _INERTIA_KEYS:
+                raise ConfigError(f"{sw}.{key}: unknown factor (valid: "
+                                  f"{', '.join(_INERTIA_KEYS)})")
+            lo, hi = _bounds(r, f"{sw}.{key}")
+            out.append(_parameter(f"inertia_factors.{stage}.{key}", lo, hi, f"{sw}.{key}"))
+    for set_name, r in _mapping(d.get("blade_frequency_factors"),
+                                f"{w}.blade_frequency_factors").items():
+        bw = f"{w}.blade_frequency_factors.{set_name}"
+        _check_blade_set(set_name, spec, f"{w}.blade_frequency_factors")
+        lo, hi = _bounds(r, bw)
+        out.append(_parameter(f"blade_frequency_factors.{set_name}", lo, hi, bw))
+    if not out:
+        raise ConfigError(f"{w}: no parameters given")
+    return tuple(out)
+
+
+def _mapping(d, where):
+    if d is None:
+        return {}
+    if not isinstance(d, dict):
+        raise ConfigError(f"{where}: expected a mapping")
+    return d
+
+
+def _check_kinds(d, where):
+    unknown = set(d) - set(ADJUSTMENT_KINDS)
+    if unknown:
+        raise ConfigError(f"{where}: unknown entries {sorted(unknown)} (valid: "
+                          f"{', '.join(ADJUSTMENT_KINDS)})")
+
+
+def _check_plane(plane, spec, where):
+    set_name, _, end = str(plane).rpartition(".")
+    names = [ws.name for ws in spec.wire_sets]
+    if set_name not in names or end not in ("upper", "lower"):
+        raise ConfigError(f"{where}.{plane}: not an attachment plane 'SET.upper' or "
+                          f"'SET.lower' (wire sets: {names})")
+
+
+def _check_stage(stage, spec, where):
+    if stage not in spec.stage_names:
+        raise ConfigError(f"{where}.{stage}: unknown stage (stages: "
+                          f"{list(spec.stage_names)})")
+
+
+def _check_blade_set(set_name, spec, where):
+    names = [ws.name for ws in spec.wire_sets if ws.blades is not None]
+    if set_name not in names:
+        raise ConfigError(f"{where}.{set_name}: not a wire set with blades ({names})")
+
+
+def check_adjustments(values, spec, where="adjustments"):
+    """Validate an adjustments mapping against ``spec`` (raises :class:`ConfigError`
+    naming the field); returns a plain copy with float values."""
+    if not isinstance(values, dict):
+        raise ConfigError(f"{where}: expected a mapping of z_offsets_m, inertia_factors, "
+                          "blade_frequency_factors")
+    _check_kinds(values, where)
+    out = {}
+    z = _mapping(values.get("z_offsets_m"), f"{where}.z_offsets_m")
+    if z:
+        out["z_offsets_m"] = {}
+        for plane, v in z.items():
+            _check_plane(plane, spec, f"{where}.z_offsets_m")
+            out["z_offsets_m"][str(plane)] = _num(v, f"{where}.z_offsets_m.{plane}")
+    inert = _mapping(values.get("inertia_factors"), f"{where}.inertia_factors")
+    if inert:
+        out["inertia_factors"] = {}
+        for stage, facs in inert.items():
+            sw = f"{where}.inertia_factors.{stage}"
+            _check_stage(stage, spec, f"{where}.inertia_factors")
+            facs = _mapping(facs, sw)
+            bad = set(facs) - set(_INERTIA_KEYS)
+            if bad:
+                raise ConfigError(f"{sw}: unknown factors {sorted(bad)} (valid: "
+                                  f"{', '.join(_INERTIA_KEYS)})")
+            out["inertia_factors"][str(stage)] = {
+                k: _num(v, f"{sw}.{k}", nonneg=(k == "product"), positive=(k != "product"))
+                for k, v in facs.items()}
+    blades = _mapping(values.get("blade_frequency_factors"),
+                      f"{where}.blade_frequency_factors")
+    if blades:
+        out["blade_frequency_factors"] = {}
+        for set_name, v in blades.items():
+            _check_blade_set(set_name, spec, f"{where}.blade_frequency_factors")
+            out["blade_frequency_factors"][str(set_name)] = _num(
+                v, f"{where}.blade_frequency_factors.{set_name}", positive=True)
+    return out
+
+
+_FINGERPRINT_RE = re.compile(r"^sha256:[0-9a-f]{16}$")
+#: Keys a fitted file's ``provenance`` may carry (a typo is an error, not lost).
+PROVENANCE_KEYS = ("fitted_from", "bag", "date", "tool", "method", "residual_rms",
+                   "condition_number", "stderr", "notes")
+
+
+def _provenance(d):
+    w = "provenance"
+    if not isinstance(d, dict):
+        raise ConfigError(f"{w}: expected a mapping")
+    unknown = set(d) - set(PROVENANCE_KEYS)
+    if unknown:
+        raise ConfigError(f"{w}: unknown entries {sorted(unknown)} (valid: "
+                          f"{', '.join(PROVENANCE_KEYS)})")
+    src = _req(d, "fitted_from", w)
+    if not isinstance(src, dict):
+        raise ConfigError(f"{w}.fitted_from: expected a mapping with suspension, "
+                          "fingerprint, sample_rate_hz")
+    bad = set(src) - {"suspension", "fingerprint", "sample_rate_hz"}
+    if bad:
+        raise ConfigError(f"{w}.fitted_from: unknown entries {sorted(bad)}")
+    fp = str(_req(src, "fingerprint", f"{w}.fitted_from"))
+    if not _FINGERPRINT_RE.match(fp):
+        raise ConfigError(f"{w}.fitted_from.fingerprint: expected 'sha256:<16 hex>', "
+                          f"got {fp!r}")
+    out = dict(d)
+    out["fitted_from"] = {
+        "suspension": str(_req(src, "suspension", f"{w}.fitted_from")),
+        "fingerprint": fp,
+        "sample_rate_hz": _num(_req(src, "sample_rate_hz", f"{w}.fitted_from"),
+                               f"{w}.fitted_from.sample_rate_hz", positive=True)}
+    for key in ("residual_rms", "condition_number"):
+        if d.get(key) is not None:
+            out[key] = _num(d[key], f"{w}.{key}", nonneg=True)
+    for key in ("bag", "date", "tool", "method", "notes"):
+        if d.get(key) is not None and not isinstance(d[key], str):
+            out[key] = str(d[key])
+    if d.get("stderr") is not None and not isinstance(d["stderr"], dict):
+        raise ConfigError(f"{w}.stderr: expected a mapping parameter -> standard error")
+    return out

@@ -38,7 +38,7 @@ convention of the 2005 aLIGO model. Physics notes and the validation table:
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.linalg
@@ -50,7 +50,8 @@ from .config import SUSPOINT, ConfigError, SuspensionSpec, load_suspension
 
 __all__ = [
     "Mode", "StateSpaceModel", "DiscreteStateSpaceModel", "SuspensionModel",
-    "build_model", "build_quad_model", "perturb_spec", "nominal_com_m", "FAMILIES",
+    "build_model", "build_quad_model", "perturb_spec", "apply_adjustments", "nominal_com_m",
+    "FAMILIES", "modal_frequency_response",
     "MIN_TENSION_FRACTION",
 ]
 
@@ -457,7 +458,8 @@ class SuspensionModel:
         ``tension_n`` per wire set (array per wire), ``newton_iterations``.
     """
 
-    def __init__(self, spec, M, K, G, equilibrium, perturbation=None, rest=None):
+    def __init__(self, spec, M, K, G, equilibrium, perturbation=None, rest=None,
+                 adjustments=None):
         self.spec = spec
         # wire rest lengths and blade rest positions, kept by perturbed() models
         self._rest = rest
@@ -469,6 +471,8 @@ class SuspensionModel:
         self.G = G
         self.equilibrium = equilibrium
         self.perturbation = perturbation or {}
+        # given (fitted) adjustments of adjusted() models, in apply_adjustments' form
+        self.adjustments = adjustments or {}
         w2, phi = scipy.linalg.eigh(K, M)
         if w2[0] <= 0:
             part = phi[:, 0] * (M @ phi[:, 0])
@@ -506,7 +510,8 @@ class SuspensionModel:
         f = self.frequencies_hz()
         return (f"SuspensionModel({self.spec.name!r}, stages={self.stages}, "
                 f"{self.n} modes {f[0]:.4g}-{f[-1]:.4g} Hz"
-                + (", perturbed" if self.perturbation else "") + ")")
+                + (", perturbed" if self.perturbation else "")
+                + (", adjusted" if self.adjustments else "") + ")")
 
     # -- modes ----------------------------------------------------------------
     def modes(self):
@@ -671,40 +676,178 @@ class SuspensionModel:
         spec, draw = perturb_spec(self.spec, rng)
         return _build(spec, rest=self._rest, perturbation=draw)
 
+    def adjusted(self, values):
+        """This suspension with given assembly adjustments (a fitted build).
+
+        Built exactly as :meth:`perturbed` (the wires keep this model's rest lengths,
+        the blades their rest positions; the equilibrium is solved again), with the
+        values given instead of drawn.
+
+        Parameters
+        ----------
+        values : dict
+            :func:`apply_adjustments`' form: ``z_offsets_m`` per ``"SET.END"`` [m],
+            ``inertia_factors`` per stage ``{roll, pitch, product}``, optionally
+            ``blade_frequency_factors`` per set.
+
+        Returns
+        -------
+        SuspensionModel
+            With ``adjustments`` holding the values.
+        """
+        spec = replace(apply_adjustments(self.spec, values), adjustments=None,
+                       provenance=None)
+        return _build(spec, rest=self._rest, adjustments=values)
+
+    def sampled_frequency_response(self, freqs_hz, fs, inputs=None, outputs=None):
+        """Frequency response of the sampled plant (zero-order hold), (n_f, n_out, n_in).
+
+        The loop of :class:`~quad_plant_sim.simulator.PlantSimulator`: y[k] is read at
+        sample k, then u[k] is held over [k, k+1). This is H(z) = C (z I - Ad)^-1 Bd of
+        the exact ZOH equivalent (:meth:`discretize`) at z = exp(j 2 pi f / fs),
+        evaluated per mode (the loss equivalent is diagonal in the modal basis for
+        both loss models, so the ZOH of the sum is the sum of the modes' ZOH).
+
+        Parameters
+        ----------
+        freqs_hz : array_like, shape (n_f,)
+            Frequencies [Hz], 0 <= f < fs / 2 for a meaningful result.
+        fs : float
+            Sample rate [Hz].
+        inputs, outputs : list of str, optional
+            As :meth:`state_space`.
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (n_f, n_out, n_in)
+            Units as :meth:`state_space` ([m/N, rad/(N m)] ...).
+        """
+        fs = float(fs)
+        if not np.isfinite(fs) or fs <= 0:
+            raise ValueError(f"fs must be a positive sample rate in Hz, got {fs}")
+        return modal_frequency_response(self, freqs_hz, inputs, outputs, fs=fs)
+
 
 def perturb_spec(spec, rng):
     """Draw one perturbed spec (see :meth:`SuspensionModel.perturbed`).
 
+    The draws are made in a fixed order (every plane's z offset, then per stage the
+    roll, pitch and product factors) and applied by :func:`apply_adjustments`.
+
     Returns
     -------
     (SuspensionSpec, dict)
-        The spec and the drawn values (``z_offsets_m`` per plane, factors per stage).
+        The spec and the drawn values (``z_offsets_m`` per plane, factors per stage), in
+        the form :func:`apply_adjustments` takes.
     """
     p = spec.perturbation
     draw = {"z_offsets_m": {}, "inertia_factors": {}}
     for set_name, end in p.attachment_planes:
-        dz = float(rng.uniform(-p.z_offset_m, p.z_offset_m))
-        ws = spec.wire_set(set_name)
-        key = "upper_points_m" if end == "upper" else "lower_points_m"
-        pts = np.array(getattr(ws, key), dtype=float)
-        pts[:, 2] += dz
-        spec = spec.replace_wire_set(set_name, **{key: pts})
-        draw["z_offsets_m"][f"{set_name}.{end}"] = dz
+        draw["z_offsets_m"][f"{set_name}.{end}"] = float(rng.uniform(-p.z_offset_m,
+                                                                      p.z_offset_m))
     for name in p.stages:
         fr = float(rng.uniform(*p.inertia_factor))
         fp = float(rng.uniform(*p.inertia_factor))
         fx = float(rng.uniform(*p.product_factor))
+        draw["inertia_factors"][name] = {"roll": fr, "pitch": fp, "product": fx}
+    return apply_adjustments(spec, draw), draw
+
+
+def apply_adjustments(spec, values):
+    """The spec with given assembly adjustments applied (the perturbation's arithmetic).
+
+    Parameters
+    ----------
+    spec : SuspensionSpec
+    values : dict
+        Any of ``z_offsets_m`` ``{"SET.upper"|"SET.lower": dz [m]}`` (every attachment
+        point of that plane moves by dz in z: the plane's d value changes),
+        ``inertia_factors`` ``{stage: {"roll", "pitch", "product"}}`` (factors on Ixx,
+        Iyy and the Ixy product; a missing factor is 1) and
+        ``blade_frequency_factors`` ``{SET: factor}`` (the set's blade stiffness times
+        factor^2, i.e. its uncoupled blade frequency times factor). The form of
+        :attr:`SuspensionModel.perturbation` and of a fitted file's ``adjustments``.
+
+    Returns
+    -------
+    SuspensionSpec
+        A new spec; ``spec`` is unchanged.
+
+    Raises
+    ------
+    ConfigError
+        An unknown key, plane, stage, set or factor, or a non-finite value.
+    """
+    from .config import check_adjustments
+    check_adjustments(values, spec)
+    for plane, dz in (values.get("z_offsets_m") or {}).items():
+        set_name, end = plane.rsplit(".", 1)
+        ws = spec.wire_set(set_name)
+        key = "upper_points_m" if end == "upper" else "lower_points_m"
+        pts = np.array(getattr(ws, key), dtype=float)
+        pts[:, 2] += float(dz)
+        spec = spec.replace_wire_set(set_name, **{key: pts})
+    for name, fac in (values.get("inertia_factors") or {}).items():
+        fr, fp, fx = (float(fac.get(k, 1.0)) for k in ("roll", "pitch", "product"))
         inertia = np.array(spec.stage(name).inertia_kg_m2, dtype=float)
         inertia[0, 0] *= fr
         inertia[1, 1] *= fp
         inertia[0, 1] *= fx
         inertia[1, 0] *= fx
         spec = spec.replace_stage(name, inertia_kg_m2=inertia)
-        draw["inertia_factors"][name] = {"roll": fr, "pitch": fp, "product": fx}
-    return spec, draw
+    for set_name, fac in (values.get("blade_frequency_factors") or {}).items():
+        ws = spec.wire_set(set_name)
+        k = tuple(float(x) * float(fac) ** 2 for x in ws.blades.stiffness_n_m)
+        spec = spec.replace_wire_set(set_name,
+                                     blades=replace(ws.blades, stiffness_n_m=k))
+    return spec
 
 
-def _build(spec, rest=None, perturbation=None):
+def modal_frequency_response(model, freqs_hz, inputs=None, outputs=None, fs=None):
+    """Continuous (``fs`` None) or sampled ZOH frequency response from the modes.
+
+    Each mode i obeys q'' + c_i q' + w_i^2 q = phi_i^T f with c_i = phi_i^T C phi_i
+    (C is diagonal in the mass-normalised modal basis for the ``modal`` and the
+    ``rayleigh`` loss), so its poles p, p* give 1 / ((s - p)(s - p*)) =
+    r / (s - p) - r / (s - p*), r = 1 / (p - p*), and the ZOH of r / (s - p) is
+    r (e^{pT} - 1) / p / (z - e^{pT}). Cost O(n_f n_modes n_out n_in), no solve per
+    frequency. See :meth:`SuspensionModel.sampled_frequency_response`.
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (n_f, n_out, n_in)
+    """
+    inputs, outputs, s_in, s_out = model._select(inputs, outputs)
+    f = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    phi = model._phi
+    w = model._w
+    c = np.einsum("ij,ik,kj->j", phi, model.C, phi)
+    # residue matrices of every mode: (n_modes, n_out, n_in)
+    res = np.einsum("om,mi->moi", s_out @ phi, phi.T @ s_in)
+    disc = np.sqrt((w ** 2 - c ** 2 / 4).astype(complex))
+    p = -c / 2 + 1j * disc                       # (n_modes,) upper poles
+    r = 1.0 / (2j * disc)
+    if fs is None:
+        s = 2j * np.pi * f[:, None]
+        g = r / (s - p) - r / (s - np.conj(p))   # (n_f, n_modes)
+    else:
+        dt = 1.0 / fs
+        jw = 1j * 2 * np.pi * f[:, None] * dt
+        gains = []
+        for pole, rr in ((p, r), (np.conj(p), -r)):
+            e1 = np.expm1(pole * dt)             # e^{pT} - 1 without cancellation
+            # z - e^{pT} = expm1(jwT) - expm1(pT), both small at low f / fs
+            gains.append(rr * (e1 / pole) / (np.expm1(jw) - e1))
+        g = gains[0] + gains[1]
+    return np.einsum("fm,moi->foi", g, res)
+
+
+def _build(spec, rest=None, perturbation=None, adjustments=None):
+    if rest is None and spec.adjustments:
+        # a fitted suspension: the nominal build, then its adjustments with the
+        # nominal rest lengths (as perturbed())
+        nominal = _build(replace(spec, adjustments=None, provenance=None))
+        return nominal.adjusted(spec.adjustments)
     asm = _Assembly(spec)
     c, rot, w = asm.nominal_state()
     if rest is None:
@@ -742,7 +885,8 @@ def _build(spec, rest=None, perturbation=None):
     eq = {"com_m": c[1:].copy(), "rotation": rot[1:].copy(),
           "tension_n": {k: np.array(v) for k, v in tensions.items()},
           "blade_tip_m": w.copy(), "newton_iterations": iters}
-    return SuspensionModel(spec, M, K, G, eq, perturbation, rest=(l0, w0))
+    return SuspensionModel(spec, M, K, G, eq, perturbation, rest=(l0, w0),
+                           adjustments=adjustments)
 
 
 def build_model(spec):

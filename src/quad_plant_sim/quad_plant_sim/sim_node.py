@@ -46,13 +46,17 @@ from quad_plant_sim.stepper import MODES, StartGate, Stepper
 __all__ = ["SimNode", "main", "MODES", "REALTIME_CLOCKS"]
 
 
-def _build_plant(fs, seed, suspension, osem_config=""):
+def _build_plant(fs, seed, suspension, osem_config="", perturb_seed=-1):
     """The default plant: PlantSimulator over the suspension's model and OSEM layout
-    (:func:`quad_plant_sim.suspension.load`; ``osem_config`` replaces its layout)."""
+    (:func:`quad_plant_sim.suspension.load`; ``osem_config`` replaces its layout), or
+    over ``model.perturbed(perturb_seed)`` when ``perturb_seed >= 0`` (the OSEM layout
+    stays the nominal one: the perturbation moves attachment planes and inertias, not
+    the sensors)."""
     from quad_plant_sim import suspension as qsus
     from quad_plant_sim.simulator import PlantSimulator
     sus = qsus.load(suspension, osems=osem_config or None)
-    return PlantSimulator(sus.model, sus.geometry, fs, seed=seed)
+    model = sus.model if perturb_seed < 0 else sus.model.perturbed(int(perturb_seed))
+    return PlantSimulator(model, sus.geometry, fs, seed=seed)
 
 
 def _run_attr(name):
@@ -115,9 +119,16 @@ class SimNode(Node):
         self.exit_when_done = bool(p["exit_when_done"])
         self.finished = False
 
+        self.perturb_seed = int(p["perturb_seed"])
         self.plant = plant if plant is not None else _build_plant(
             self.fs, int(p["seed"]), p["suspension_config"] or p["suspension"],
-            p["osem_config"])
+            p["osem_config"], self.perturb_seed)
+        # the drawn assembly errors of a perturbed plant (logged, in the run summary)
+        self.perturbation = dict(getattr(getattr(self.plant, "model", None),
+                                         "perturbation", None) or {})
+        if self.perturbation:
+            self.get_logger().info(f"perturbed plant (perturb_seed {self.perturb_seed}): "
+                                   f"{json.dumps(self.perturbation)}")
         self.plant.reset()
         self._apply_disturbance(p)
         self._set_fault()
@@ -250,7 +261,9 @@ class SimNode(Node):
             # Written before the event: a supervising process that sees this node exit
             # by itself learns the result from the file, whether or not the event reached
             # it (a reader that DDS discovery had not matched yet never gets it).
-            self._write_summary({**result, "t": s.t})
+            extra = ({"perturb_seed": self.perturb_seed, "perturbation": self.perturbation}
+                     if self.perturbation else {})
+            self._write_summary({**result, "t": s.t, **extra})
         self._event(result)
         self.publish_diagnostics()
         self.get_logger().info(f"run complete: {s.k} samples, {s.missed} missed cycles")

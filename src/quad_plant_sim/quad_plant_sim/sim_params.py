@@ -27,6 +27,8 @@ READ_ONLY = {
     "realtime_clock": ("thread", "realtime sample clock: thread (drift-free wall-clock "
                                  "thread) or timer (rclpy timer)"),
     "seed": (0, "seed of the ground-motion and sensor-noise generators"),
+    "perturb_seed": (-1, "-1 = the nominal plant; N >= 0 = model.perturbed(N), the paper's "
+                         "random assembly errors"),
     "suspension": ("quad_aligo.yaml", "the suspension: a YAML path or a name in config/ "
                                       "(its file names its OSEM layout)"),
     "suspension_config": ("", "older name of suspension; when set it is used instead"),
@@ -73,6 +75,7 @@ RUNTIME = {n: (_SHIPPED.get(n, d), text) for n, (d, text) in RUNTIME.items()}
 #: beyond any sensible value.
 RANGES = {
     "sample_rate_hz": (1.0, 65536.0), "seed": (0, 2**31 - 1), "duration_s": (0.0, 1e7),
+    "perturb_seed": (-1, 2**31 - 1),
     "lockstep_timeout_s": (1e-3, 3600.0), "lockstep_peers": (0, 64),
     "wait_for_subscribers": (0, 64), "wait_for_event_readers": (0, 64),
     "start_wait_s": (0.0, 3600.0), "clock_period_s": (0.0, 60.0),
@@ -109,6 +112,7 @@ _RANGES = (
     *((n, lambda v: v >= 0, ">= 0") for n in ("lockstep_peers", "wait_for_subscribers",
                                              "wait_for_event_readers")),
     ("history_depth", lambda v: v >= 1, ">= 1"),
+    ("perturb_seed", lambda v: v >= -1, ">= -1 (-1 = the nominal plant)"),
     ("truth_decimation", lambda v: v >= 1, ">= 1"),
 )
 

@@ -114,9 +114,11 @@ def physical_parameters(spec, geometry):
     Everything that sets the plant the designs are made for: gravity, loss, every
     stage's mass and inertia, every wire set's geometry and material, blades, and the
     OSEM geometry (stage, names in channel order, positions, axes, suspension-point
-    spacing). Not the suspension's name, the files' names, the perturbation recipe, the
-    controller's configured matrix errors or the control section (those are design
-    inputs, recorded in the bundle beside the fingerprint).
+    spacing), and a fitted file's ``adjustments`` (only when it has them, so a nominal
+    suspension's fingerprint is what it was before fitted files existed). Not the
+    suspension's name, the files' names, the perturbation recipe, the fit parameters,
+    the provenance, the controller's configured matrix errors or the control section
+    (those are design inputs, recorded in the bundle beside the fingerprint).
     """
     stages = [[s.name, float(s.mass_kg), _vec(s.inertia_kg_m2)] for s in spec.stages]
     sets = []
@@ -131,9 +133,12 @@ def physical_parameters(spec, geometry):
     osems = {"stage": geometry.stage or spec.stage_names[0], "names": list(geometry.names),
              "positions_m": _vec(geometry.positions), "axes": _vec(geometry.axes),
              "suspension_point_to_com_m": _vec(geometry.suspension_point_to_com)}
-    return {"gravity_m_s2": float(spec.gravity_m_s2), "mechanical_q": float(spec.mechanical_q),
-            "damping_model": spec.damping_model, "stages": stages, "wire_sets": sets,
-            "osems": osems}
+    doc = {"gravity_m_s2": float(spec.gravity_m_s2), "mechanical_q": float(spec.mechanical_q),
+           "damping_model": spec.damping_model, "stages": stages, "wire_sets": sets,
+           "osems": osems}
+    if spec.adjustments:
+        doc["adjustments"] = spec.adjustments
+    return doc
 
 
 def fingerprint(spec, geometry, sample_rate_hz):
@@ -220,10 +225,37 @@ class Suspension:
         return (self.path == (base / DEFAULT_SUSPENSION).resolve()
                 and self.osem_path == (base / DEFAULT_OSEMS).resolve())
 
+    @property
+    def adjustments(self):
+        """A fitted file's ``adjustments`` (dict), or None for a nominal suspension."""
+        return self.spec.adjustments
+
+    @property
+    def fitted_from(self):
+        """The fingerprint of the nominal suspension a fitted file was fitted from
+        (``provenance.fitted_from.fingerprint``, at ``fitted_from_rate_hz``), or None."""
+        prov = self.spec.provenance
+        return None if prov is None else prov["fitted_from"]["fingerprint"]
+
+    @property
+    def fitted_from_rate_hz(self):
+        """The sample rate [Hz] :attr:`fitted_from` was computed at, or None."""
+        prov = self.spec.provenance
+        return None if prov is None else prov["fitted_from"]["sample_rate_hz"]
+
+    def nominal_fingerprint(self, sample_rate_hz):
+        """The fingerprint of this suspension without its adjustments, at any rate [Hz]
+        (equal to :attr:`fitted_from` at its rate: checked at load)."""
+        from dataclasses import replace
+        return fingerprint(replace(self.spec, adjustments=None, provenance=None),
+                           self.geometry, sample_rate_hz)
+
     @functools.cached_property
     def model(self):
         """The linearised model (:func:`quad_plant_sim.model.build_model`; cached; the
-        shared cached quad model for the default suspension)."""
+        shared cached quad model for the default suspension). A fitted file's model is
+        the nominal model adjusted with its ``adjustments`` (nominal rest lengths, as
+        :meth:`~quad_plant_sim.model.SuspensionModel.adjusted`)."""
         from .model import build_model, build_quad_model
         if self.is_default:
             return build_quad_model()
@@ -326,7 +358,17 @@ def _load_cached(key, osem_key):
     except ValueError as exc:
         raise ConfigError(f"{osem_path}: {exc}") from None
     geo = _check_layout(spec, geo, osem_path)
-    return Suspension(path, spec, geo, osem_path.resolve())
+    sus = Suspension(path, spec, geo, osem_path.resolve())
+    if sus.fitted_from is not None:
+        # the file's nominal part must be the suspension the provenance names
+        own = sus.nominal_fingerprint(sus.fitted_from_rate_hz)
+        if own != sus.fitted_from:
+            raise ConfigError(
+                f"{path}: provenance.fitted_from.fingerprint: {sus.fitted_from}, but the "
+                f"file's nominal suspension (without adjustments) has {own} at "
+                f"{sus.fitted_from_rate_hz:g} Hz: its mechanics or OSEM layout were "
+                "changed after the fit")
+    return sus
 
 
 def load(suspension=DEFAULT_SUSPENSION, osems=None):

@@ -73,3 +73,15 @@ def test_console_script_runs():
                          timeout=120, env=dict(os.environ))
     assert res.returncode == 0, res.stderr
     assert len(json.loads(res.stdout)["modes"]) == 24
+
+
+def test_modes_perturb_seed_prints_the_perturbed_plant(capsys):
+    from quad_plant_sim.model import build_quad_model
+    assert main(["modes", "--json", "--perturb-seed", "4"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    truth = build_quad_model().perturbed(4)
+    assert doc["perturbation"] == json.loads(json.dumps(truth.perturbation))
+    assert [m["frequency_hz"] for m in doc["modes"]] == list(truth.frequencies_hz())
+    assert main(["modes", "--perturb-seed", "4"]) == 0
+    text = capsys.readouterr().out
+    assert f"{truth.frequencies_hz()[0]:15.4f}" in text

@@ -261,3 +261,26 @@ def test_numeric_parameters_carry_their_ranges():
             r = d.floating_point_range or d.integer_range
             assert r and (r[0].from_value, r[0].to_value) == (lo, hi), name
         assert "lockstep" in sim.describe_parameter("mode").additional_constraints
+
+
+def test_perturb_seed_runs_the_perturbed_plant_and_reports_its_draw(tmp_path):
+    from quad_plant_sim import suspension as qsus
+    summary = tmp_path / "sim_summary.json"
+    with RosHarness() as h:
+        nominal = h.add(SimNode(context=h.context, node_name="sim_nominal"))
+        assert nominal.perturb_seed == -1 and nominal.perturbation == {}
+        assert nominal.plant.model is qsus.load("quad_aligo.yaml").model
+        sim = h.add(SimNode(context=h.context, namespace="/quad", parameter_overrides=params(
+            perturb_seed=4, duration_s=2 / FS, lockstep_peers=0, lockstep_timeout_s=1e-3,
+            summary_path=str(summary))))
+        truth = qsus.load("quad_aligo.yaml").model.perturbed(4)
+        np.testing.assert_array_equal(sim.plant.model.K, truth.K)
+        np.testing.assert_array_equal(sim.plant.model.M, truth.M)
+        assert sim.perturbation == truth.perturbation
+        assert h.spin_until(lambda: sim.done, 20.0)
+    doc = json.loads(summary.read_text())
+    assert doc["perturb_seed"] == 4 and doc["perturbation"] == truth.perturbation
+    with RosHarness() as h:
+        with pytest.raises(Exception, match="perturb_seed"):
+            SimNode(plant=FakePlant(), context=h.context,
+                    parameter_overrides=params(perturb_seed=-5))

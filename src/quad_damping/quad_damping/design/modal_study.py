@@ -401,6 +401,18 @@ def add_subcommands(subparsers):
                    help="suspension YAML path or name in config/ (default the aLIGO quad)")
     r.add_argument("--designs", default=None, metavar="DIR",
                    help="its design bundle (default the suspension's own)")
+    r.add_argument("--retune", action="store_true",
+                   help="also measure each perturbed plant offline (excitation campaign with "
+                        "noise on), fit the model, re-design modal and judge it on the true "
+                        "plant (parameter_variation.modal_retuned)")
+    r.add_argument("--workers", type=int, default=None,
+                   help="worker processes of --retune (default the CPU count)")
+    r.add_argument("--periods", type=int, default=3,
+                   help="measured periods per campaign record of --retune (default 3)")
+    r.add_argument("--period-s", type=float, default=None,
+                   help="multisine period of --retune [s] (default from the resolution rule)")
+    r.add_argument("--rate", type=float, default=256.0,
+                   help="sample rate of the --retune campaign [Hz] (default 256)")
     r.set_defaults(func=run_robustness)
     return p, r
 
@@ -457,6 +469,40 @@ def run_modal(args):
     return 0
 
 
+def _retune(args, res):
+    """``--retune``: the measure-fit-redesign study on the same draws (quad_damping.design.retune)."""
+    from quad_damping.design import retune
+    from quad_damping.design.robustness import plot_pole_map
+    sus = getattr(args, "suspension", None) or "quad_aligo.yaml"
+    campaign = {"periods": args.periods}
+    if args.period_s:
+        campaign["period_s"] = args.period_s
+
+    def tick(t):
+        if not args.json:
+            print(f"  trial {t['index']}: nominal {'UNSTABLE' if t['unstable_nominal'] else 'stable'}"
+                  f", retuned {'UNSTABLE' if t['unstable_retuned'] else 'stable'} (1/e "
+                  f"{t['decay_time_s']:.1f} s), worst mode error {max(t['mode_error_rel']):.2e}, "
+                  f"{t['elapsed_s']:.0f} s", flush=True)
+    rr = retune.run_retune(trials=args.trials, seed=args.seed, suspension=sus, fs=args.rate,
+                           campaign=campaign, workers=args.workers, progress=tick)
+    out = retune.summary(rr)
+    if args.plots:
+        os.makedirs(args.plots, exist_ok=True)
+        nominal = res["poles"]["nominal"]["modal"]
+        before = [t["poles_nominal"] for t in rr["trials"]]
+        after = [t["poles_retuned"] for t in rr["trials"]]
+        n = len(before)
+        plot_pole_map(os.path.join(args.plots, "fig6_poles_parameter_variation_modal_before_retune.png"),
+                      nominal, before, f"modal, nominal design on perturbed plants: "
+                      f"{out['modal_nominal']['unstable']} of {n} unstable")
+        plot_pole_map(os.path.join(args.plots, "fig6_poles_parameter_variation_modal_retuned.png"),
+                      nominal, after, f"modal, re-tuned after measurement and fit: "
+                      f"{out['modal_retuned']['unstable']} of {n} unstable")
+        retune.plot_modes(os.path.join(args.plots, "identified_vs_true_modes.png"), rr)
+    return out
+
+
 def run_robustness(args):
     """``quad-design robustness``: returns the exit code."""
     if args.trials < 1:
@@ -479,6 +525,8 @@ def run_robustness(args):
     res = robustness.run_study(trials=args.trials, seed=args.seed, plots=args.plots,
                                multimode_law=args.multimode, **kw)
     summary = robustness.summary(res)
+    if getattr(args, "retune", False):
+        summary["parameter_variation"].update(_retune(args, res))
     if args.json:
         print(json.dumps(_jsonable(summary), indent=1))
     else:
@@ -487,5 +535,12 @@ def run_robustness(args):
             print(f"{test}: modal {by['modal']['unstable']}/{by['modal']['trials']} unstable, "
                   f"multi-mode ({summary['multimode_law']}) {by['multimode']['unstable']}/"
                   f"{by['multimode']['trials']} unstable")
+        if "modal_retuned" in summary["parameter_variation"]:
+            m = summary["parameter_variation"]["modal_retuned"]
+            print(f"parameter_variation: modal re-tuned after measurement {m['unstable']}/"
+                  f"{m['trials']} unstable, slowest 1/e {m['decay_time_s_max']:.1f} s, worst "
+                  f"mode error {m['mode_error_max_rel']:.2e} (median "
+                  f"{m['mode_error_median_rel']:.2e}), campaign {m['campaign_s']:.0f} s, "
+                  f"{m['elapsed_s']:.0f} s wall on {m['workers']} worker(s)")
         print(f"nominal loops stable: {summary['nominal_stable']}; {summary['elapsed_s']:.1f} s")
     return 0

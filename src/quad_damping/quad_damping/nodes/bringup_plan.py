@@ -113,6 +113,10 @@ def parse_args(argv=None):
     ap.add_argument("--suspension", default=None, metavar="S",
                     help="the plant: a suspension YAML path or a name in config/ (default: "
                          "the params file's, the aLIGO quad)")
+    ap.add_argument("--perturb-seed", type=_perturb_seed, default=None, metavar="N",
+                    help="run the simulator on model.perturbed(N), the paper's random "
+                         "assembly errors (-1 = the nominal plant; default: the params "
+                         "file's perturb_seed)")
     ap.add_argument("--designs", default=None, metavar="DIR",
                     help="design bundle directory (default: the suspension's own); refused "
                          "unless it was made for the suspension (its fingerprint)")
@@ -175,6 +179,17 @@ def _load_params(path, a):
     for w in check_params_file(path, shipped, required, ranges):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
     return load_params_file(path)
+
+
+def _perturb_seed(text):
+    """--perturb-seed: an integer >= -1 (argparse type)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if v < -1:
+        raise argparse.ArgumentTypeError(f"must be >= -1 (-1 = the nominal plant), got {v}")
+    return v
 
 
 def resolve_suspension(a, file_params, rate):
@@ -260,6 +275,7 @@ def build_plan(a, out_dir):
                  + p("wait_for_subscribers", n_listeners)
                  + p("wait_for_event_readers", n_event_readers) + history
                  + p("summary_path", sim_summary)
+                 + ([] if a.perturb_seed is None else p("perturb_seed", a.perturb_seed))
                  + (p("kicks", [f"{k.t!r}:{k.dof}:{k.size!r}:{k.kind}" for k in a.kicks])
                     if a.kicks else [])),
         NodeSpec("damping", NODES["damping"][0], common + ["-r", "__node:=damping"]
@@ -289,6 +305,7 @@ def build_plan(a, out_dir):
             "supervisor_summary": None if a.no_supervisor else summary_path,
             "sim_summary": sim_summary,
             "duration_s": a.duration, "seed": a.seed,
+            "perturb_seed": a.perturb_seed,
             "kicks": [k.to_event() for k in a.kicks],
             "switches": [{"t": t, "law": law_} for t, law_ in a.switches],
             "single_process": a.single_process, "executor": a.executor,

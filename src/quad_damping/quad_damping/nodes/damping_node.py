@@ -34,8 +34,16 @@ changed; applied in the post-set callback):
 ``suspension``               the plant: a YAML path or a name in config/, read-only
 ``designs``                  its design bundle (default the suspension's own); checked
                              at configure: a bundle made for another suspension (or a
-                             lower rate) fails the configure, read-only
+                             lower rate) fails the configure; a change at run time swaps
+                             the bundle (checked, its law stack built, then cross-faded
+                             in over ``ramp_time_s`` after a pre-roll of as long; a
+                             bundle for another suspension is refused with the reason)
 ``gain_states_file`` ...     design files (in the bundle), read-only
+``excitation``               off | multisine | sweep | noise: a kind injects one record
+                             of :class:`quad_damping.control.excitation.ExcitationGenerator`
+                             (``excitation_*`` settings) added to the law's output before
+                             the guard; off ramps it out; the node sets it back to off
+                             at the end (docs/nodes.md, "Excitation")
 ============================ ========================================================
 
 Every numeric parameter's descriptor carries its range (``parameters.DAMPING_RANGES``).
@@ -71,7 +79,10 @@ from quad_msgs_tools.node_runtime import (accept_integers_for_floats, event_qos,
                                           raw_publish, run_nodes_main, sample_qos,
                                           steady_clock, undeclared_overrides)
 
+from quad_plant_sim import suspension as qsus
+
 from quad_damping.control.drive_guard import STAMP_LIMIT_S, DriveGuard, GuardIssue
+from quad_damping.control.excitation import ExcitationGenerator, ExcitationSpec
 from quad_damping.control.law import ControllerError
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import MAX_GAIN_MULTIPLIER, build_switcher, bundle_check
@@ -152,6 +163,9 @@ class DampingNode(LifecycleNode):
             raise ValueError(f"wrench_decimation must be >= 1, got {p['wrench_decimation']}")
         if p["history_depth"] < 1:
             raise ValueError(f"history_depth must be >= 1, got {p['history_depth']}")
+        if p["excitation"] != "off":
+            raise ValueError(f"excitation must be 'off' at start, got {p['excitation']!r}: "
+                             "an injection is started at runtime, once the node is active")
         self._p = p
         self._wrench_every = int(p["wrench_decimation"])
         self._schedule = parse_law_schedule(p["law_schedule"])
@@ -164,6 +178,13 @@ class DampingNode(LifecycleNode):
         self._request = None
         self._active = False              # lifecycle state 'active'
         self._zeroed = False              # ~/zero_output latch
+        # excitation injection: the running generator (None when off: the only per-sample
+        # check), the one built by the on-set check, and the Euler -> coil matrix
+        self._exc = self._exc_next = None
+        self._exc_started = False         # start event sent (at the first excited sample)
+        self._exc_reason = None           # why a stopped record ends ("aborted")
+        self._exc_off_pending = False     # set 'excitation' back to off from the timer
+        self._actuation = None
         self.lifecycle_state = "unconfigured"
         self.failure = None               # why the last transition failed
         self.pub_events = self.create_publisher(String, TOPICS["events"], event_qos())
@@ -221,7 +242,7 @@ class DampingNode(LifecycleNode):
     def on_configure(self, state):
         """Check the design bundle against the suspension, then build and check the law
         stack, the guard and the sample topics."""
-        p = self._p
+        p = {**self._p, "designs": self._settings["designs"]}   # a swapped-in bundle stays
         if self._injected is None:
             # no design on the wrong plant: the bundle must be the suspension's
             reason = bundle_check(self.fs, p)
@@ -232,6 +253,7 @@ class DampingNode(LifecycleNode):
         except (ControllerError, ValueError, OSError) as exc:
             return self._fail(f"cannot build the law stack: {exc}")
         self.switcher = sw
+        self._actuation = self._actuation_matrix(sw, p)
         reason = self._check(self._settings)
         for _, law in ([] if reason else self._schedule):
             # built once now, so that a law that cannot be built fails the configure and
@@ -275,6 +297,8 @@ class DampingNode(LifecycleNode):
         return self._set_active(False)
 
     def _set_active(self, active):
+        if not active:
+            self._abort_excitation("deactivated")
         was = self._active
         self._active = active
         reason = self._check(self._settings)
@@ -319,6 +343,7 @@ class DampingNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def _release(self):
+        self._abort_excitation("cleanup")
         self._active = False
         for sub in (self.sub_osem,):
             if sub is not None:
@@ -337,6 +362,8 @@ class DampingNode(LifecycleNode):
         supervisor ask; false releases the latch (the law ramps back in over
         ``ramp_time_s`` if the node is active and damping is enabled)."""
         zero = bool(request.data)
+        if zero:
+            self._abort_excitation("zero_output")
         was = self._zeroed
         self._zeroed = zero
         if self.switcher is not None and zero != was:
@@ -399,6 +426,8 @@ class DampingNode(LifecycleNode):
                     f"{s['disable_ramp_time_s']!r}")
         if s["control_law"] not in law_names():     # checked also while damping is disabled
             return f"unknown control_law {s['control_law']!r}; expected one of {law_names()}"
+        if s["designs"] != self._settings["designs"]:
+            return self._check_designs(s)
         if self.switcher is None:     # unconfigured: the law is checked at configure
             return None
         try:
@@ -408,12 +437,28 @@ class DampingNode(LifecycleNode):
             return str(exc)
         return None
 
+    def _check_designs(self, s):
+        """Reason why bundle ``s['designs']`` cannot replace the running one, or None;
+        builds its law stack (NodeLawStack.prepare_swap: ~0.5 s for a fitted model's
+        modal laws, inside this callback) and keeps the swap request for :meth:`_apply`."""
+        if self.switcher is None:     # unconfigured: checked now, built at configure
+            return bundle_check(self.fs, {**self._p, "designs": s["designs"]})
+        prepare = getattr(self.switcher, "prepare_swap", None)
+        if prepare is None:
+            return "designs: this law stack cannot swap bundles at run time"
+        try:
+            self._request = prepare(s["designs"], self._effective_law(s), s["gain_state"],
+                                    self._gains(s))
+        except ControllerError as exc:
+            return f"designs: {exc}"
+        return None
+
     def _validate(self, params):
         s = dict(self._settings)
         for q in params:
             if q.name in s:
                 s[q.name] = q.value
-        reason = self._check(s)
+        reason = self._check(s) or self._check_excitation(s, {q.name for q in params})
         return SetParametersResult(successful=reason is None, reason=reason or "")
 
     def _apply(self, params):
@@ -428,12 +473,20 @@ class DampingNode(LifecycleNode):
                              stale_timeout_s=s["stale_timeout_s"], ramp_time_s=s["ramp_time_s"])
         law_changed = self._effective_law(s) != self._effective_law(old)
         gains_changed = s["gain_state"] != old["gain_state"] or self._gains(s) != self._gains(old)
-        if law_changed or gains_changed:
-            ramp = float(s["disable_ramp_time_s"] if old["damping_enabled"] and
-                         not s["damping_enabled"] else s["ramp_time_s"])
+        ramp = float(s["disable_ramp_time_s"] if old["damping_enabled"] and
+                     not s["damping_enabled"] else s["ramp_time_s"])
+        t = None if self.last_stamp_ns is None else self.last_stamp_ns / 1e9
+        if s["designs"] != old["designs"]:
+            # the swap request carries the law / gains of s too: one cross-fade for all
+            r = self._request
+            self.switcher.swap(r, ramp_time_s=ramp)
+            self._event({"type": "bundle_swap", "t": t, "from": str(r.previous),
+                         "to": str(r.designs), "fingerprint": r.fingerprint,
+                         "suspension": r.suspension, "fitted": r.fitted, "ramp_time_s": ramp,
+                         "build_time_s": round(r.build_time_s, 4)})
+        elif law_changed or gains_changed:
             self.switcher.switch(self._request, ramp_time_s=ramp)
             self.switches += 1
-        t = None if self.last_stamp_ns is None else self.last_stamp_ns / 1e9
         if s["control_law"] != old["control_law"]:
             self._event({"type": "law_switch", "t": t, "from": old["control_law"],
                          "to": s["control_law"], "ramp_time_s": s["ramp_time_s"]})
@@ -442,6 +495,17 @@ class DampingNode(LifecycleNode):
                          "to": s["gain_state"]})
         if s["damping_enabled"] != old["damping_enabled"]:
             self._event({"type": "damping_enabled", "t": t, "value": s["damping_enabled"]})
+        if old["damping_enabled"] and not s["damping_enabled"]:
+            # the supervisor's SAFE and TRIPPED cut the injection with the law; the
+            # parameter is set back to off from the timer (not inside this callback)
+            self._abort_excitation("damping disabled", defer=True)
+        elif s["excitation"] != old["excitation"]:
+            if old["excitation"] == "off" and self._exc_next is not None:
+                self._exc, self._exc_next = self._exc_next, None
+                self._exc_started, self._exc_reason = False, None
+            elif s["excitation"] == "off" and self._exc is not None:
+                self._exc.stop()          # ramped out over excitation_ramp_s, then aborted
+                self._exc_reason = "excitation set off"
 
     def _event(self, obj):
         obj.setdefault("node", self.get_fully_qualified_name())
@@ -451,6 +515,121 @@ class DampingNode(LifecycleNode):
             self.pub_events.publish(qm.json_to_string(obj))
         except qm.MessageError as exc:
             self.get_logger().error(f"event not published: {exc}")
+
+    # ------------------------------------------------------------- excitation
+    @staticmethod
+    def _actuation_matrix(switcher, p):
+        """Euler -> coil matrix of the law stack, (6, 6): the stack's own if it says
+        (``actuation_matrix``), else the suspension's nominal one (what NodeLawStack
+        gives its laws; for the shipped quad that of ``quad_osems.yaml``). None if the
+        suspension cannot be loaded (an injection is then refused with the reason)."""
+        a = getattr(switcher, "actuation_matrix", None)
+        if a is not None:
+            return np.asarray(a() if callable(a) else a, dtype=float)
+        try:
+            return qsus.load(p.get("suspension") or qsus.DEFAULT_SUSPENSION).matrices()[1]
+        except Exception:  # noqa: BLE001 -- the configure must not fail for the EXC point
+            return None
+
+    @staticmethod
+    def _excitation_spec(s):
+        return ExcitationSpec(
+            kind=s["excitation"], dofs=str(s["excitation_dofs"]),
+            band_hz=tuple(s["excitation_band_hz"]), amplitude=s["excitation_amplitude"],
+            period_s=s["excitation_period_s"], periods=s["excitation_periods"],
+            settle_periods=s["excitation_settle_periods"], ramp_s=s["excitation_ramp_s"],
+            seed=s["excitation_seed"], orthogonal=s["excitation_orthogonal"],
+            shaping=s["excitation_shaping"])
+
+    def _check_excitation(self, s, names):
+        """Reason why the excitation part of settings ``s`` (changing ``names``) cannot
+        run, or None; a start (off -> a kind) builds the generator for :meth:`_apply`."""
+        self._exc_next = None
+        changed = {n for n in names if n.startswith("excitation")}
+        if not changed:
+            return None
+        f = s["excitation_budget_fraction"]
+        if not (_finite(f) and 0 < f < 1):
+            return f"excitation_budget_fraction must be a number in (0, 1), got {f!r}"
+        old, new = self._settings["excitation"], s["excitation"]
+        if self._exc is not None:
+            if new == "off" and changed == {"excitation"}:
+                return None               # stop: ramped out
+            return (f"an excitation ({old}) is running ({100 * self._exc.progress:.0f} %): "
+                    "set excitation off first")
+        if new == "off":
+            return None
+        if old != "off":
+            return (f"excitation is {old!r} (its record is ending): set it off, then start "
+                    "again")
+        if self.switcher is None or not self._active:
+            return f"excitation needs an active node (it is {self.lifecycle_state})"
+        if self._zeroed:
+            return "excitation refused: zero_output is latched"
+        if not s["damping_enabled"]:
+            return "excitation refused: damping_enabled is false (supervisor SAFE or TRIPPED)"
+        if self._actuation is None:
+            return "excitation refused: no actuation matrix (the suspension did not load)"
+        try:
+            self._exc_next = ExcitationGenerator(
+                self._excitation_spec(s), self.fs, actuation=self._actuation,
+                coil_budget_n=f * float(s["output_limit_n"]))
+        except (ValueError, TypeError) as exc:
+            return str(exc)
+        return None
+
+    def _inject(self, u, euler, ns):
+        """Add the next excitation sample (coil forces) to the law's drive ``u``; event
+        the start and the end of the record."""
+        gen = self._exc
+        if not self._exc_started:
+            self._exc_started = True
+            self._event({"type": "excitation", "state": "start", "t": ns / 1e9,
+                         **gen.metadata()})
+        e = gen.step()
+        u = u + self._actuation @ e
+        if euler is not None:
+            euler = euler + e             # the wrench: the total Euler force commanded
+        if gen.done:
+            self._end_excitation("aborted" if self._exc_reason else "end", ns / 1e9)
+            self._set_excitation_off()    # inside the sample callback: safe to set
+        return u, euler
+
+    def _abort_excitation(self, reason, defer=False):
+        """Stop a running injection at once (drive zero from the next sample)."""
+        if self._exc is None:
+            self._exc_next = None
+            return
+        self._exc.abort()
+        self._exc_reason = reason
+        self.get_logger().warning(f"excitation aborted: {reason}")
+        self._end_excitation("aborted", self._t_now())
+        if defer:
+            self._exc_off_pending = True
+        else:
+            self._set_excitation_off()
+
+    def _end_excitation(self, state, t):
+        gen, self._exc = self._exc, None
+        ev = {"type": "excitation", "state": state, "t": t, "kind": gen.spec.kind,
+              "samples": int(min(gen.k, gen.n_total)), "n_total": gen.n_total}
+        if state == "aborted":
+            ev["reason"] = self._exc_reason
+        self._event(ev)
+
+    def _set_excitation_off(self):
+        """``excitation`` back to off through the node's own parameter path (visible on
+        /parameter_events, as the law schedule's switches)."""
+        if self._settings["excitation"] == "off":
+            return
+        res = self.set_parameters([Parameter("excitation", value="off")])[0]
+        if not res.successful:
+            self.get_logger().error(f"excitation not reset to off: {res.reason}")
+
+    def _excitation_state(self):
+        if self._exc is None:
+            return "off"
+        return f"{self._exc.spec.kind} " + ("ramping out" if self._exc.stopping else "running")
 
     # ----------------------------------------------------------------- sample
     def _note(self, issues, text=None):
@@ -514,10 +693,13 @@ class DampingNode(LifecycleNode):
         except Exception as exc:  # noqa: BLE001 -- the node must outlive a law's bug
             u, euler = self._controller_failed(exc)
             reset = True
+        if self._exc is not None:         # before the guard: it bounds the total
+            u, euler = self._inject(u, euler, ns)
         u_out, issues, out_reset = self.guard.output(u, ns * 1e-9)
         if out_reset:
             self._note(issues, "controller output non-finite; controller reset")
             self._reset_law()
+            self._abort_excitation("nonfinite_output")
         self.last_stamp_ns = ns
         self.samples += 1
         self._publish(u_out, ns, None if (reset or out_reset) else euler,
@@ -528,6 +710,7 @@ class DampingNode(LifecycleNode):
         """An exception in the law: count, log (once per kind, with the traceback), zero
         drive; the law is reset so that the next sample starts from a clean state."""
         self.guard.counts[GuardIssue.CONTROLLER_ERROR] += 1
+        self._abort_excitation("controller_error")
         text = f"control law {self._settings['control_law']!r} raised {type(exc).__name__}: {exc}"
         self._note([GuardIssue.CONTROLLER_ERROR], text + "; drive zeroed, law reset")
         if type(exc) not in self._logged:
@@ -558,6 +741,9 @@ class DampingNode(LifecycleNode):
             self._note([GuardIssue.BAD_STAMP], f"drive not published: {exc}")
 
     def _check_stale(self):
+        if self._exc_off_pending:
+            self._exc_off_pending = False
+            self._set_excitation_off()
         if self.guard is None:
             return
         now = self._clock.now().nanoseconds * 1e-9
@@ -566,6 +752,7 @@ class DampingNode(LifecycleNode):
         if u is None:
             return
         if not was:
+            self._abort_excitation("stale input")
             self._note([GuardIssue.STALE], self._stale_text(now))
             self.publish_diagnostics()
         # Stamp on the osem clock, extrapolated (a stale drive answers no sample), inside
@@ -583,13 +770,23 @@ class DampingNode(LifecycleNode):
                 "ramping drives to zero")
 
     # ------------------------------------------------------------ diagnostics
+    def _designs_dir(self):
+        """The running (incoming, during a swap) bundle directory, or the parameter."""
+        laws = getattr(self.switcher, "laws", None)
+        d = getattr(laws, "directory", None)
+        return str(d) if d is not None else self._settings["designs"]
+
     def publish_diagnostics(self):
         """Publish this node's DiagnosticStatus on /diagnostics."""
         values = {"lifecycle": self.lifecycle_state, "cycles": self.samples,
                   "control_law": self._settings["control_law"],
                   "gain_state": self._settings["gain_state"],
                   "damping_enabled": self._settings["damping_enabled"],
-                  "zero_output": self._zeroed, "switches": self.switches}
+                  "zero_output": self._zeroed, "switches": self.switches,
+                  "designs": self._designs_dir(),
+                  "bundle_swapping": bool(getattr(self.switcher, "swapping", False)),
+                  "excitation": self._excitation_state(),
+                  "excitation_progress": 0.0 if self._exc is None else self._exc.progress}
         if self.guard is None:           # not configured: nothing to judge
             level = "ERROR" if self.failure else "OK"
             msg = self.failure or f"{self.lifecycle_state}: not answering osem"

@@ -7,6 +7,8 @@ from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.node_params import parameter_descriptor, shipped_defaults
 from quad_plant_sim.scenario import parse_switch
 
+from quad_damping.control.excitation import KINDS as EXCITATION_KINDS
+from quad_damping.control.excitation import SHAPINGS as EXCITATION_SHAPINGS
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import MAX_GAIN_MULTIPLIER
 from quad_damping.supervisor import SupervisorConfig
@@ -22,8 +24,6 @@ DAMPING_READ_ONLY = {
     "sample_rate_hz": "sample rate of the osem stream and the laws [Hz]",
     "suspension": ("the plant the laws run on: a suspension YAML path or a name in config/ "
                    "(its OSEM layout gives the sensing and actuation matrices)"),
-    "designs": ("design bundle directory ('' = the suspension's own); at configure its "
-                "fingerprint must be the suspension's, else the configure fails"),
     "gain_states_file": "named gain sets (name in config/ or path)",
     "multimode_design": "multi-mode law design file",
     "modal_design": "modal law design file",
@@ -56,6 +56,26 @@ DAMPING_RUNTIME = {
                             "watchdog trip must cut the drive fast)"),
     "output_limit_n": "coil force limit [N]",
     "stale_timeout_s": "osem silence after which drives ramp to zero [s]",
+    "designs": ("design bundle directory ('' = the suspension's own); its fingerprint must be "
+                "the suspension's (or the bundle is for a fit of it: docs/suspensions.md), "
+                "else the configure fails; a change at run time swaps the bundle (cross-faded "
+                "over ramp_time_s after a pre-roll as long) or is refused with the reason"),
+    **{f"excitation{k}": v for k, v in {
+        "": ("excitation injection (LIGO's EXC point): off | multisine | sweep | noise; "
+             "a kind starts one record, off stops it (ramped out over excitation_ramp_s)"),
+        "_dofs": "excited Euler DOFs, 'L' or 'L,T,...'",
+        "_band_hz": "excitation band [lo, hi] [Hz], 0 < lo < hi < sample_rate_hz / 2",
+        "_amplitude": "rms per excited DOF over the measured periods [N for L,T,V; N m for R,P,Y]",
+        "_period_s": "multisine period (resolution 1 / period), sweep duration, noise segment [s]",
+        "_periods": "measured periods",
+        "_settle_periods": "periods injected before the measured ones (transients die out)",
+        "_ramp_s": "raised-cosine ramp on and off [s] (on: inside the first settle period)",
+        "_seed": "seed of the multisine phases / the noise",
+        "_orthogonal": "multisine: each DOF its own interleaved lines (all DOFs at once)",
+        "_shaping": "multisine line amplitudes: flat | pink (~ 1/sqrt(f))",
+        "_budget_fraction": ("the excitation's peak coil force is capped at this fraction of "
+                             "output_limit_n, in (0, 1)"),
+    }.items()},
 }
 DAMPING_GAINS = {f"gain.{d}": f"gain multiplier of the {d} loop" for d in DOFS}
 #: Safety parameters: a params file given to bring-up must set them (no silent default).
@@ -76,11 +96,20 @@ DAMPING_RANGES = {
     "disable_ramp_time_s": (0.0, 60.0),
     "output_limit_n": (0.0, 100.0),
     "stale_timeout_s": (0.001, 3600.0),
+    "excitation_amplitude": (0.0, 100.0),
+    "excitation_period_s": (0.01, 3600.0),
+    "excitation_periods": (1, 100000),
+    "excitation_settle_periods": (0, 1000),
+    "excitation_ramp_s": (0.0, 600.0),
+    "excitation_seed": (0, (1 << 31) - 1),
+    "excitation_budget_fraction": (0.0, 1.0),
     **{f"gain.{d}": (0.0, float(MAX_GAIN_MULTIPLIER)) for d in DOFS},
 }
 #: The string parameters with a fixed set of values.
 DAMPING_CHOICES = {"osem_reliability": ("reliable", "best_effort"),
-                   "drive_reliability": ("reliable", "best_effort")}
+                   "drive_reliability": ("reliable", "best_effort"),
+                   "excitation": ("off", *EXCITATION_KINDS),
+                   "excitation_shaping": EXCITATION_SHAPINGS}
 #: Every declared parameter with its default, from config/suite_params.yaml (the one source).
 DAMPING_DEFAULTS = shipped_defaults("damping", [*DAMPING_READ_ONLY, *DAMPING_RUNTIME, *DAMPING_GAINS])
 

@@ -14,7 +14,10 @@ state       parameters set on the damping node
 SAFE        ``damping_enabled=false``
 DAMPING     ``damping_enabled=true``, ``gain_state=<damping_gain_state>``
 DAMPED      ``damping_enabled=true``, ``gain_state=<damped_gain_state>``
-TRIPPED     ``damping_enabled=false``
+MEASURING   ``damping_enabled=true``, the gain state of the state it came from
+            (DAMPING or DAMPED): entered on the damping node's excitation ``start``
+            event, left on its ``end`` / ``aborted`` (docs/nodes.md)
+TRIPPED     ``damping_enabled=false`` (which also aborts a running excitation)
 =========== ==============================================================
 
 A request that the damping node rejects, or that gets no answer within
@@ -29,7 +32,7 @@ applied at the next evaluated block (``evaluate_period_s`` of sample time); the 
 says so and names the state at the time of the call. At shutdown the metrics are written
 to ``summary_path`` (JSON) when that parameter is set.
 
-Liveness: a silent ``osem`` or ``drive`` stream trips DAMPING or DAMPED and reports
+Liveness: a silent ``osem`` or ``drive`` stream trips DAMPING, DAMPED or MEASURING and reports
 ERROR (docs/nodes.md, "Liveness").
 """
 
@@ -57,7 +60,8 @@ from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
                                            SUPERVISOR_RANGES, SUPERVISOR_RUNTIME, descriptor,
                                            SUPERVISOR_NODE_PARAMS, SUPERVISOR_SAFETY)
-from quad_damping.supervisor import BlockAligner, Supervisor, SupervisorConfig
+from quad_damping.supervisor import (DAMPING_STATES, BlockAligner, Supervisor,
+                                     SupervisorConfig)
 
 __all__ = ["SupervisorNode", "main", "DEFAULTS", "SAFETY_PARAMETERS"]
 
@@ -259,7 +263,10 @@ class SupervisorNode(Node):
         elif kind == "run_start":
             self.run_over = False
             self._last_rx = {k: None for k in self._last_rx}
-        self.sup.note_event(ev)
+        changes = self.sup.note_event(ev) or []
+        if changes:                      # excitation start / end: MEASURING in or out
+            self._handle(changes)
+            self._service_params()
 
     # ---------------------------------------------------------------- liveness
     def _alive(self, stream):
@@ -355,9 +362,11 @@ class SupervisorNode(Node):
 
     def _apply_state(self):
         state = self.sup.state
-        params = {"damping_enabled": state in ("DAMPING", "DAMPED")}
-        if state in self.gain_states:
-            params["gain_state"] = self.gain_states[state]
+        params = {"damping_enabled": state in DAMPING_STATES}
+        # MEASURING keeps the gains of the state it came from
+        gains_of = self.sup.measuring_from if state == "MEASURING" else state
+        if gains_of in self.gain_states:
+            params["gain_state"] = self.gain_states[gains_of]
         self._desired = params
 
     def _service_params(self):

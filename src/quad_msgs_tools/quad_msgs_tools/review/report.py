@@ -11,7 +11,7 @@ import numpy as np
 __all__ = ["summary_text", "write_report", "to_json"]
 
 _STATE_COLOURS = {"SAFE": "#9e9e9e", "DAMPING": "#ff9800", "DAMPED": "#4caf50",
-                  "TRIPPED": "#e53935", "UNKNOWN": "#bdbdbd"}
+                  "MEASURING": "#00acc1", "TRIPPED": "#e53935", "UNKNOWN": "#bdbdbd"}
 _EVENT_COLOURS = {"kick": "#d81b60", "law_switch": "#1e88e5", "gain_state": "#8e24aa",
                   "trip": "#e53935", "watchdog": "#f4511e", "state": "#43a047"}
 
