@@ -201,7 +201,11 @@ def plan_campaign(suspension, fs=256.0, law=MEASURING_LAW, mode="sequential", pe
         need = lines_per_gap / gap * n_zip if math.isfinite(gap) else 16.0
         n_per = _pow2_at_least(need * fs)
     else:
-        n_per = int(round(float(period_s) * fs))
+        p_s = float(period_s)
+        if not (math.isfinite(p_s) and round(p_s * fs) >= 1):
+            raise ValueError(f"period_s must be a finite number of at least one sample "
+                             f"(1/fs = {1.0 / fs:g} s), got {period_s!r}")
+        n_per = int(round(p_s * fs))
     T = n_per / fs
     ramp = float(ramp_s)
     if not (math.isfinite(ramp) and ramp >= 0):
@@ -224,6 +228,14 @@ def plan_campaign(suspension, fs=256.0, law=MEASURING_LAW, mode="sequential", pe
     else:
         records = [dict(base, excitation_dofs=",".join(dofs), excitation_seed=int(seed),
                         excitation_orthogonal=True)]
+    # what the damping node refuses, refused here (its _check_excitation: the spec at fs
+    # and the budget fraction in (0, 1))
+    if not (math.isfinite(float(budget_fraction)) and 0 < float(budget_fraction) < 1):
+        raise ValueError(f"budget_fraction must be a number in (0, 1), got {budget_fraction!r}")
+    for rec in records:
+        reason = spec_of(rec).check(fs)
+        if reason:
+            raise ValueError(f"the damping node would refuse record {rec['excitation_dofs']}: {reason}")
     reasoning = {"tau_max_s": tau, "settle_s": settle_s, "gap_hz": gap,
                  "lines_per_gap": lines_per_gap, "transient_level": transient_level,
                  "resolution_hz": 1.0 / T, "per_dof_resolution_hz": n_zip / T,

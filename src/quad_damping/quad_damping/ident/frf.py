@@ -557,3 +557,4 @@ def sampled_plant_frf(model, freqs_hz, fs, stage=None, chunk=256):
         x = np.linalg.solve(m, np.broadcast_to(disc.B, (zz.size,) + disc.B.shape))
         out[a:a + chunk] = disc.C @ x + disc.D
     return out
+

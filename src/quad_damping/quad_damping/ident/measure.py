@@ -5,7 +5,8 @@ campaign is planned by :func:`quad_damping.ident.campaign.plan_campaign` (record
 from the measuring law's slowest ringdown, period from the frequency resolution the
 closest damped modes need) and run through the damping node's parameters only:
 
-1. the measuring law (default ``velocity``) is switched in and given one ramp plus its
+1. the damping node must be active with damping enabled (bring-up activates it, the
+   supervisor engages it); the measuring law (default ``velocity``) is switched in and given one ramp plus its
    settling time (skipped with ``--law keep``);
 2. each record's ``excitation_*`` parameters are set in one call (the node validates
    them together and refuses with a reason); the node adds the excitation to its
@@ -93,6 +94,9 @@ class _Campaign:
         over = [Parameter("use_sim_time", value=True)] if a.use_sim_time else []
         self.node = Node("measure", namespace=ns, context=context, parameter_overrides=over)
         self.client = AsyncParameterClient(self.node, "damping")
+        from lifecycle_msgs.srv import GetState
+        self._GetState = GetState
+        self.state_client = self.node.create_client(GetState, "damping/get_state")
         self.events = []
         self.node.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
         self.recorder = None
@@ -115,6 +119,18 @@ class _Campaign:
     def nodes(self):
         return [self.node] + ([self.recorder] if self.recorder is not None else [])
 
+    def lifecycle_state(self, ex, timeout_s=5.0):
+        """The damping node's lifecycle state label ('active', ...), or None."""
+        from quad_msgs_tools.node_runtime import spin_until_future
+        if not self.state_client.service_is_ready():
+            return None
+        try:
+            res = spin_until_future(ex, self.state_client.call_async(self._GetState.Request()),
+                                    timeout_s)
+        except TimeoutError:
+            return None
+        return None if res is None else res.current_state.label
+
     # ------------------------------------------------------------ parameters
     def get(self, ex, names, timeout_s=10.0):
         from quad_msgs_tools.node_runtime import spin_until_future
@@ -124,14 +140,15 @@ class _Campaign:
         return {n: parameter_value_to_python(v) for n, v in zip(names, res.values)}
 
     def set(self, ex, params, timeout_s=10.0):
-        """Set ``params`` on the damping node in one call; the first refusal's reason or None."""
+        """Set ``params`` on the damping node atomically (one on-set check of them all,
+        so a record starts with every one of its settings); the refusal's reason or None."""
         from rclpy.parameter import Parameter
         from quad_msgs_tools.node_runtime import spin_until_future
-        fut = self.client.set_parameters([Parameter(k, value=v) for k, v in params.items()])
+        fut = self.client.set_parameters_atomically(
+            [Parameter(k, value=v) for k, v in params.items()])
         res = spin_until_future(ex, fut, timeout_s)
-        for r in res.results:
-            if not r.successful:
-                return r.reason or "refused"
+        if not res.result.successful:
+            return res.result.reason or "refused"
         return None
 
 
@@ -165,6 +182,21 @@ def _run(a, plan, stop):
         if not spin_until(ex, lambda: camp.client.services_are_ready() or stop.is_set(), 30.0):
             raise RuntimeError(f"no damping node answers at {camp.node.get_namespace()}/damping "
                                "(is the suite running in that namespace?)")
+        # a managed node (bring-up configures and activates it) must be active first
+        state = [None]
+
+        def active():
+            if stop.is_set():
+                return True
+            state[0] = camp.lifecycle_state(ex)
+            if state[0] != "active":
+                return False
+            # the supervisor engages damping after its start delay (SAFE -> DAMPING)
+            state[0] = "active, damping_enabled false (supervisor SAFE or TRIPPED?)"
+            return bool(camp.get(ex, ["damping_enabled"])["damping_enabled"])
+        if not spin_until(ex, active, 120.0, step_s=0.2) or stop.is_set():
+            raise RuntimeError(f"the damping node is not ready to inject: {state[0]!r} after "
+                               "120 s")
         cur = camp.get(ex, ["sample_rate_hz", "control_law", "ramp_time_s", "output_limit_n"])
         if not math.isclose(float(cur["sample_rate_hz"]), plan.fs):
             raise RuntimeError(f"the damping node runs at {cur['sample_rate_hz']} Hz, the plan "

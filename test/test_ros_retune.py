@@ -1,0 +1,159 @@
+"""Measure, fit, re-design and hot-swap on a running suite (issue 16's closed-loop check).
+
+The simulator runs the paper's perturbed plant ``perturb_seed = 4`` (its truth stays in
+the simulator); the controller knows only the nominal quad. In lockstep, with separate
+processes as users run them:
+
+1. the nominal modal law on that plant is unstable: a 40 s bring-up trips;
+2. a suite damped by the velocity law is measured by ``quad-measure`` (six sequential
+   multisine records, 32 s periods, 2 settle + 2 measured periods: 768 s simulated),
+   recorded to a bag;
+3. ``quad-ident fit`` fits the quad's fit parameters to the bag's FRF and writes the
+   fitted suspension; ``quad-design bundle`` designs every law for it;
+4. the new bundle is handed to the *running* damping node (``designs``), which accepts it
+   because the fitted suspension was fitted from the node's own; the law is switched to
+   modal, the top mass kicked in L, and the test mass's ringdown measured.
+
+Everything judged is exact by construction or a verdict of the run (trip, exit codes,
+the swap event) except two figures, each with its margin: the identified damped-mode
+frequencies (the fit from 768 s of noisy data lands within 1e-3 of the true plant's on
+the worst mode; 1 % is asserted, the issue's worst-case target) and the kicked test
+mass's 1/e time (6-7 s from the re-tuned design's poles on this plant; 10 s asserted,
+the issue's target, measured on the envelope of the truth channel).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quad_msgs_tools.ros_testing import RosHarness, TopicLog, unique_domain_id
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+BIN = Path(sys.executable).parent
+RATE = 256.0
+SEED = 4          # a draw on which the nominal modal design is unstable (Re s = +0.46 /s)
+NS = "/quad"
+
+
+def _run(cmd, env, timeout):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def _one_over_e_s(t, x, t_kick):
+    """Time after ``t_kick`` [s] from which the 1 s running rms of ``x`` (baseline removed)
+    stays below 1/e of its peak."""
+    pre = x[(t > t_kick - 5.0) & (t < t_kick)]
+    sel = t >= t_kick
+    tt, xx = t[sel], x[sel] - (pre.mean() if pre.size else 0.0)
+    n = int(RATE)
+    rms = np.sqrt(np.convolve(xx ** 2, np.ones(n) / n, mode="valid"))
+    tr = tt[n - 1:]
+    k = int(np.argmax(rms))
+    below = rms[k:] < rms[k] / np.e
+    last_above = np.flatnonzero(~below)
+    j = k + (last_above[-1] + 1 if last_above.size else 0)
+    assert j < rms.size, "the ringdown never fell to 1/e in the recorded window"
+    return float(tr[j] - t_kick)
+
+
+def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(tmp_path):
+    from quad_plant_sim import suspension as qsus
+    dom = unique_domain_id(91)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dom))
+    sus = qsus.load()
+    true = sus.model.perturbed(SEED)
+    n_damped = sus.damped_modes()
+
+    # 1. the nominal modal design on the perturbed plant trips
+    run = _run([str(BIN / "quad-bringup"), "--perturb-seed", str(SEED), "--law", "modal",
+                "--duration", "40", "--kick", "none", "--switch-at", "none", "--no-bag",
+                "--expect-trip", "--out", str(tmp_path / "nominal"), "--domain-id", str(dom),
+                "--quiet"], env, 600)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    s = json.loads((tmp_path / "nominal" / "summary.json").read_text())
+    assert s["tripped"] and "TRIPPED" in s["states"], s["states"]
+
+    # 2. the suite damped by the velocity law, measured
+    suite = subprocess.Popen(
+        [str(BIN / "quad-bringup"), "--perturb-seed", str(SEED), "--law", "velocity",
+         "--duration", "100000", "--kick", "none", "--switch-at", "none", "--no-bag",
+         "--out", str(tmp_path / "suite"), "--domain-id", str(dom), "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        bag = tmp_path / "measurement"
+        meas = _run([str(BIN / "quad-measure"), "--namespace", NS, "--use-sim-time",
+                     "--period-s", "32", "--periods", "2", "--bag", str(bag), "--json"],
+                    env, 1800)
+        assert meas.returncode == 0, meas.stdout[-3000:] + meas.stderr[-3000:]
+        m = json.loads(meas.stdout)
+        assert m["ok"] and [r["dofs"] for r in m["records"]] == list("LTVRPY")
+        assert all(r["state"] == "end" for r in m["records"])
+
+        # 3. fit and bundle
+        fitted = tmp_path / "fitted.yaml"
+        fit = _run([str(BIN / "quad-ident"), "fit", str(bag), "--suspension", "quad_aligo.yaml",
+                    "--out", str(fitted), "--json"], env, 600)
+        assert fit.returncode == 0, fit.stderr[-3000:]
+        fsus = qsus.load(fitted)
+        assert fsus.fitted_from == sus.fingerprint(RATE)
+        f_true = np.sort(true.frequencies_hz())[:n_damped]
+        f_fit = np.sort(fsus.model.frequencies_hz())[:n_damped]
+        err = np.abs(f_fit - f_true) / f_true
+        assert err.max() < 1e-2 and np.median(err) < 2e-3, err
+        bundle = tmp_path / "bundle"
+        des = _run([str(BIN / "quad-design"), "bundle", "--suspension", str(fitted), "--out",
+                    str(bundle), "--json"], env, 900)
+        assert des.returncode == 0, des.stderr[-3000:]
+        assert json.loads(des.stdout)["laws"]["modal"]["stable"]
+
+        # 4. hot swap, modal, kick, ringdown
+        with RosHarness(domain_id=dom, executor="single") as h:
+            from rclpy.parameter import Parameter
+            from rclpy.parameter_client import AsyncParameterClient
+            from quad_msgs_tools.conventions import euler_channels
+            node = h.node("retune_probe", namespace=NS)
+            log = TopicLog(node, depth=100000).strings("events").strings(
+                "supervisor/state", transient=False)
+            names = euler_channels(true.stages)
+            log.joint_states("truth", names)
+            damping = AsyncParameterClient(node, "damping")
+            sim = AsyncParameterClient(node, "sim")
+            assert h.spin_until(lambda: damping.services_are_ready() and sim.services_are_ready(), 30)
+            res = h.call(damping.set_parameters([Parameter("designs", value=str(bundle))]), 60)
+            assert res.results[0].successful, res.results[0].reason
+            assert h.spin_until(lambda: log.events("events", "bundle_swap"), 60), log.summary()
+            (swap,) = log.events("events", "bundle_swap")
+            assert swap["fitted"] and Path(swap["to"]) == bundle
+            # the swap's fade (ramp_time_s of node time), then the law switch
+            n0 = len(log.arrays["truth"])
+            assert h.spin_until(lambda: len(log.arrays["truth"]) > n0 + 12 * RATE, 120)
+            res = h.call(damping.set_parameters([Parameter("control_law", value="modal")]), 30)
+            assert res.results[0].successful, res.results[0].reason
+            n1 = len(log.arrays["truth"])
+            assert h.spin_until(lambda: len(log.arrays["truth"]) > n1 + 20 * RATE, 120)
+            res = h.call(sim.set_parameters([Parameter("kick", value="L:1e-3")]), 30)
+            assert res.results[0].successful, res.results[0].reason
+            assert h.spin_until(lambda: log.events("events", "kick"), 30), log.summary()
+            n2 = len(log.arrays["truth"])
+            assert h.spin_until(lambda: len(log.arrays["truth"]) > n2 + 60 * RATE, 240)
+            x, stamps = log.array("truth")
+            kick = log.events("events", "kick")[-1]
+            t = stamps * 1e-9
+            tau = _one_over_e_s(t, x[:, names.index(f"{true.stages[-1]}.L")], float(kick["t"]))
+            assert tau <= 10.0, tau
+            states = [s for s in log.json["supervisor/state"] if isinstance(s, str)]
+            assert "TRIPPED" not in states, states
+    finally:
+        suite.send_signal(signal.SIGINT)
+        try:
+            suite.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            suite.kill()
+            suite.communicate()
