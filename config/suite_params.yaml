@@ -186,6 +186,10 @@
                                   #   run pauses the streams legitimately: a supervisor lagging
                                   #   behind /clock saw 2.6 s of "silence" on the node clock at
                                   #   load 4 (design choice: the simulator's lockstep_timeout_s)
+    suspension: ""                # the suspension whose control.supervisor thresholds replace the
+                                  #   shipped values above still at them at start ('' = none:
+                                  #   these are the thresholds). The launch file sets it;
+                                  #   quad-bringup resolves them itself (docs/suspensions.md)
 
 /**/recorder:
   ros__parameters:

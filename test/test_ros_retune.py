@@ -4,10 +4,11 @@ The simulator runs the paper's perturbed plant ``perturb_seed = 4`` (its truth s
 the simulator); the controller knows only the nominal quad. In lockstep, with separate
 processes as users run them:
 
-1. the nominal modal law on that plant is unstable: a 40 s bring-up trips;
-2. a suite damped by the velocity law is measured by ``quad-measure`` (six sequential
-   multisine records, 32 s periods, 2 settle + 2 measured periods: 768 s simulated),
-   recorded to a bag;
+1. the nominal modal law on that plant is unstable: a 60 s bring-up with a kick trips;
+2. a suite damped by the velocity law is measured by ``quad-measure`` with its own plan
+   (six sequential multisine records, 64 s periods, 1 settle + 3 measured: 1536 s
+   simulated), recorded to a bag; a period the in-process recorder loses samples of
+   (it can lag behind a lockstep run on a loaded machine) is dropped by the estimator;
 3. ``quad-ident fit`` fits the quad's fit parameters to the bag's FRF and writes the
    fitted suspension; ``quad-design bundle`` designs every law for it;
 4. the new bundle is handed to the *running* damping node (``designs``), which accepts it
@@ -16,8 +17,9 @@ processes as users run them:
 
 Everything judged is exact by construction or a verdict of the run (trip, exit codes,
 the swap event) except two figures, each with its margin: the identified damped-mode
-frequencies (the fit from 768 s of noisy data lands within 1e-3 of the true plant's on
-the worst mode; 1 % is asserted, the issue's worst-case target) and the kicked test
+frequencies (offline, the same campaign's fit lands within 2e-6 of the true plant's on
+the worst mode; 1 % and 0.2 % are asserted, the issue's targets; a 32 s period, coarser
+than the 27 mHz gap of the closest modes, missed the lowest mode by 18 %) and the kicked test
 mass's 1/e time (6-7 s from the re-tuned design's poles on this plant; 10 s asserted,
 the issue's target, measured on the envelope of the truth channel).
 """
@@ -71,9 +73,11 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
     true = sus.model.perturbed(SEED)
     n_damped = sus.damped_modes()
 
-    # 1. the nominal modal design on the perturbed plant trips
+    # 1. the nominal modal design on the perturbed plant trips: a kick seeds the growing
+    # mode (Re s = +0.46 /s: the 1e-3 N s kick's ~1e-5 reaches the coil limit in ~20 s;
+    # from the noise alone it took 40 s or more)
     run = _run([str(BIN / "quad-bringup"), "--perturb-seed", str(SEED), "--law", "modal",
-                "--duration", "40", "--kick", "none", "--switch-at", "none", "--no-bag",
+                "--duration", "60", "--kick", "5:L:1e-3", "--switch-at", "none", "--no-bag",
                 "--expect-trip", "--out", str(tmp_path / "nominal"), "--domain-id", str(dom),
                 "--quiet"], env, 600)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
@@ -89,8 +93,7 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
     try:
         bag = tmp_path / "measurement"
         meas = _run([str(BIN / "quad-measure"), "--namespace", NS, "--use-sim-time",
-                     "--period-s", "32", "--periods", "2", "--bag", str(bag), "--json"],
-                    env, 1800)
+                     "--bag", str(bag), "--json"], env, 2400)
         assert meas.returncode == 0, meas.stdout[-3000:] + meas.stderr[-3000:]
         m = json.loads(meas.stdout)
         assert m["ok"] and [r["dofs"] for r in m["records"]] == list("LTVRPY")
@@ -114,7 +117,7 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
         assert json.loads(des.stdout)["laws"]["modal"]["stable"]
 
         # 4. hot swap, modal, kick, ringdown
-        with RosHarness(domain_id=dom, executor="single") as h:
+        with RosHarness(domain_id=dom, executor="events") as h:
             from rclpy.parameter import Parameter
             from rclpy.parameter_client import AsyncParameterClient
             from quad_msgs_tools.conventions import euler_channels

@@ -145,16 +145,23 @@ def test_switch_sequence_is_bumpless_and_invalid_values_change_nothing(tmp_path)
     sw = LawSwitcher(fs=FS, ramp_time_s=RAMP, law=START_LAW, gain_state="damping")
     n_fade = int(round(RAMP * FS))
     n_pre = n_fade                        # the switcher's default pre-roll: one ramp time
+    act_inv = np.linalg.inv(sw.active.bank.actuation)    # coil drive -> Euler force
     worst, k_done = [], 0
     for i, k in enumerate(ks):
         for j in range(k_done, k):        # replay the law stack up to switch i
             sw.step(Y[j])
         k_done = k
         old, new = copy.deepcopy(sw), copy.deepcopy(sw)
-        new.switch(law=laws[i], ramp_time_s=0.0)
+        new.switch(law=laws[i], ramp_time_s=0.0)    # warm-started on the same history
         win = range(k, k + n_pre + n_fade + 4)
-        u_old = np.array([old.step(Y[j]) for j in win])
-        u_new = np.array([new.step(Y[j]) for j in win])
+
+        def told(s, j):
+            # a law with a model is told the force applied (the switcher's hook)
+            u = s.step(Y[j])
+            s.observe_applied(act_inv @ U[j])
+            return u
+        u_old = np.array([told(old, j) for j in win])
+        u_new = np.array([told(new, j) for j in win])
         du = u_new - u_old
         a = np.einsum("ij,ij->i", U[k: win.stop] - u_old, du) / np.einsum("ij,ij->i", du, du)
         assert np.all(np.abs(a[:n_pre]) < 1e-9) and np.all(np.abs(a[-3:] - 1) < 1e-9), a

@@ -78,6 +78,33 @@ suspension:
       P: 1.0e-12                # rad/sqrt(Hz), design choice
       Y: 1.0e-12                # rad/sqrt(Hz), design choice
     designs: bundle             # the design bundle beside this file (quad-design bundle wrote it)
+    # The supervisor's thresholds for this suspension (quad_damping.supervisor
+    # SupervisorConfig names; docs/suspensions.md "Supervisor thresholds per suspension").
+    # Measured offline with quad_damping.design.closedloop.simulate (the lockstep
+    # bring-up's code path): 80 s at 256 Hz, seed 0, ground motion and OSEM noise on, a
+    # 1e-3 N s kick in L at 5 s, gain state damping then damped at 40 s, every law of the
+    # bundle; BLRMS as the supervisor computes it (band below, order 4, 2 s average; the
+    # watchdog's 0.25 s). Settings not given here are the shipped ones
+    # (config/suite_params.yaml): hold times, saturation fraction and grace belong to the
+    # damping node's ramps and limit, which are the quad's too.
+    supervisor:
+      band_hz: [0.1, 10.0]      # Hz; design choice: all 12 modes (0.28-6.95 Hz) are damped and
+                                #   the quad's 5 Hz edge would leave out UM.R (6.87 Hz) and UM.P
+                                #   (6.95 Hz, -0.2 dB at this edge); 10 Hz is damped_below_hz
+                                #   above. Damped levels move < 1 % against the 5 Hz band
+      settle_rms_m: 2.4e-7      # m; 2.5x (the quad's margin, suite_params.yaml) the largest damped
+                                #   level measured: max OSEM BLRMS 7.9-9.5e-8 m at 60-80 s over the
+                                #   seven laws (modal the largest; damping gains at 30-40 s:
+                                #   6.9-8.6e-8 m); 13x below the undamped level (law off:
+                                #   3.2e-6 m). Close to the quad's 2.5e-7 m: a 20 kg top mass
+                                #   under the same OSEM noise and ground motion
+      trip_rms_m: 5.0e-4        # m; the quad's value, re-checked: bounded above by the BOSEM's
+                                #   ~0.7 mm linear range (Carbone et al., CQG 29 115005 (2012);
+                                #   5e-4 m rms is 7e-4 m peak of a sinusoid), and 5x the largest
+                                #   motion measured in normal running (9.5e-5 m watchdog BLRMS
+                                #   in the modal and hybrid switches' start-up transients, every
+                                #   law scheduled in the damping gain state; the kick alone:
+                                #   4.9e-6 m, modal law)
 
   perturbation:                 # the paper's test (Secs. V, VI.A) on this suspension's planes
     attachment_planes:

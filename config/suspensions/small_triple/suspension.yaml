@@ -102,6 +102,32 @@ suspension:
       P: 1.0e-14                # rad/sqrt(Hz), design choice
       Y: 1.0e-14                # rad/sqrt(Hz), design choice
     designs: bundle             # the design bundle beside this file (quad-design bundle wrote it)
+    # The supervisor's thresholds for this suspension (quad_damping.supervisor
+    # SupervisorConfig names; docs/suspensions.md "Supervisor thresholds per suspension").
+    # Measured offline with quad_damping.design.closedloop.simulate (the lockstep
+    # bring-up's code path): 80 s at 256 Hz, seed 0, ground motion and OSEM noise on, a
+    # 1e-3 N s kick in L at 5 s, gain state damping then damped at 40 s, every law of the
+    # bundle; BLRMS as the supervisor computes it (band below, order 4, 2 s average; the
+    # watchdog's 0.25 s). Settings not given here are the shipped ones
+    # (config/suite_params.yaml): hold times, saturation fraction and grace belong to the
+    # damping node's ramps and limit, which are the quad's too.
+    supervisor:
+      band_hz: [0.1, 10.0]      # Hz; design choice: the 16 damped modes lie at 0.62-6.30 Hz and
+                                #   the quad's 5 Hz edge would leave out M2.P (6.30 Hz); 10 Hz is
+                                #   damped_below_hz above, and the two undamped modes (38.7,
+                                #   47.4 Hz) are >= 47 dB down at order 4. Damped levels move
+                                #   < 1 % against the 5 Hz band (same measurement)
+      settle_rms_m: 1.3e-7      # m; 2.5x (the quad's margin, suite_params.yaml) the largest damped
+                                #   level measured: max OSEM BLRMS 4.8-5.2e-8 m at 60-80 s over the
+                                #   seven laws (damping gains at 30-40 s: 4.2-5.4e-8 m); 100x
+                                #   below the undamped level (law off: 1.3e-5 m). The quad's
+                                #   2.5e-7 m would call DAMPED at 5x the damped level
+      trip_rms_m: 5.0e-4        # m; the quad's value, re-checked: bounded above by the BOSEM's
+                                #   ~0.7 mm linear range (Carbone et al., CQG 29 115005 (2012);
+                                #   5e-4 m rms is 7e-4 m peak of a sinusoid), and 30x the largest
+                                #   motion measured in normal running (1.65e-5 m watchdog BLRMS
+                                #   after the kick, modal law; the every-law bring-up's peak
+                                #   2 s BLRMS 1.3e-5 m, test/test_ros_suspension_laws.py)
 
   perturbation:                 # the paper's test (Secs. V, VI.A) on this suspension's planes
     attachment_planes:

@@ -12,7 +12,9 @@
     mode        lockstep | realtime; use_sim_time follows it (true only in lockstep, the
                 mode that publishes /clock) and is not an argument
     suspension  the plant: a suspension YAML path or a name in config/ (default the aLIGO
-                quad); the simulator and the damping node get the same one
+                quad); the simulator and the damping node get the same one, the supervisor
+                its control.supervisor thresholds (for each setting the params file leaves
+                at the shipped value: docs/suspensions.md)
     designs     its design bundle directory ('' = the suspension's own); the damping node
                 refuses (fails its configure) a bundle made for another suspension
     law         initial control law
@@ -61,6 +63,8 @@
 
     <node pkg="quad_damping" exec="quad-supervisor" name="supervisor" output="screen">
       <param from="$(var params)"/>
+      <!-- its thresholds: the suspension's where the params file leaves the shipped ones -->
+      <param name="suspension" value="$(eval 'repr(\'$(var suspension)\')')"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>
     </node>
 

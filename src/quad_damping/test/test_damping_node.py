@@ -577,3 +577,45 @@ def test_zero_output_latches_the_drive_at_zero_until_released():
         res = h.call(cli.call_async(SetBool.Request(data=False)))
         assert res.success
         assert _send_n(rig, 3)[-1] == pytest.approx(-LAW_GAIN["modal"] * 0.1)
+
+
+TRIPLE = ("T1", "T2", "T3", "LF", "RT", "SD")     # config/suspensions/small_triple
+
+
+def test_a_triple_reads_and_writes_its_own_channel_names_and_refuses_the_quads():
+    with RosHarness() as h:
+        rig = Rig(h, suspension="small_triple")
+        assert rig.node.osem_names == TRIPLE
+        y = np.array([0.01, 0.02, 0.03, 0.04, 0.05, 0.06])
+        rig.send(y, names=TRIPLE)
+        rig.wait_drives(1)
+        assert list(rig.drives[0].name) == list(TRIPLE)
+        np.testing.assert_allclose(rig.drives[0].effort, -LAW_GAIN["simple"] * y, rtol=1e-15)
+        # reordered by name, as any stream
+        order = [5, 0, 4, 1, 3, 2]
+        rig.send(values=y[order], names=[TRIPLE[i] for i in order])
+        rig.wait_drives(2)
+        np.testing.assert_allclose(rig.drives[1].effort, rig.drives[0].effort, rtol=1e-15)
+        assert rig.node.guard.counts["malformed"] == 0
+        # the quad's F1..SD on a triple: refused as malformed, the reason names the set
+        rig.send(2 * y, names=OSEM_NAMES)
+        rig.wait_drives(3)
+        assert rig.node.guard.counts["malformed"] == 1
+        kind, text = rig.node.last_issue
+        assert kind == "malformed" and "osem malformed" in text
+        assert str(list(TRIPLE)) in text and "'F1'" in text
+        # held at the last good reading, not read as the triple's channels
+        np.testing.assert_allclose(rig.drives[2].effort, rig.drives[0].effort, rtol=1e-15)
+
+
+def test_the_quad_still_carries_f1_to_sd():
+    with RosHarness() as h:
+        rig = Rig(h)
+        assert rig.node.osem_names == tuple(OSEM_NAMES)
+        rig.send(np.full(6, 0.01))
+        rig.send(np.full(6, 0.01), names=TRIPLE)
+        rig.send(np.full(6, 0.01))
+        rig.wait_drives(3)
+        assert all(list(m.name) == list(OSEM_NAMES) for m in rig.drives)
+        assert rig.node.guard.counts["malformed"] == 1
+        assert str(list(OSEM_NAMES)) in rig.node.last_issue[1]

@@ -259,17 +259,17 @@ def test_bad_arrays():
 
 # ------------------------------------------------------------------ bag path
 def write_bag(path, segments, fs=FS, osem_names=OSEM_NAMES, topics=("osem", "drive", "events"),
-              gap_at=None):
+              gap_at=None, suspension=None, drive_names=OSEM_NAMES):
     """A suite-like bag: osem / drive JointStates (drive stamped with the osem sample it
     answers) and excitation events. segments: list of (u Euler (n, 6), y Euler (n, 6),
-    start event or None) laid end to end."""
+    start event or None) laid end to end; ``suspension``'s OSEM geometry (the quad)."""
     from quad_msgs_tools.bag import BagWriter
     from quad_msgs_tools.messages import JointStateBatchEncoder, json_to_string
     from quad_plant_sim import suspension as qsus
-    geo = qsus.load().geometry
+    geo = qsus.load(suspension or qsus.DEFAULT_SUSPENSION).geometry
     T = geo.euler_to_osem()
     enc_o = JointStateBatchEncoder(osem_names, "position")
-    enc_d = JointStateBatchEncoder(OSEM_NAMES, "effort")
+    enc_d = JointStateBatchEncoder(drive_names, "effort")
     t0_ns, step = 1_000_000_000, int(round(1e9 / fs))
     with BagWriter(path) as w:
         for key, typ in (("osem", "sensor_msgs/msg/JointState"),
@@ -282,7 +282,7 @@ def write_bag(path, segments, fs=FS, osem_names=OSEM_NAMES, topics=("osem", "dri
             n = u.shape[0]
             idx = np.arange(k0, k0 + n)
             if gap_at is not None:
-                idx = idx[idx != gap_at]
+                idx = idx[~np.isin(idx, np.atleast_1d(gap_at))]
             stamps = t0_ns + idx * step
             sel = idx - k0
             with np.errstate(invalid="ignore"):      # the non-finite test's inf
@@ -338,6 +338,21 @@ def test_bag_sequential_records_and_cli(tmp_path, capsys):
     assert "DOF" in text and len(text.strip().splitlines()) == 8
 
 
+def test_bag_of_a_layout_with_its_own_names(tmp_path):
+    # the small triple's topics carry T1 T2 T3 LF RT SD; its geometry converts them
+    triple = ("T1", "T2", "T3", "LF", "RT", "SD")
+    sys_ = random_system(9)
+    segs = bag_segments(sys_, bins=np.arange(2, 30, 7))
+    bag = write_bag(tmp_path / "bag", segs, osem_names=triple, drive_names=triple,
+                    suspension="small_triple")
+    frf = estimate_from_bag(load_bag(bag, suspension="small_triple"))
+    G = system_frf(sys_, frf.freqs_hz, FS)
+    assert np.max(np.abs(frf.G - G)) < 1e-8 * np.max(np.abs(G))
+    # the same stream is not the quad's: refused, naming the quad's channels
+    with pytest.raises(IdentError, match=r"not the suspension's OSEM channels \['F1'"):
+        load_bag(bag)
+
+
 def test_bag_noise_record_uses_welch(tmp_path):
     sys_ = random_system(7)
     u = np.random.default_rng(3).standard_normal((256 * 64, 6))
@@ -369,13 +384,33 @@ def test_bag_errors(tmp_path, capsys):
          "missing topic.*/quad/drive")
     _err(tmp_path, capsys, write_bag(tmp_path / "noev", [(s[0], s[1], None) for s in segs]),
          "no excitation events")
-    _err(tmp_path, capsys, write_bag(tmp_path / "gap", segs, gap_at=500), "samples missing")
+    # record 1 spans samples 300..1579 (settle 300..555, measured periods of 256 after):
+    # a gap in three of its four measured periods leaves one, too few for a scatter
+    _err(tmp_path, capsys, write_bag(tmp_path / "gap", segs, gap_at=[700, 1000, 1300]),
+         "leave 1 complete measured period")
     bad = [(s[0], s[1].copy(), s[2]) for s in segs]
     bad[1][1][40, 3] = np.inf
     _err(tmp_path, capsys, write_bag(tmp_path / "inf", bad), "non-finite osem or drive")
     short = [(s[0], s[1], s[2]) for s in segs[:2]]
     short[1] = (short[1][0][:600], short[1][1][:600], short[1][2])
     _err(tmp_path, capsys, write_bag(tmp_path / "short", short), "needs 1280 samples")
+
+
+def test_bag_record_with_missing_samples_drops_only_their_periods(tmp_path):
+    """A recorder that lagged loses samples; the periods they fall in are dropped and the
+    others give the same FRF (noise-free steady state: every period is the same)."""
+    sys_ = random_system(6)
+    segs = bag_segments(sys_)
+    full = estimate_from_bag(load_bag(write_bag(tmp_path / "full", segs)))
+    # record 1: settle 300..555, measured periods 556.., 812.., 1068.., 1324..1579;
+    # gaps in the settle period (no effect) and in the second measured period
+    data = load_bag(write_bag(tmp_path / "gaps", segs, gap_at=[400, 401, 900]))
+    assert data.records[0].periods_used == [0, 2, 3]
+    assert data.records[1].periods_used is None
+    assert any("periods [1] dropped, 3 used" in p for p in data.problems)
+    frf = estimate_from_bag(data)
+    # the same numbers up to the average's rounding over 3 instead of 4 periods
+    assert np.max(np.abs(frf.G - full.G)) < 1e-9 * np.max(np.abs(full.G))
     off = [(s[0], s[1], dict(s[2], lines_hz={"L": [1.2345]}) if s[2] else None)
            for s in segs]
     with pytest.raises(IdentError, match="not on the DFT grid"):

@@ -74,9 +74,9 @@ def make_rig(h, tmp_path, **over):
     return sup, damp, sets, pub, ev_pub, req_pub, states, metrics
 
 
-def send_block(h, pub, t0, Y):
+def send_block(h, pub, t0, Y, names=OSEM_NAMES):
     for i, y in enumerate(Y):
-        msg = qm.array_to_jointstate(y, OSEM_NAMES, "position",
+        msg = qm.array_to_jointstate(y, names, "position",
                                      stamp_ns=round((t0 + i / FS) * 1e9))
         pub.publish(msg)
         if i % 16 == 15:
@@ -274,3 +274,23 @@ def test_an_excitation_start_event_enters_measuring_and_its_end_leaves_it(tmp_pa
         m = sup.metrics()
         assert [x["end"] for x in m["measurements"]] == ["end"]
         assert sets[n:] == []
+
+
+def test_the_channels_are_named_by_the_stream_a_triples_own(tmp_path):
+    triple = ("T1", "T2", "T3", "LF", "RT", "SD")      # config/suspensions/small_triple
+    with RosHarness() as h:
+        sup, _, _, pub, _, _, states, _ = make_rig(h, tmp_path)
+        t = np.arange(int(6 * FS)) / FS
+        Y = np.zeros((t.size, 6))
+        fault = (t >= 3.0) & (t < 4.0)
+        Y[fault, 0] = 1e-3 * np.sin(2 * np.pi * 3.0 * t[fault])
+        send_block(h, pub, 0.0, Y, names=triple)
+        assert h.spin_until(lambda: "TRIPPED" in states, 5), states
+        assert sup.channel_names == triple and sup.bad_samples == 0
+        m = sup.metrics()
+        assert m["trips"][0]["channel"] == "T1"
+        assert list(m["osem_rms_m"]) == list(triple)
+        # the names are fixed by the first sample: F1..SD are now not its channels
+        send_block(h, pub, 6.0, np.zeros((2, 6)))
+        assert h.spin_until(lambda: sup.bad_samples == 2, 5), sup.bad_samples
+        assert sup.channel_names == triple

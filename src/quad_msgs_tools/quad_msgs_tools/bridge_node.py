@@ -2,10 +2,11 @@
 
 The bridge stands where the simulator stands (docs/bridge.md): a wall-clock thread reads
 the ADC at ``sample_rate_hz`` and publishes ``osem`` (sensor_msgs/JointState, names
-F1..SD, position = reading [m], stamped with the DAQ's time of the sample, frame
-``<namespace>/M0``); every ``drive`` (JointState, effort = coil force [N], stamped with
-the ``osem`` sample it answers) goes through :class:`quad_msgs_tools.daq.DriveDeadline`
-and, if it is on time and well formed, to the DAC, which holds it until the next one.
+``channel_names``, position = reading [m], stamped with the DAQ's time of the sample,
+frame ``<namespace>/M0``); every ``drive`` (JointState, effort = coil force [N], the
+same names in any order, stamped with the ``osem`` sample it answers) goes through
+:class:`quad_msgs_tools.daq.DriveDeadline` and, if it is on time and well formed, to the
+DAC, which holds it until the next one.
 Counts go to ``/diagnostics`` under the node's fully qualified name.
 
 A lab copies this module, writes a :class:`quad_msgs_tools.daq.DaqBackend` for its DAQ
@@ -26,6 +27,9 @@ Parameters (read-only unless marked runtime; ranges are in the descriptors):
 ``silence_timeout_s``    runtime: no applied drive for this long ramps the DAC to zero
                          (0: hold the last value for ever) [s]
 ``silence_ramp_s``       runtime: duration of that ramp [s] (0: step to zero)
+``channel_names``        the six OSEM channel names in ADC / DAC order: the suspension's
+                         layout ``names`` (default: the backend's ``channels``, F1..SD
+                         for ``fake``; a triple's bridge: T1 T2 T3 LF RT SD)
 ``frame_id``             osem ``header.frame_id`` ('' = ``<namespace>/M0``)
 ``hardware_id``          diagnostics ``hardware_id`` ('' = the namespace)
 ``diagnostics_period_s`` period of the ``/diagnostics`` report [s]
@@ -52,7 +56,7 @@ from quad_msgs_tools.node_runtime import (PeriodicThread, node_usage, publish_st
                                           raw_publish, run_nodes_main, steady_clock)
 
 __all__ = ["BridgeNode", "BACKENDS", "register_backend", "PARAMETERS", "FAKE_PARAMETERS",
-           "RELIABILITIES", "main"]
+           "RELIABILITIES", "check_channel_names", "main"]
 
 #: Accepted values of ``osem_reliability`` and ``drive_reliability``.
 RELIABILITIES = ("best_effort", "reliable")
@@ -93,7 +97,7 @@ PARAMETERS = {
 
 #: Parameters of the ``fake`` backend (declared by :func:`fake_backend`), same layout.
 FAKE_PARAMETERS = {
-    "fake.offset_m": (list(DEFAULT_FAKE_OFFSET_M), "readings with zero force, F1..SD [m]",
+    "fake.offset_m": (list(DEFAULT_FAKE_OFFSET_M), "readings with zero force, per channel [m]",
                       None, True),
     "fake.gain_m_per_n": (1e-3, "static response of each reading to its own coil [m/N]",
                           (-1.0, 1.0), True),
@@ -102,6 +106,24 @@ FAKE_PARAMETERS = {
     "fake.noise_m": (0.0, "rms of white Gaussian reading noise [m]", (0.0, 1.0), True),
     "fake.seed": (0, "seed of the noise generator", (0, 2**31 - 1), True),
 }
+
+
+#: Description of ``channel_names`` (declared after the backend: its default is the
+#: backend's ``channels``).
+CHANNEL_NAMES_TEXT = ("the six OSEM channel names of osem and drive, in ADC / DAC channel "
+                      "order: the suspension's OSEM layout names (default: the backend's "
+                      "channels, F1..SD)")
+
+
+def check_channel_names(names):
+    """Six unique non-empty channel names (tuple of str); raises ValueError otherwise."""
+    names = tuple(names or ())
+    if len(names) != len(OSEM_NAMES) or len(set(names)) != len(names) or \
+            not all(isinstance(n, str) and n for n in names):
+        raise ValueError(f"channel_names must be {len(OSEM_NAMES)} unique non-empty names "
+                         f"(the suspension's OSEM layout, e.g. {list(OSEM_NAMES)}), "
+                         f"got {list(names)}")
+    return names
 
 
 def _descriptor(text, limits, read_only):
@@ -158,7 +180,7 @@ def fake_backend(node, sample_period_s):
     p = declare_table(node, FAKE_PARAMETERS)
     offset = list(p["fake.offset_m"])
     if len(offset) != len(OSEM_NAMES):
-        raise ValueError(f"fake.offset_m needs {len(OSEM_NAMES)} values (F1..SD), "
+        raise ValueError(f"fake.offset_m needs {len(OSEM_NAMES)} values (one per channel), "
                          f"got {len(offset)}")
     return FakeDaq(sample_period_s, offset_m=offset, gain_m_per_n=p["fake.gain_m_per_n"],
                    time_constant_s=p["fake.time_constant_s"], noise_m=p["fake.noise_m"],
@@ -230,6 +252,11 @@ class BridgeNode(Node):
             raise ValueError(f"the backend's sample period {daq.sample_period_s!r} s is not "
                              f"1 / sample_rate_hz = {period_s!r} s")
         self.daq = daq
+        # the channels carry the suspension's own OSEM names (its layout's, in the DAQ's
+        # channel order): declared after the backend, whose ``channels`` is the default
+        self.declare_parameter("channel_names", list(getattr(daq, "channels", OSEM_NAMES)),
+                               parameter_descriptor(CHANNEL_NAMES_TEXT, True))
+        self.channel_names = check_channel_names(self.get_parameter("channel_names").value)
         period_ns = round(1e9 / self.fs)
         deadline_ns = round(p["deadline_periods"] * 1e9 / self.fs)
         # Remember at least 16 s of samples, and always more than the deadline spans.
@@ -238,7 +265,7 @@ class BridgeNode(Node):
                                   limit_n=p["dac_limit_n"],
                                   silence_timeout_s=p["silence_timeout_s"],
                                   silence_ramp_s=p["silence_ramp_s"], memory=memory,
-                                  n_channels=len(OSEM_NAMES))
+                                  n_channels=len(self.channel_names))
         self.lock = threading.Lock()
         self.frame_id = p["frame_id"] or stage_frame_id(self.get_namespace())
         self.hardware_id = p["hardware_id"] or self.get_namespace()
@@ -255,12 +282,12 @@ class BridgeNode(Node):
         self.pub_osem = self.create_publisher(
             JointState, TOPICS["osem"], _qos(p["osem_reliability"], p["history_depth"]))
         self._send_osem = raw_publish(self.pub_osem)
-        self._osem_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "position",
+        self._osem_writer = qm.SampleWriter.jointstate(self.channel_names, "position",
                                                        frame_id=self.frame_id)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"], 10)
         # raw: drives are read at fixed offsets when they have the suite's layout
         # (qm.JointStateReader); any other JointState is decoded by name
-        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort")
+        self._drive_reader = qm.JointStateReader(self.channel_names, "effort")
         self.sub_drive = self.create_subscription(
             JointState, TOPICS["drive"], self._on_drive,
             _qos(p["drive_reliability"], p["history_depth"]), raw=True)
@@ -439,7 +466,7 @@ class BridgeNode(Node):
                 return
             self._stopped = True
             try:
-                self.daq.write_dac(np.zeros(len(OSEM_NAMES)))
+                self.daq.write_dac(np.zeros(len(self.channel_names)))
             except Exception as exc:  # noqa: BLE001 -- still close it
                 self.get_logger().error(f"could not zero the DAC: {exc}")
             finally:
@@ -460,7 +487,8 @@ def usage():
     """The ``--help`` text of ``quad-bridge``."""
     def plain(table):
         return {n: (d, t) for n, (d, t, _, _) in table.items()}
-    return node_usage("quad-bridge", __doc__, [("parameters", plain(PARAMETERS)),
+    names = {"channel_names": (list(OSEM_NAMES), CHANNEL_NAMES_TEXT)}
+    return node_usage("quad-bridge", __doc__, [("parameters", {**plain(PARAMETERS), **names}),
                                                ("fake backend (backend:=fake)",
                                                 plain(FAKE_PARAMETERS))])
 

@@ -16,8 +16,9 @@ dropped and counted, and the DAC holds the last applied value. After ``silence_t
 without an applied drive the output ramps linearly to zero over ``silence_ramp_s``.
 
 Units: readings [m], forces [N], stamps and clock readings [ns] (int), durations [s]
-unless the name says ``_ns``. Channel order is :data:`conventions.OSEM_NAMES`
-(F1 F2 F3 LF RT SD).
+unless the name says ``_ns``. Channel order is the backend's ``channels`` (the bridge's
+``channel_names``): the suspension's OSEM layout, :data:`conventions.OSEM_NAMES`
+(F1 F2 F3 LF RT SD) on the quad.
 """
 
 import abc
@@ -58,10 +59,13 @@ class DaqBackend(abc.ABC):
     * :meth:`now_ns` to judge a drive's age against the stamp of the sample it answers,
       so it must be the clock that :meth:`read_adc` stamps with.
 
-    Readings and forces are in :data:`OSEM_NAMES` order: F1, F2, F3, LF, RT, SD.
+    Readings and forces are in :attr:`channels` order (the bridge's ``channel_names``,
+    whose default this is): the suspension's OSEM layout, F1, F2, F3, LF, RT, SD on the
+    quad. A backend for another layout sets its own six names.
     """
 
-    #: Channel names of the ADC readings and the DAC forces, in array order.
+    #: Channel names of the ADC readings and the DAC forces, in array order (the default
+    #: of the bridge's ``channel_names``; the suspension's OSEM layout names).
     channels = OSEM_NAMES
 
     @property

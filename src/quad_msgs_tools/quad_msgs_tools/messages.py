@@ -110,7 +110,8 @@ def _permutation(msg_names, names):
         index[n] = i
     missing = [n for n in names if n not in index]
     if missing:
-        raise MessageError(f"message lacks channel(s) {missing}; it has {list(msg_names)}")
+        raise MessageError(f"message lacks channel(s) {missing}; it has {list(msg_names)}, "
+                           f"expected {list(names)}")
     unknown = [n for n in msg_names if n not in set(names)]
     if unknown:
         raise MessageError(f"message has unknown channel(s) {unknown}; expected {list(names)}")

@@ -12,8 +12,10 @@ damping controller can be run open-loop on recorded data. Two pacings:
 
 ``loop`` starts again at the end, shifting the stamps by the bag's span plus one sample
 so that time keeps increasing. Messages are published as the recorded CDR bytes; only
-the stamp bytes are rewritten when looping. With ``publish_clock`` each sample's stamp is
-also published on ``/clock`` before it (for controllers running on sim time).
+the stamp bytes are rewritten when looping (so the channel names are the recorded
+suspension's own; a lockstep drive is matched by its stamp alone, whatever its names).
+With ``publish_clock`` each sample's stamp is also published on ``/clock`` before it
+(for controllers running on sim time).
 
 The bag is streamed (one message ahead), never loaded whole. The class creates no
 executor; ``main()`` runs it with :func:`quad_msgs_tools.node_runtime.run_nodes_main`

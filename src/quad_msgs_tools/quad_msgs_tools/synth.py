@@ -110,7 +110,8 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
               law_switches=((30.0, "velocity", "modal"),), gain_changes=((35.0, "damping", "low_noise"),),
               watchdogs=(), trips=(), log_offset_s=1000.0, latency_s=3e-4, diag_period_s=1.0,
               missed_every=0, roles=None, seed=0, block_s=1.0, bad_event_at=None,
-              flush_period_s=1.0, stop_after_s=None, truth_decimation=1):
+              flush_period_s=1.0, stop_after_s=None, truth_decimation=1,
+              osem_names=OSEM_NAMES):
     """Write a synthetic run of the suite's topics to a new bag.
 
     Parameters
@@ -143,6 +144,8 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
         Stop writing at this time without closing the bag (for crash tests).
     truth_decimation : int
         Write ``truth`` for every N-th sample only (as the simulator's option).
+    osem_names : sequence of str
+        The six channel names of ``osem`` and ``drive`` (a suspension's OSEM layout).
 
     Returns
     -------
@@ -153,8 +156,8 @@ def synth_run(path, duration_s=60.0, fs=512.0, storage="mcap", namespace=DEFAULT
     rng = np.random.default_rng(seed)
     roles = set(SUITE_TOPICS) if roles is None else set(roles)
     names_t = euler_channels()
-    enc_osem = JointStateBatchEncoder(OSEM_NAMES, "position")
-    enc_drive = JointStateBatchEncoder(OSEM_NAMES, "effort")
+    enc_osem = JointStateBatchEncoder(osem_names, "position")
+    enc_drive = JointStateBatchEncoder(osem_names, "effort")
     enc_truth = JointStateBatchEncoder(names_t, "position")
     enc_w = _WrenchEncoder()
     off_ns = int(round(log_offset_s * 1e9))

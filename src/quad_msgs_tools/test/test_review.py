@@ -337,3 +337,25 @@ def test_decimated_truth_uses_its_own_rate(tmp_path):
     assert a["L3.T"] == pytest.approx(1e-12 * math.sqrt(2 / 128), rel=0.3)
     ch = res["settling"][0]["channels"]["L3.L"]
     assert ch["t_2pct_envelope"] == pytest.approx(TAU * math.log(1 / (0.02 * ch["peak"] / 1e-6)), rel=0.02)
+
+
+def test_a_layouts_own_channel_names_are_reviewed_under_them(tmp_path):
+    # a small triple's topics carry T1 T2 T3 LF RT SD: the same numbers under its names
+    kw = dict(duration_s=20.0, kicks=((5.0, "L", 1e-6),), tau_s=2.0, states=STATES[:2],
+              law_switches=(), gain_changes=())
+    triple = ["T1", "T2", "T3", "LF", "RT", "SD"]
+    synth_run(tmp_path / "quad", **kw)
+    synth_run(tmp_path / "triple", osem_names=triple, **kw)
+    a, _ = review_bag(tmp_path / "quad")
+    b, _ = review_bag(tmp_path / "triple")
+    assert not b["nonfinite_samples"] and b["problems"] == a["problems"]
+    for sig in ("osem", "drive"):
+        got = b["rms"]["all"][sig]
+        assert [n for n in triple if n in got] == triple and "F1" not in got
+        # the same samples: equal up to summation order (the batches may differ)
+        for mine, quads in (("T1", "F1"), ("SD", "SD")):
+            assert got[mine] == pytest.approx(a["rms"]["all"][sig][quads], rel=1e-9)
+    assert [x["primary"] for x in a["settling"]] == [x["primary"] for x in b["settling"]]
+    for x, y in zip(a["settling"], b["settling"]):
+        assert _flat(x) == pytest.approx(_flat(y), rel=1e-9)
+    assert _flat(a["latency"]) == pytest.approx(_flat(b["latency"]), rel=1e-9)

@@ -421,3 +421,45 @@ def test_console_script_runs_and_stops_cleanly_on_sigint():
         codes = pg.stop(["bridge"])
         assert codes["bridge"] == 0, pg.output("bridge")
         assert "Traceback" not in pg.output("bridge")
+
+
+# ------------------------------------------------------------------ channel names
+
+TRIPLE = ("T1", "T2", "T3", "LF", "RT", "SD")     # config/suspensions/small_triple
+
+
+class TripleDaq(FakeDaq):
+    """A lab backend for a layout with its own names."""
+
+    channels = TRIPLE
+
+
+@pytest.mark.parametrize("daq_cls, params", [(FakeDaq, {"channel_names": list(TRIPLE)}),
+                                             (TripleDaq, {})])
+def test_channel_names_are_the_layouts_own(daq_cls, params):
+    with RosHarness() as h:
+        bridge, daq = make_bridge(h, daq=daq_cls(1.0 / FS), drive_reliability="reliable",
+                                  silence_timeout_s=0.0, **params)
+        assert bridge.channel_names == TRIPLE
+        assert list(bridge.get_parameter("channel_names").value) == list(TRIPLE)
+        ctl = Controller(h)
+        ctl.answering = False
+        wait(h, lambda: len(ctl.osem) >= 2 and ctl.pub.get_subscription_count() > 0, 20,
+             "osem samples and the drive subscription")
+        assert list(ctl.osem[0].name) == list(TRIPLE)
+        s = ctl.stamps()
+        ctl.answer(s[0], values=np.zeros(6), names=TRIPLE[::-1])  # its own, any order
+        ctl.answer(s[1], values=np.zeros(6))                    # F1..SD: not its channels
+        wait(h, lambda: (lambda c: c["drives_malformed"] == 1 and
+                         c["drives_applied"] + c["drives_late"] == 1)(bridge.counts()),
+             20, "one malformed drive and one judged on time")
+        assert "expected" in bridge.last_issue and "'T1'" in bridge.last_issue
+
+
+def test_bad_channel_names_stop_the_bridge_at_start():
+    with RosHarness() as h:
+        daq = FakeDaq(1.0 / FS)
+        with pytest.raises(ValueError, match="channel_names must be 6 unique"):
+            BridgeNode(daq=daq, context=h.context, namespace=NS, parameter_overrides=[
+                Parameter("channel_names", value=["A", "B", "C", "D", "E", "E"])])
+        assert not daq.is_open

@@ -23,7 +23,9 @@ Besides the mechanics, a suspension file names what the suite needs to damp it
 suspension file or a name in ``config/``) and ``control`` (``damped_below_hz``: the modes
 above it are left undamped; ``noise_limits_at_10hz``: the lowest stage's noise
 requirement, default Table I of Strain & Shapiro 2012; ``designs``: the directory of
-the suspension's design bundle, relative to the file). A stage may give its outer
+the suspension's design bundle, relative to the file; ``supervisor``: the supervisor's
+thresholds for this suspension, a mapping of setting -> value read and checked by
+``quad_damping.nodes.parameters.suspension_supervisor``, kept here as given). A stage may give its outer
 ``size_m`` [x, y, z] (the OSEM positions are checked against it; default: the uniform
 box with the stage's mass and inertia).
 
@@ -223,11 +225,16 @@ class ControlSpec:
         (default :data:`TABLE_I_LIMITS`).
     designs : str or None
         Directory of the suspension's design bundle (relative to the suspension file).
+    supervisor : dict
+        The supervisor's settings for this suspension (setting -> number, bool, string
+        or list), as given: this package does not know the supervisor, which checks them
+        (``quad_damping.nodes.parameters.suspension_supervisor``). Empty: none given.
     """
 
     damped_below_hz: float | None = None
     noise_limits_at_10hz: dict = field(default_factory=lambda: dict(TABLE_I_LIMITS))
     designs: str | None = None
+    supervisor: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -569,7 +576,7 @@ def _control(d):
     w = "control"
     if not isinstance(d, dict):
         raise ConfigError(f"{w}: expected a mapping")
-    unknown = set(d) - {"damped_below_hz", "noise_limits_at_10hz", "designs"}
+    unknown = set(d) - {"damped_below_hz", "noise_limits_at_10hz", "designs", "supervisor"}
     if unknown:
         raise ConfigError(f"{w}: unknown entries {sorted(unknown)}")
     cut = d.get("damped_below_hz")
@@ -589,7 +596,10 @@ def _control(d):
     designs = d.get("designs")
     if designs is not None and (not isinstance(designs, str) or not designs):
         raise ConfigError(f"{w}.designs: expected a directory (relative to this file)")
-    return ControlSpec(cut, limits, designs)
+    sup = d.get("supervisor") or {}
+    if not isinstance(sup, dict) or not all(isinstance(k, str) for k in sup):
+        raise ConfigError(f"{w}.supervisor: expected a mapping of supervisor setting -> value")
+    return ControlSpec(cut, limits, designs, dict(sup))
 
 
 def _perturbation(d, sets, names):

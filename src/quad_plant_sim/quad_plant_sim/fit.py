@@ -62,6 +62,12 @@ IDENTIFIABILITY_LIMIT = 1e4
 #: a symmetric plant: round-off, 1e-16 of the diagonal); 1e-6 is below any
 #: measurement's dynamic range (60 dB under the 1e-3 noise of a good FRF). Masked.
 NO_SIGNAL_LEVEL = 1e-6
+#: Q of the model in the continuation stages before stage 1 (see fit_frf). Design
+#: choice, measured on 100 simulated campaigns: at Q 30 the quad's lowest damped mode
+#: (0.28 Hz) is 9 mHz wide, about half the 1/64 Hz line spacing, the 3 Hz ones 0.1 Hz,
+#: so no model pole can hide between two lines; the Q 1e6 stages then sharpen it.
+#: Q 100 left the lowest mode 2.4 % off in one campaign of 100 (its width 3 mHz).
+CONTINUATION_Q = (30.0,)
 #: Elements whose log standard deviation exceeds this are masked: at an SNR below 2
 #: the log of a noisy complex value is biased and far from Gaussian.
 MAX_SIGMA_LOG = 0.5
@@ -386,7 +392,8 @@ def _sigma_log(G, std, coherence, averages, sigma):
 
 def fit_frf(suspension, freqs_hz, G, std=None, coherence=None, fs=256.0,
             parameters=None, averages=1, sigma=DEFAULT_SIGMA_LOG, start=None,
-            max_nfev=200, inputs=None, outputs=None, continuous=False):
+            max_nfev=200, inputs=None, outputs=None, continuous=False,
+            continuation_q=CONTINUATION_Q):
     """Fit the adjustment parameters to a measured top-stage Euler FRF.
 
     Parameters
@@ -421,6 +428,9 @@ def fit_frf(suspension, freqs_hz, G, std=None, coherence=None, fs=256.0,
         Channel names of G's columns / rows (default :func:`top_channels`).
     continuous : bool
         Compare with the continuous FRF instead of the sampled one.
+    continuation_q : sequence of float
+        Model Q of the continuation stages run before stage 1 (default
+        CONTINUATION_Q; ``()`` for none).
 
     Returns
     -------
@@ -479,10 +489,12 @@ def fit_frf(suspension, freqs_hz, G, std=None, coherence=None, fs=256.0,
     g_unit = Gm / np.abs(Gm)
     p_meas = _sphere(g_unit)
 
-    def residual_data(x, kind="log"):
+    def residual_data(x, kind="log", q=None):
         model = prob.model(x)
         if model is None:
             return np.full(n_data, _FAILED)
+        if q is not None:
+            model = _with_q(model, q)
         H = model_frf(model)[mask]
         if kind == "sphere":
             # H / |G| on the Riemann sphere against G / |G|: to first order the log
@@ -497,9 +509,18 @@ def fit_frf(suspension, freqs_hz, G, std=None, coherence=None, fs=256.0,
     # Stage 1, on the sphere: at Q ~ 1e6 a resonance is a pole between two lines; with
     # the log residual a line between the model's and the true pole is a barrier (the
     # log ratio grows without bound as the model pole approaches it), the sphere
-    # residual lets the pole pass. Stage 2, the log residual from there: the
-    # statistically weighted estimate and its covariance.
+    # residual lets the pole pass. Before it, stage 0 (one per continuation_q) on the
+    # sphere with the model's Q lowered: its resonances are then about a line wide or
+    # more, so a pole slides across a line where at Q 1e6 the sphere fit can still stop
+    # one line short (one campaign in ten did, worst mode 0.5-3 %). Stage 2, the log
+    # residual from there: the statistically weighted estimate and its covariance.
+    nfev0 = 0
+    for q in continuation_q:
+        sol0, _, _ = _solve(prob, lambda x, q=q: residual_data(x, "sphere", q), max_nfev)
+        prob.x0 = sol0.x
+        nfev0 += sol0.nfev
     sol1, _, _ = _solve(prob, lambda x: residual_data(x, "sphere"), max_nfev)
+    sol1.nfev += nfev0
     prob.x0 = sol1.x
     sol, r_data, jac = _solve(prob, residual_data, max_nfev)
     sol.nfev += sol1.nfev
@@ -508,6 +529,13 @@ def fit_frf(suspension, freqs_hz, G, std=None, coherence=None, fs=256.0,
              f"stage 1 (sphere residual): {sol1.nfev} evaluations, {sol1.message}"]
     return _finish(prob, sol, r_data, jac, "frf", t0,
                    None if continuous else float(fs), prob.model, notes)
+
+
+def _with_q(model, q):
+    """The same mechanics with every mode's Q set to ``q`` (continuation stages)."""
+    from .model import SuspensionModel
+    return SuspensionModel(replace(model.spec, mechanical_q=float(q)), model.M, model.K,
+                           model.G, model.equilibrium)
 
 
 # ------------------------------------------------------------------ mode fit

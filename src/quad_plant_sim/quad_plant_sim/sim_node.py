@@ -2,7 +2,10 @@
 
 Publishes (relative to the suspension namespace) ``osem`` and ``truth``
 (sensor_msgs/JointState), ``events`` (kicks, run start/end) and ``/diagnostics``; in
-lockstep mode also ``/clock``. Subscribes ``drive`` (coil forces, effort [N]).
+lockstep mode also ``/clock``. Subscribes ``drive`` (coil forces, effort [N]). ``osem``
+and ``drive`` carry the suspension's own OSEM names in its layout's order (the quad's
+F1 F2 F3 LF RT SD, the small triple's T1 T2 T3 LF RT SD); a drive with other names is
+counted as bad and not applied.
 
 ``mode`` ``lockstep``: publish ``/clock`` = k / fs and sample k, wait for the drive
 stamped k / fs, apply it over [k, k+1) and go on at once; after ``lockstep_timeout_s``
@@ -57,6 +60,12 @@ def _build_plant(fs, seed, suspension, osem_config="", perturb_seed=-1):
     sus = qsus.load(suspension, osems=osem_config or None)
     model = sus.model if perturb_seed < 0 else sus.model.perturbed(int(perturb_seed))
     return PlantSimulator(model, sus.geometry, fs, seed=seed)
+
+
+def _channel_names(plant):
+    """The ``osem`` / ``drive`` channel names of ``plant``: its OSEM layout's ``names``
+    (``plant.geometry.names``), the suite's ``OSEM_NAMES`` for a plant without one."""
+    return tuple(getattr(getattr(plant, "geometry", None), "names", None) or OSEM_NAMES)
 
 
 def _run_attr(name):
@@ -153,13 +162,16 @@ class SimNode(Node):
 
         # Per-sample messages are published as refilled CDR templates (qm.SampleWriter):
         # the same bytes rclpy would serialize, without converting names each sample.
+        # The channels carry the layout's own OSEM names in its order (a lab's bridge
+        # publishes those; the quad's are F1..SD).
+        self.osem_names = _channel_names(self.plant)
         self._osem_writer = qm.SampleWriter.jointstate(
-            OSEM_NAMES, "position", frame_id=frame_id(self.get_namespace(), "M0"))
+            self.osem_names, "position", frame_id=frame_id(self.get_namespace(), "M0"))
         self._clock_writer = qm.SampleWriter.clock()
         self._truth_writer = None
-        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort",
+        self._drive_reader = qm.JointStateReader(self.osem_names, "effort",
                                                  frame_id=frame_id(self.get_namespace()))
-        self.u = np.zeros(len(OSEM_NAMES))   # drive applied over the current sample
+        self.u = np.zeros(len(self.osem_names))   # drive applied over the current sample
         self._warned = set()
         self._gate = StartGate([p[n] for n in ("lockstep_peers", "wait_for_subscribers",
                                                "wait_for_event_readers")],

@@ -209,6 +209,12 @@ class Suspension:
         return dict(self.spec.control.noise_limits_at_10hz)
 
     @property
+    def supervisor_settings(self):
+        """The ``control.supervisor`` mapping as given (dict; empty when none): the
+        supervisor's thresholds for this suspension, checked by quad_damping."""
+        return dict(self.spec.control.supervisor)
+
+    @property
     def designs_dir(self):
         """The suspension's own design bundle directory, or None if its file names none."""
         d = self.spec.control.designs

@@ -342,3 +342,20 @@ def test_edited_fitted_file_is_refused(sus, truth, tmp_path):
     bad.write_text(yaml.safe_dump(doc))
     with pytest.raises(ConfigError, match=r"provenance\.fitted_from\.fingerprint"):
         qsus.load(bad)
+
+
+def test_q_continuation_reaches_the_exact_minimum_where_the_sphere_stage_stops_short(sus):
+    """Noise-free data of perturbed(4): the fit from nominal with the low-Q stage lands
+    on the truth (the residual is round-off); without it, the same data stop in a local
+    minimum one line off on a mode (measured: worst mode 6e-4, residual rms 4.4)."""
+    truth4 = sus.model.perturbed(4)
+    f = _lines()
+    ch = top_channels(sus)
+    G = truth4.sampled_frequency_response(f, FS, ch, ch)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
+        res = fit_frf(sus, f, G, fs=FS)
+    med, worst = _mode_errors(sus, res.model, truth4)
+    # measured: worst 2.7e-8 (the optimiser's tolerance); 1e-5 is 60x below the local
+    # minimum's 6e-4, so a fit that stops short fails here
+    assert worst < 1e-5, worst

@@ -284,3 +284,45 @@ def test_perturb_seed_runs_the_perturbed_plant_and_reports_its_draw(tmp_path):
         with pytest.raises(Exception, match="perturb_seed"):
             SimNode(plant=FakePlant(), context=h.context,
                     parameter_overrides=params(perturb_seed=-5))
+
+
+TRIPLE = ("T1", "T2", "T3", "LF", "RT", "SD")     # config/suspensions/small_triple
+
+
+class TriplePlant(FakePlant):
+    """FakePlant with an OSEM layout of its own names (PlantSimulator's ``geometry``)."""
+
+    class geometry:
+        names = TRIPLE
+
+
+@pytest.mark.parametrize("answer_names,applied", [(TRIPLE, True), (OSEM_NAMES, False)])
+def test_osem_and_drive_carry_the_layouts_own_names(answer_names, applied):
+    n = 8
+    with RosHarness() as h:
+        node = h.node("responder", namespace="/quad")
+        pub = node.create_publisher(JointState, "drive", sample_qos())
+        seen = []
+
+        def cb(msg):
+            seen.append(list(msg.name))
+            y = qm.jointstate_to_array(msg, TRIPLE)
+            pub.publish(qm.array_to_jointstate(-0.5 * y, answer_names, "effort",
+                                               stamp_ns=qm.stamp_to_ns(msg.header.stamp)))
+        node.create_subscription(JointState, "osem", cb, sample_qos())
+        plant = TriplePlant()
+        sim = h.add(SimNode(plant=plant, context=h.context, namespace="/quad",
+                            parameter_overrides=params(duration_s=n / FS,
+                                                       lockstep_timeout_s=(
+                                                           2.0 if applied else 0.05))))
+        assert h.spin_until(lambda: sim.done, 20.0)
+        assert sim.osem_names == TRIPLE and seen and all(s == list(TRIPLE) for s in seen)
+        if applied:      # every drive applied: the offline loop, exactly
+            ref = TriplePlant()
+            for _ in range(n):
+                ref.step(-0.5 * ref.output()[0])
+            assert sim.bad_drives == 0 and sim.missed == 0
+            np.testing.assert_array_equal(plant.x, ref.x)
+        else:            # F1..SD on a triple: not its channels, never applied
+            assert h.spin_until(lambda: sim.bad_drives == n, 10.0) and sim.missed == n
+            np.testing.assert_allclose(plant.x, FakePlant().x * 0.9 ** n)

@@ -68,3 +68,8 @@ class Law(Protocol):
 
     def set_gain_state(self, gain_state, ramp_time_s=None, states=None) -> None:
         """Ramp to a named gain state or six multipliers over ``ramp_time_s`` [s]."""
+
+    # Optional, for a law with an internal model (the modal laws), used by LawSwitcher
+    # when present: observe_applied(u_euler) -- the Euler force actually applied at the
+    # last sample; warm_start(Y, U) -- replay past readings (k, 6) [m] with the applied
+    # Euler forces (k, 6); warm_start_time_s -- the history it needs [s].

@@ -33,8 +33,9 @@ and builds a complete law stack for it (:class:`BundleLaws` and a
 :meth:`NodeLawStack.swap` makes that stack the incoming side of a
 :class:`LawSwitcher` cross-fade whose outgoing side is the running stack: the new stack
 runs in the shadow on the live readings for one ramp time (from the steady state of
-the current Euler input), is faded in over ``ramp_time_s``, and the old stack is then
-dropped. During a swap the old stack follows every law / gain request too; a second
+the current Euler input, its laws with a model warm-started on the running stack's
+history of readings and applied forces), is faded in over ``ramp_time_s``, and the old
+stack is then dropped. During a swap the old stack follows every law / gain request too; a second
 swap is refused until the first has ended; a swap during a law switch or gain ramp is
 accepted (the old stack's running cross-fade is the outgoing signal). A bundle with the
 running designs (same files, same design suspension) hands over at once, the laws and
@@ -328,6 +329,14 @@ class _Side:
     def settle_to(self, u_euler=None):
         self.sw.active.settle_to(u_euler)
 
+    def observe_applied(self, u_euler):
+        # the fade's mix is what reached the coils: the side's history and models learn it
+        self.sw.observe_applied(u_euler)
+
+    def warm_start(self, Y, U):
+        # the incoming stack inherits the running stack's history (and warm-starts on it)
+        self.sw.warm_start(Y, U)
+
     @property
     def euler_input(self):
         return self.sw.active.euler_input
@@ -577,7 +586,8 @@ class NodeLawStack:
         else:
             out = _Side(self.sw, "outgoing")
             fader = LawSwitcher(factory=lambda name, gs: out, fs=self.fs, ramp_time_s=0.0,
-                                law=out.name, gain_state=_UNITY)
+                                law=out.name, gain_state=_UNITY, history_s=self.sw.history_s,
+                                history=self.sw.history())
             fader.switch(law="incoming", ramp_time_s=ramp,
                          controller=_Side(request.switcher, "incoming"))
             self._swap = _Swap(self.laws, self.sw, fader, 2 * int(round(ramp * self.fs)))

@@ -15,6 +15,19 @@ start-up transient when the OSEM readings carry a DC offset), and the incoming l
 in the shadow for a pre-roll (default: one ramp time) before the cross-fade starts, so
 what remains of its start-up transient has died out before it reaches the drive. Switching back to a law that was
 active before builds it afresh (no stale state).
+
+**Laws with an internal model** (the modal and hybrid laws: they have
+``observe_applied``) assume their own output is applied. In the shadow (pre-roll, the
+fade) it is not, and the modal law's own loop -- estimator, damping filters, its force
+fed back to the estimator -- is unstable by itself (+0.93 /s for the quad), so a shadow
+told its own force runs away to the coil limit within a pre-roll. The switcher therefore
+tells every such law, on every sample of a switch, the Euler force actually applied
+(``observe_applied``); its state then converges at its observer's rate. That rate is
+slow (6.3 s for the quad's slowest estimator pole), so the switcher also keeps the last
+``history_s`` of OSEM readings and applied Euler forces, and a law with ``warm_start``
+replays them when it is switched in (the tail it needs, ``warm_start_time_s``): it
+starts the pre-roll with the state of a copy that has watched the loop all along.
+Both are deterministic functions of the samples seen.
 """
 
 import math
@@ -44,6 +57,11 @@ class _FrozenMix:
         self.euler_output = self.a * self.new.euler_output + (1.0 - self.a) * self.old.euler_output
         return u
 
+    def observe_applied(self, u_euler):
+        _observe(self.new, u_euler)
+        _observe(self.old, u_euler)
+        self.euler_output = np.array(u_euler, float)
+
     @property
     def euler_input(self):
         return self.new.euler_input
@@ -55,6 +73,50 @@ class _FrozenMix:
     @property
     def faults(self):
         return self.new.faults | self.old.faults
+
+
+def _observe(law, u_euler):
+    """Tell ``law`` the Euler force applied at the last sample, if it has a model."""
+    f = getattr(law, "observe_applied", None)
+    if f is not None:
+        f(u_euler)
+
+
+class _History:
+    """Ring buffer of the last ``n`` samples: OSEM readings and applied Euler forces."""
+
+    def __init__(self, n, data=None):
+        self.y, self.u = np.zeros((n, 6)), np.zeros((n, 6))
+        self.n, self.count, self.next = n, 0, 0
+        if data is not None:
+            self.load(*data)
+
+    def load(self, Y, U):
+        Y, U = np.asarray(Y, float), np.asarray(U, float)
+        k = min(len(Y), self.n)
+        self.count, self.next = 0, 0
+        if k:
+            self.y[:k], self.u[:k] = Y[len(Y) - k:], U[len(U) - k:]
+            self.count, self.next = k, k % self.n
+
+    def add(self, y, u):
+        if self.n:
+            self.y[self.next], self.u[self.next] = y, u
+            self.next = (self.next + 1) % self.n
+            self.count = min(self.count + 1, self.n)
+
+    def amend(self, u):
+        """The last sample's applied force was ``u`` (not the one recorded)."""
+        if self.count:
+            self.u[self.next - 1] = u
+
+    def clear(self):
+        self.count, self.next = 0, 0
+
+    def data(self):
+        """(Y, U), oldest first, copies."""
+        i = (np.arange(self.count) + self.next - self.count) % max(self.n, 1)
+        return self.y[i], self.u[i]
 
 
 class LawSwitcher:
@@ -79,6 +141,13 @@ class LawSwitcher:
     preroll_s : float, optional
         Time the incoming law runs in the shadow before the cross-fade starts [s]
         (default: the ramp time of the switch; 0 for none).
+    history_s : float
+        OSEM readings and applied Euler forces kept for an incoming law's warm start [s]
+        (0: none). The default, 50 s, covers the quad modal law's 44 s
+        (``warm_start_time_s``: 7 time constants of its slowest estimator pole).
+    history : tuple of two (k, 6) arrays, optional
+        Initial history ``(Y, U)``, oldest first (a bundle swap's fader starts with the
+        running stack's).
 
     Attributes
     ----------
@@ -87,12 +156,15 @@ class LawSwitcher:
     """
 
     def __init__(self, factory=None, fs=256.0, ramp_time_s=5.0, law="off", gain_state="safe",
-                 new_state="steady", preroll_s=None, **make_kwargs):
+                 new_state="steady", preroll_s=None, history_s=50.0, history=None,
+                 **make_kwargs):
         self.fs = float(fs)
         if not (math.isfinite(self.fs) and self.fs > 0):
             raise SwitchError(f"fs must be a positive sample rate [Hz], got {fs!r}")
         self.ramp_time_s = self._check_ramp(ramp_time_s)
         self.preroll_s = None if preroll_s is None else self._check_ramp(preroll_s)
+        self.history_s = self._check_ramp(history_s)
+        self._hist = _History(int(round(self.history_s * self.fs)), history)
         self._check_new_state(new_state)
         self.new_state = new_state
         if factory is None:
@@ -178,6 +250,34 @@ class LawSwitcher:
         f = self._active.faults
         return f if self._old is None else (f | self._old.faults)
 
+    # ---------------------------------------------------------------- history
+    def history(self):
+        """``(Y, U)``: the kept OSEM readings [m] and applied Euler forces [N, N m],
+        (k, 6) each, oldest first (copies)."""
+        return self._hist.data()
+
+    def observe_applied(self, u_euler):
+        """The Euler force applied at the last sample was ``u_euler`` (6,), not this
+        switcher's output (it runs in the shadow of another, e.g. in a bundle swap): the
+        history is corrected and every law with a model is told."""
+        u = np.array(u_euler, float)
+        self._hist.amend(u)
+        _observe(self._active, u)
+        if self._old is not None:
+            _observe(self._old, u)
+            self._last_euler = u
+
+    def warm_start(self, Y, U):
+        """Take ``(Y, U)`` as the history and warm-start the active law on it (for a
+        switcher that is itself switched in, as a bundle swap's incoming stack)."""
+        self._hist.load(Y, U)
+        self._warm(self._active)
+
+    def _warm(self, law):
+        f = getattr(law, "warm_start", None)
+        if f is not None and self._hist.count:
+            f(*self._hist.data())
+
     # ---------------------------------------------------------------- switching
     def switch(self, law=None, gain_state=None, ramp_time_s=None, new_state=None, controller=None):
         """Switch law and/or gain state, bumplessly over ``ramp_time_s``.
@@ -224,6 +324,8 @@ class LawSwitcher:
         new = controller if controller is not None else self._build(law, gs)  # raises before anything changes
         if ns == "steady":
             new.settle_to(self._active.euler_input)
+        # a law with a model starts from the state it would have had watching the loop
+        self._warm(new)
         if n <= 0:
             self._old = None
             self._a, self._left, self._pre = 1.0, 0, 0
@@ -252,6 +354,7 @@ class LawSwitcher:
         self._old = None
         self._a, self._left, self._pre = 1.0, 0, 0
         self.drive = np.zeros(6)
+        self._hist.clear()            # the loop's past is not the reset law's
 
     # ---------------------------------------------------------------- processing
     def step(self, y_osem):
@@ -262,16 +365,25 @@ class LawSwitcher:
             if self._pre > 0:
                 self._pre -= 1
                 self._last_euler = self._old.euler_output
+                _observe(self._active, self._last_euler)    # the shadow is told
+                self._hist.add(y_osem, self._last_euler)
                 self.drive = uo
                 return uo
             self._a = min(self._a + self._da, 1.0)
             self._left -= 1
             a = self._a
             self._last_euler = a * self._active.euler_output + (1.0 - a) * self._old.euler_output
+            # both sides are told the mix (the incoming one's own share included)
+            _observe(self._active, self._last_euler)
+            _observe(self._old, self._last_euler)
+            self._hist.add(y_osem, self._last_euler)
             u = a * u + (1.0 - a) * uo
             if self._left <= 0:
                 self._old = None
                 self._a = 1.0
+            self.drive = u
+            return u
+        self._hist.add(y_osem, self._active.euler_output)
         self.drive = u
         return u
 
@@ -280,6 +392,6 @@ class LawSwitcher:
         Y = np.asarray(Y, dtype=float)
         if Y.ndim != 2 or Y.shape[1] != 6:
             raise SwitchError(f"block input must have shape (k, 6), got {Y.shape}")
-        if self._old is None:
+        if self._old is None and not self._hist.n:
             return self._active.block(Y)
-        return np.array([self.step(y) for y in Y])
+        return np.array([self.step(y) for y in Y], dtype=float).reshape(-1, 6)

@@ -2,10 +2,11 @@
 
 From the bag: ``osem`` (sensor_msgs/JointState, position = OSEM readings [m]),
 ``drive`` (JointState, effort = coil forces [N], stamped with the OSEM sample it
-answers) and ``events`` (std_msgs/String JSON). The two streams are aligned by stamp
-(drive ``k`` answers osem ``k``), converted to the top-mass Euler basis with the
-suspension's nominal geometry (``y = inv(T) osem``, ``u = T.T f``) and cut at the
-excitation events::
+answers), both named by the suspension's OSEM layout (in any order; the suite's F1..SD
+are read as the layout's channels in its order), and ``events`` (std_msgs/String JSON).
+The two streams are aligned by stamp (drive ``k`` answers osem ``k``), converted to the
+top-mass Euler basis with the suspension's nominal geometry (``y = inv(T) osem``,
+``u = T.T f``) and cut at the excitation events::
 
     {"type": "excitation", "state": "start", "t": <stamp [s] of the first excited
      sample>, "kind": ..., "dofs": [...], "period_samples": N, "settle_periods": S,
@@ -62,6 +63,12 @@ class Record:
     start: int
     stop: int
     periodic: bool
+    #: periodic records with samples missing from the bag: the record on its sample
+    #: grid (NaN where missing), (n_need, 6) each, and the measured periods (0-based,
+    #: after the settle periods) that are complete; None when nothing is missing
+    u_grid: object = None
+    y_grid: object = None
+    periods_used: object = None
 
     @property
     def kind(self):
@@ -121,11 +128,12 @@ def _decode_stream(chunks, names, fld, topic):
                 msg_names = list(decode_cdr(first, _JS).name)
             except BagError as exc:
                 raise IdentError(f"{topic}: first message does not decode: {exc}") from None
-            # the suite's channel names F1..SD, or the layout's own names
+            # the layout's own names (what the topics carry), or the suite's slot names
+            # F1..SD in the layout's order (bags recorded before the topics carried them)
             use = next((n for n in names if set(n) == set(msg_names)), None)
             if use is None:
-                raise IdentError(f"{topic}: names {msg_names} are not the OSEM channels "
-                                 f"{list(names[0])}")
+                raise IdentError(f"{topic}: names {msg_names} are not the suspension's OSEM "
+                                 f"channels {list(names[0])}")
             dec = JointStateBatchDecoder(use, fld, lambda b: decode_cdr(bytes(b), _JS))
         try:
             s, v, ok = dec.decode(raws)
@@ -195,7 +203,7 @@ def load_bag(path, suspension=None, namespace=None):
     finally:
         reader.close()
 
-    names = [tuple(OSEM_NAMES), tuple(geo.names)]
+    names = [tuple(geo.names), tuple(OSEM_NAMES)]
     so, xo = _decode_stream(chunks["osem"], names, "position", want["osem"])
     sd, xd = _decode_stream(chunks["drive"], names, "effort", want["drive"])
     events = []
@@ -231,6 +239,12 @@ def load_bag(path, suspension=None, namespace=None):
     records = []
     for ev in starts:
         records.append(_cut(ev, ends, t, u, y, fs, path))
+        r = records[-1]
+        if r.periods_used is not None:
+            problems.append(
+                f"excitation at t={float(ev['t']):.6f} s: samples missing from the bag; "
+                f"measured periods {sorted(set(range(int(ev['periods']))) - set(r.periods_used))}"
+                f" dropped, {len(r.periods_used)} used")
     return BagData(fs, t, u, y, records, ns, problems)
 
 
@@ -252,13 +266,16 @@ def _cut(ev, ends, t, u, y, fs, path):
         except (KeyError, TypeError, ValueError):
             raise IdentError(f"{path}: excitation at t={t0:.6f} s: bad period_samples / "
                              "settle_periods / periods") from None
-        stop = i0 + n_need
-        if stop > t.size:
+        t_last = t0 + (n_need - 1) * dt
+        if t[-1] < t_last - 0.5 * dt:
             raise IdentError(f"{path}: excitation at t={t0:.6f} s needs {n_need} samples, "
-                             f"the bag has {t.size - i0} after it")
-        if end_t is not None and t[stop - 1] > end_t + 0.5 * dt:
+                             f"the bag ends {round((t_last - t[-1]) * fs)} samples before them")
+        if end_t is not None and t_last > end_t + 0.5 * dt:
             raise IdentError(f"{path}: excitation at t={t0:.6f} s ended at {end_t:.6f} s, "
                              f"before its {n_need} samples")
+        stop = int(np.searchsorted(t, t_last + 0.5 * dt))
+        if stop - i0 != n_need or np.any(np.abs(np.diff(t[i0:stop]) - dt) > _GAP_TOL * dt):
+            return _cut_with_gaps(ev, t, u, y, fs, path, i0, stop, n_need)
     else:
         if end_t is None:
             stop = t.size
@@ -281,6 +298,33 @@ def _cut(ev, ends, t, u, y, fs, path):
     return Record(dict(ev), i0, stop, periodic)
 
 
+def _cut_with_gaps(ev, t, u, y, fs, path, i0, stop, n_need):
+    """A periodic record some of whose samples the bag lacks (a recorder that lagged
+    behind a keep-last history): placed on its sample grid; the measured periods with
+    a missing or non-finite sample are dropped. Each period is a whole period of the
+    same steady state, so the complete ones average as well as contiguous ones do; at
+    least two must remain (their scatter is the uncertainty)."""
+    t0 = float(ev["t"])
+    k = np.rint((t[i0:stop] - t0) * fs).astype(int)
+    ok = (k >= 0) & (k < n_need) & (np.abs(t[i0:stop] - t0 - k / fs) <= _GAP_TOL / fs)
+    ug = np.full((n_need, 6), np.nan)
+    yg = np.full((n_need, 6), np.nan)
+    ug[k[ok]] = u[i0:stop][ok]
+    yg[k[ok]] = y[i0:stop][ok]
+    N = int(ev["period_samples"])
+    settle = int(ev.get("settle_periods", 0))
+    used = []
+    for p in range(int(ev["periods"])):
+        a, b = (settle + p) * N, (settle + p + 1) * N
+        if np.isfinite(ug[a:b]).all() and np.isfinite(yg[a:b]).all():
+            used.append(p)
+    if len(used) < 2:
+        raise IdentError(f"{path}: excitation at t={t0:.6f} s: samples missing from the bag "
+                         f"leave {len(used)} complete measured period(s) of {ev['periods']} "
+                         "(2 needed)")
+    return Record(dict(ev), i0, stop, True, ug, yg, used)
+
+
 def record_spectra(data, record):
     """:class:`~quad_damping.ident.frf.PeriodicSpectra` of a periodic record.
 
@@ -299,6 +343,11 @@ def record_spectra(data, record):
         lines[d] = (np.asarray(f, dtype=int) if "lines_bins" in ev
                     else bins_of_lines(f, data.fs, N))
     settle = int(ev.get("settle_periods", 0))
+    if record.periods_used is not None:       # samples missing: the complete periods
+        sel = np.concatenate([np.arange((settle + p) * N, (settle + p + 1) * N)
+                              for p in record.periods_used])
+        return periodic_spectra(record.u_grid[sel], record.y_grid[sel], N, 0,
+                                len(record.periods_used), lines, fs=data.fs)
     return periodic_spectra(data.u[record.start:record.stop], data.y[record.start:record.stop],
                             N, settle * N, int(ev["periods"]), lines, fs=data.fs)
 

@@ -152,20 +152,21 @@ class _Campaign:
         return None
 
 
-def _wait_event(ex, camp, pred, timeout_s, stop):
-    """Spin until an event satisfying ``pred`` arrives; returns it or None."""
+def _wait_event(ex, camp, pred, timeout_s, stop, since):
+    """Spin until an event satisfying ``pred`` is among ``camp.events[since:]`` (it may
+    have arrived already, while an earlier call was spinning); ``(event, index)`` or
+    ``(None, since)``."""
     from quad_msgs_tools.node_runtime import spin_until
-    seen = len(camp.events)
     found = []
 
     def check():
-        for e in camp.events[seen:]:
-            if pred(e):
-                found.append(e)
+        for i in range(since, len(camp.events)):
+            if pred(camp.events[i]):
+                found.append((camp.events[i], i))
                 return True
         return stop.is_set()
     spin_until(ex, check, timeout_s)
-    return found[0] if found else None
+    return found[0] if found else (None, since)
 
 
 def _run(a, plan, stop):
@@ -173,7 +174,9 @@ def _run(a, plan, stop):
                                               spin_until)
     context = init_context(args=["quad-measure"], context=None)
     camp = _Campaign(a, plan, context)
-    ex = make_executor("single", context=context)
+    # the events executor: the in-process recorder keeps up with a lockstep run (a
+    # reliable keep-last history loses what a lagging reader does not take in time)
+    ex = make_executor("events", context=context)
     for n in camp.nodes():
         ex.add_node(n)
     result = {"plan": plan.to_json(), "bag": a.bag, "records": [], "ok": False}
@@ -197,6 +200,18 @@ def _run(a, plan, stop):
         if not spin_until(ex, active, 120.0, step_s=0.2) or stop.is_set():
             raise RuntimeError(f"the damping node is not ready to inject: {state[0]!r} after "
                                "120 s")
+        if camp.recorder is not None:
+            # the first record's first excited sample must be in the bag: recording is
+            # live once osem and drive have both arrived (its osem subscription opens only
+            # after drive is matched, so that no early drive is lost)
+            def live():
+                c = camp.recorder.counts
+                return stop.is_set() or (sum(n for t, n in c.items() if t.endswith("/osem")) > 0
+                                         and sum(n for t, n in c.items()
+                                                 if t.endswith("/drive")) > 0)
+            if not spin_until(ex, live, 60.0) or stop.is_set():
+                raise RuntimeError(f"the recorder got no osem and drive within 60 s "
+                                   f"(counts {camp.recorder.counts})")
         cur = camp.get(ex, ["sample_rate_hz", "control_law", "ramp_time_s", "output_limit_n"])
         if not math.isclose(float(cur["sample_rate_hz"]), plan.fs):
             raise RuntimeError(f"the damping node runs at {cur['sample_rate_hz']} Hz, the plan "
@@ -219,19 +234,20 @@ def _run(a, plan, stop):
                 raise RuntimeError(f"stopped ({stop.reason})")
             _log(a, f"record {i + 1}/{len(plan.records)}: {rec['excitation_dofs']} "
                     f"({(rec['excitation_settle_periods'] + rec['excitation_periods']) * rec['excitation_period_s']:.0f} s)")
+            since = len(camp.events)       # before the set: its events may come during it
             reason = camp.set(ex, rec)
             if reason:
                 raise RuntimeError(f"record {i + 1} refused by the damping node: {reason}")
             length = (rec["excitation_settle_periods"] + rec["excitation_periods"]) * \
                 rec["excitation_period_s"]
-            start = _wait_event(ex, camp, lambda e: e.get("type") == "excitation" and
-                                e.get("state") == "start", 30.0, stop)
+            start, i_start = _wait_event(ex, camp, lambda e: e.get("type") == "excitation"
+                                         and e.get("state") == "start", 30.0, stop, since)
             if start is None:
                 raise RuntimeError(f"record {i + 1}: the damping node sent no start event "
                                    "(is it active and receiving osem?)")
-            end = _wait_event(ex, camp, lambda e: e.get("type") == "excitation" and
-                              e.get("state") in ("end", "aborted"),
-                              length * a.timeout_factor + 60.0, stop)
+            end, _ = _wait_event(ex, camp, lambda e: e.get("type") == "excitation" and
+                                 e.get("state") in ("end", "aborted"),
+                                 length * a.timeout_factor + 60.0, stop, i_start + 1)
             if end is None:
                 raise RuntimeError(f"record {i + 1} did not end within "
                                    f"{length * a.timeout_factor + 60.0:.0f} s wall")

@@ -3,6 +3,13 @@
 No node here: :func:`parse_args` and :func:`build_plan` turn the command line and the
 params file into the nodes to start; :func:`summarize` and :func:`print_summary` turn
 what the run observed into the result. :mod:`quad_damping.nodes.bringup` runs it.
+
+The supervisor's settings are resolved here, layer over layer (highest first): the
+command line (``--supervisor-param KEY=VALUE``), a params file the user gives
+(``--params``: the keys its supervisor section sets), the suspension's
+``control.supervisor``, the shipped defaults (``config/suite_params.yaml``, also when it
+is the params file). The supervisor gets every setting that is not the params file's with
+``-p``; the summary names where each came from (:func:`supervisor_thresholds_text`).
 """
 
 
@@ -13,8 +20,11 @@ import os
 import sys
 from pathlib import Path
 
+import yaml
+
 from quad_msgs_tools.conventions import DEFAULT_NAMESPACE, TOPICS
-from quad_msgs_tools.node_params import SUITE_PARAMS_FILE, check_params_file, load_params_file
+from quad_msgs_tools.node_params import (SUITE_PARAMS_FILE, ParamsFileError, check_params_file,
+                                        load_params_file)
 from quad_msgs_tools.node_runtime import EXECUTOR_KINDS
 from quad_msgs_tools.paths import config_path
 from quad_plant_sim.scenario import parse_kick, parse_switch
@@ -25,11 +35,14 @@ from quad_plant_sim.config import ConfigError
 from quad_damping.control.bundle import BundleError, bundle_dir, check_bundle
 from quad_damping.control.registry import law_names
 from quad_plant_sim.sim_params import RANGES as SIM_RANGES
-from quad_damping.nodes.parameters import (DAMPING_RANGES, DAMPING_SAFETY, SUPERVISOR_RANGES,
-                                           SUPERVISOR_SAFETY)
+from quad_damping.nodes.parameters import (DAMPING_RANGES, DAMPING_SAFETY, SUPERVISOR_CONFIG_NAMES,
+                                           SUPERVISOR_NOT_PER_SUSPENSION, SUPERVISOR_RANGES,
+                                           SUPERVISOR_SAFETY, _setting, resolve_supervisor,
+                                           suspension_supervisor)
 
 __all__ = ["parse_args", "build_plan", "summarize", "print_summary", "NodeSpec", "NODES",
-           "DEFAULT_KICKS", "DEFAULT_SWITCHES", "BundleError", "resolve_suspension"]
+           "DEFAULT_KICKS", "DEFAULT_SWITCHES", "BundleError", "resolve_suspension",
+           "supervisor_settings", "supervisor_thresholds_text"]
 
 #: Largest per-sample history bring-up asks for in lockstep [samples]: 17 min at 256 Hz.
 MAX_HISTORY_DEPTH = 262144
@@ -120,6 +133,10 @@ def parse_args(argv=None):
     ap.add_argument("--designs", default=None, metavar="DIR",
                     help="design bundle directory (default: the suspension's own); refused "
                          "unless it was made for the suspension (its fingerprint)")
+    ap.add_argument("--supervisor-param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a supervisor setting (repeatable; a SupervisorConfig name, the value "
+                         "as YAML): wins over the params file and the suspension's "
+                         "control.supervisor")
     ap.add_argument("--expect-trip", action="store_true",
                     help="the scenario expects a watchdog trip (without it a trip makes the "
                          "result a failure; with it, no trip does)")
@@ -159,6 +176,19 @@ def parse_args(argv=None):
             fail(f"unknown law {law!r} in --switch-at; expected one of {LAW_NAMES}")
     if a.law is not None and a.law not in LAW_NAMES:
         fail(f"unknown --law {a.law!r}; expected one of {LAW_NAMES}")
+    a.supervisor_params = {}
+    for text in a.supervisor_param:
+        key, eq, value = text.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            fail(f"--supervisor-param: expected KEY=VALUE, got {text!r}")
+        if key in SUPERVISOR_NOT_PER_SUSPENSION:
+            fail(f"--supervisor-param {key}: {SUPERVISOR_NOT_PER_SUSPENSION[key]}")
+        try:
+            a.supervisor_params[key] = _setting(key, yaml.safe_load(value),
+                                                "--supervisor-param")
+        except (ValueError, yaml.YAMLError) as exc:
+            fail(str(exc).splitlines()[0])
     for k in a.kicks:
         if k.t >= a.duration:
             fail(f"kick at {k.t} s is not inside --duration {a.duration} s")
@@ -172,9 +202,9 @@ def _load_params(path, a):
     """The params file's sections, checked against the shipped file: an unknown key under
     a node or a missing safety parameter of a node that runs is a ParamsFileError."""
     shipped = load_params_file(config_path(SUITE_PARAMS_FILE))
+    # the supervisor's safety keys are checked once the suspension is known (its
+    # control.supervisor states them too: supervisor_settings)
     required = {"damping": DAMPING_SAFETY}
-    if not a.no_supervisor:
-        required["supervisor"] = SUPERVISOR_SAFETY
     ranges = {"damping": DAMPING_RANGES, "supervisor": SUPERVISOR_RANGES, "sim": SIM_RANGES}
     for w in check_params_file(path, shipped, required, ranges):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
@@ -223,6 +253,76 @@ def resolve_suspension(a, file_params, rate):
     return sus, designs
 
 
+def _is_shipped(path):
+    """True when ``path`` is the shipped params file (its values are the defaults)."""
+    try:
+        return Path(path).resolve() == Path(config_path(SUITE_PARAMS_FILE)).resolve()
+    except (OSError, FileNotFoundError):
+        return False
+
+
+def supervisor_settings(a, sus, params_file, file_params, rate):
+    """The supervisor's settings for this run and where each came from.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        Parsed arguments (``supervisor_params``: the command line's settings).
+    sus : quad_plant_sim.suspension.Suspension
+    params_file : Path
+    file_params : dict
+        The params file's sections.
+    rate : float
+        The run's sample rate [Hz].
+
+    Returns
+    -------
+    values, source : dict
+        As :func:`quad_damping.nodes.parameters.resolve_supervisor`.
+
+    Raises
+    ------
+    BundleError
+        The suspension's ``control.supervisor`` is bad, or the settings together are
+        (the message names the key).
+    ParamsFileError
+        A user's params file leaves out a safety setting no other layer gives.
+    """
+    try:
+        own = suspension_supervisor(sus)
+    except ValueError as exc:
+        raise BundleError(str(exc)) from None
+    section = file_params.get("supervisor", {})
+    user = {} if _is_shipped(params_file) else {k: v for k, v in section.items()
+                                                 if k in SUPERVISOR_CONFIG_NAMES}
+    cli = dict(getattr(a, "supervisor_params", {}) or {})
+    # safety settings have no silent default: the file, the suspension or the command
+    # line must state each
+    missing = sorted(set(SUPERVISOR_SAFETY) - set(section) - set(own) - set(cli))
+    if missing:
+        raise ParamsFileError(f"{params_file}: node 'supervisor' must set {missing} (safety "
+                              "parameters have no code default)")
+    try:
+        return resolve_supervisor(own, user, cli, fs=rate)
+    except ValueError as exc:
+        raise BundleError(str(exc)) from None
+
+
+def supervisor_thresholds_text(source, suspension_gives=True):
+    """One line: where the supervisor's settings came from (summary and log)."""
+    by = {}
+    for k, src in sorted(source.items()):
+        if k != "fs" and src != "shipped":
+            by.setdefault(src, []).append(k)
+    if "suspension" not in by:
+        head = ("the quad's defaults" + ("" if suspension_gives else
+                                         " (the suspension gives none)"))
+    else:
+        head = "the suspension's " + " ".join(by.pop("suspension"))
+    rest = "; ".join(f"{src}: {' '.join(keys)}" for src, keys in by.items())
+    return head + (f"; {rest}" if rest else "")
+
+
 def build_plan(a, out_dir):
     """The nodes to start and their arguments, from parsed arguments.
 
@@ -243,6 +343,13 @@ def build_plan(a, out_dir):
     file_params = _load_params(params_file, a)
     rate = a.rate or float(file_params.get("sim", {}).get("sample_rate_hz", 256.0))
     sus, designs = resolve_suspension(a, file_params, rate)
+    if not a.no_supervisor:
+        sup_values, sup_source = supervisor_settings(a, sus, params_file, file_params, rate)
+        # the supervisor gets with -p every setting the params file does not already
+        # give it (fs: the run's rate, set below)
+        sup_args = [x for k in SUPERVISOR_CONFIG_NAMES
+                    if sup_source[k] in ("suspension", "command line")
+                    for x in ("-p", f"{k}:={_ros_value(sup_values[k])}")]
     bag = None if a.no_bag else str(Path(a.bag) if a.bag else Path(out_dir) / "bag")
     summary_path = str(Path(out_dir) / "supervisor_summary.json")
     sim_summary = str(Path(out_dir) / "sim_summary.json")
@@ -291,7 +398,8 @@ def build_plan(a, out_dir):
     if not a.no_supervisor:
         plan.append(NodeSpec("supervisor", NODES["supervisor"][0],
                              common + ["-r", "__node:=supervisor"] + sim_time
-                             + p("fs", rate) + p("summary_path", summary_path) + history))
+                             + p("fs", rate) + sup_args + p("summary_path", summary_path)
+                             + history))
     if bag:
         plan.append(NodeSpec("recorder", NODES["recorder"][0],
                              common + ["-r", "__node:=recorder"] + sim_time
@@ -303,6 +411,11 @@ def build_plan(a, out_dir):
             "designs": str(designs), "expect_trip": bool(getattr(a, "expect_trip", False)),
             "params_file": str(params_file), "namespace": a.namespace,
             "supervisor_summary": None if a.no_supervisor else summary_path,
+            "supervisor_settings": None if a.no_supervisor else {
+                "values": sup_values, "source": sup_source,
+                # the quad's own defaults are no omission: no "(gives none)" for it
+                "text": supervisor_thresholds_text(sup_source, bool(sus.supervisor_settings)
+                                                   or sus.is_default)},
             "sim_summary": sim_summary,
             "duration_s": a.duration, "seed": a.seed,
             "perturb_seed": a.perturb_seed,
@@ -403,6 +516,8 @@ def print_summary(s, out_dir):
     if lat.get("p50") is not None:
         p(f"osem->drive       : p50 {1e3 * lat['p50']:.2f} ms, p99 {1e3 * lat['p99']:.2f} ms, "
           f"max {1e3 * lat['max']:.2f} ms (wall, at the simulator)")
+    if s.get("supervisor_settings"):
+        p(f"supervisor thresh.: {s['supervisor_settings']['text']}")
     p(f"supervisor states : {' -> '.join(s['states']) or '(none seen)'}")
     for k in s["kicks"]:
         p(f"kick              : t={k['t']:.2f} s {k['dof']} {k['size']:g} ({k['kind']})")

@@ -3,7 +3,10 @@
 Subscribes ``osem`` (sensor_msgs/JointState, position [m]); publishes ``drive``
 (JointState, effort = coil force [N], stamped with the ``osem`` sample it answers),
 ``damping/wrench`` (geometry_msgs/WrenchStamped, Euler-basis top-mass force/torque),
-``events`` (law and gain changes) and ``/diagnostics``.
+``events`` (law and gain changes) and ``/diagnostics``. ``osem`` and ``drive`` carry the
+channel names of the ``suspension``'s OSEM layout, in its order (``osem_names``: the
+quad's F1..SD, the small triple's T1 T2 T3 LF RT SD); an ``osem`` with other names is
+refused as malformed, the reason naming the expected set.
 
 Parameters (validated in the on-set callback, rejected with a reason and nothing
 changed; applied in the post-set callback):
@@ -103,6 +106,16 @@ def _finite(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+def _channel_names(suspension):
+    """The ``osem`` / ``drive`` channel names of ``suspension``: its OSEM layout's
+    ``names`` in their order (``OSEM_NAMES`` for the quad). A suspension that does not
+    load gives ``OSEM_NAMES``: the configure then fails on it with the reason."""
+    try:
+        return tuple(qsus.load(suspension or qsus.DEFAULT_SUSPENSION).geometry.names)
+    except (ValueError, OSError):          # ConfigError is a ValueError
+        return tuple(OSEM_NAMES)
+
+
 def _descriptor(name, text, read_only):
     """The parameter's descriptor: description, read-only flag, range (DAMPING_RANGES)."""
     return descriptor(text, read_only, DAMPING_RANGES.get(name), DAMPING_CHOICES.get(name))
@@ -194,10 +207,14 @@ class DampingNode(LifecycleNode):
         self.create_service(SetBool, "~/zero_output", self._on_zero_output)
 
         # osem read, drive and wrench written as CDR at fixed offsets (qm.JointStateReader,
-        # qm.SampleWriter); a message of another layout falls back to rclpy's decoding
+        # qm.SampleWriter); a message of another layout falls back to rclpy's decoding.
+        # The channels are named by the suspension's OSEM layout: a message with other
+        # names (a quad-named stream on a triple) is malformed, the reason names the set.
         frame = frame_id(self.get_namespace())
-        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position", frame_id=frame)
-        self._drive_writer = qm.SampleWriter.jointstate(OSEM_NAMES, "effort", frame_id=frame)
+        self.osem_names = _channel_names(p["suspension"])
+        self._osem_reader = qm.JointStateReader(self.osem_names, "position", frame_id=frame)
+        self._drive_writer = qm.SampleWriter.jointstate(self.osem_names, "effort",
+                                                        frame_id=frame)
         self._wrench_writer = qm.SampleWriter.wrench(frame_id=frame)
         self._t_first_ns = None           # stamp of the first answered sample [ns]
         self._logged = set()              # kinds of internal errors logged (once each)
@@ -266,7 +283,8 @@ class DampingNode(LifecycleNode):
         if reason:
             self.switcher = None
             return self._fail(reason)
-        self.guard = DriveGuard(len(OSEM_NAMES), output_limit_n=self._settings["output_limit_n"],
+        self.guard = DriveGuard(len(self.osem_names),
+                                output_limit_n=self._settings["output_limit_n"],
                                 stale_timeout_s=self._settings["stale_timeout_s"],
                                 ramp_time_s=self._settings["ramp_time_s"],
                                 sample_rate_hz=self.fs, stamp_window_s=p["stamp_window_s"],
@@ -656,9 +674,9 @@ class DampingNode(LifecycleNode):
             return (f"osem stamp {t:.9f} s less than half a period after the last "
                     f"(sample_rate_hz={self.fs:g}); dropped")
         if GuardIssue.NONFINITE in issues:
-            return f"osem non-finite on {qm.nonfinite_channels(y, OSEM_NAMES)}; held"
+            return f"osem non-finite on {qm.nonfinite_channels(y, self.osem_names)}; held"
         if GuardIssue.IMPLAUSIBLE in issues:
-            chans = [OSEM_NAMES[i] for i in self.guard.implausible_channels(y)]
+            chans = [self.osem_names[i] for i in self.guard.implausible_channels(y)]
             return (f"osem reading beyond +-{self.guard.osem_range_m:g} m (osem_range_m) on "
                     f"{chans}; held at the last good value")
         if GuardIssue.INPUT_GAP in issues:

@@ -1,7 +1,20 @@
 """Parameters of the damping and supervisor nodes: descriptions, the safety set, the
-defaults (from ``config/suite_params.yaml``, the one source) and the law schedule's
-syntax. Pure (no rclpy): bring-up's plan and the tests read it without ROS.
+defaults (from ``config/suite_params.yaml``, the one source), the law schedule's syntax
+and the supervisor's settings per suspension (:func:`suspension_supervisor`,
+:func:`resolve_supervisor`). Pure (no rclpy): bring-up's plan and the tests read it
+without ROS.
+
+Supervisor settings per suspension: a suspension file may carry the supervisor's
+thresholds in ``control.supervisor`` (docs/suspensions.md). Precedence, highest first:
+the command line (bring-up's ``--supervisor-param``, a node's ``-p``), a params file
+the user gives (``--params``), the suspension, the shipped defaults
+(``config/suite_params.yaml``). bring-up knows which keys a user's file sets; a node
+started by ``ros2 launch`` does not (the shipped file sets every key), so there a setting
+whose start-up value is still the shipped one takes the suspension's
+(:func:`node_supervisor_settings`).
 """
+
+import math
 
 from quad_msgs_tools.conventions import DOFS
 from quad_msgs_tools.node_params import parameter_descriptor, shipped_defaults
@@ -11,13 +24,15 @@ from quad_damping.control.excitation import KINDS as EXCITATION_KINDS
 from quad_damping.control.excitation import SHAPINGS as EXCITATION_SHAPINGS
 from quad_damping.control.registry import law_names
 from quad_damping.control.stack import MAX_GAIN_MULTIPLIER
-from quad_damping.supervisor import SupervisorConfig
+from quad_damping.supervisor import STATES, SupervisorConfig
 
 __all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAFETY",
            "DAMPING_RANGES", "DAMPING_CHOICES",
            "DAMPING_DEFAULTS", "SUPERVISOR_NODE_PARAMS", "SUPERVISOR_CONFIG_NAMES",
            "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "SUPERVISOR_RUNTIME", "SUPERVISOR_RANGES",
-           "parse_law_schedule", "descriptor"]
+           "SUPERVISOR_NOT_PER_SUSPENSION", "supervisor_config_values", "suspension_supervisor",
+           "resolve_supervisor", "node_supervisor_settings", "parse_law_schedule",
+           "descriptor"]
 
 # ----------------------------------------------------------------- damping node
 DAMPING_READ_ONLY = {
@@ -129,6 +144,9 @@ SUPERVISOR_NODE_PARAMS = {
     "silence_timeout_sim_s": ("the same when the node runs on simulated time (use_sim_time, "
                               "lockstep): a slow lockstep run pauses its streams, and the node "
                               "clock stops with a dead simulator [s wall]"),
+    "suspension": ("the suspension whose control.supervisor settings replace the shipped "
+                   "defaults of the settings still at them at start ('' = none; ros2 launch "
+                   "sets it; quad-bringup resolves them itself)"),
 }
 #: The state machine's settings (quad_damping.supervisor.SupervisorConfig fields).
 SUPERVISOR_CONFIG_NAMES = tuple(SupervisorConfig.__dataclass_fields__)
@@ -183,3 +201,179 @@ def parse_law_schedule(text):
 
 #: The nodes' descriptor builder (description, read-only flag, range, choices).
 descriptor = parameter_descriptor
+
+
+# ------------------------------------------------- supervisor settings per suspension
+#: Settings a suspension may not give, with the reason: they belong to the run, not to
+#: the plant.
+SUPERVISOR_NOT_PER_SUSPENSION = {
+    "fs": "the run's sample rate (bring-up's --rate sets it)",
+    "output_limit_n": ("the damping node's coil limit, which the supervisor mirrors: set it "
+                       "for both nodes in a params file"),
+}
+
+
+def supervisor_config_values(values):
+    """Parameter values -> :class:`SupervisorConfig` fields (-1 = inf, the band a tuple)."""
+    out = dict(values)
+    for name in ("redamp_rms_m", "engage_after_s"):
+        if name in out and isinstance(out[name], (int, float)) and out[name] == -1:
+            out[name] = math.inf
+    if "band_hz" in out:
+        out["band_hz"] = tuple(out["band_hz"])
+    return out
+
+
+def _setting(key, value, where):
+    """One supervisor setting checked against its shipped type and range; the value in
+    parameter form (a float for a float setting). ``ValueError`` names ``where.key``."""
+    if key not in SUPERVISOR_CONFIG_NAMES:
+        raise ValueError(f"{where}.{key}: not a supervisor setting; known: "
+                         f"{sorted(set(SUPERVISOR_CONFIG_NAMES) - set(SUPERVISOR_NOT_PER_SUSPENSION))}")
+    shipped = SUPERVISOR_DEFAULTS[key]
+    bad = ValueError(f"{where}.{key}: expected a {type(shipped).__name__} like {shipped!r}, "
+                     f"got {value!r}")
+    if isinstance(shipped, bool):
+        if not isinstance(value, bool):
+            raise bad
+        return value
+    if isinstance(shipped, str):
+        if key == "initial_state" and value not in STATES:
+            raise ValueError(f"{where}.{key}: expected one of {STATES}, got {value!r}")
+        if not isinstance(value, str):
+            raise bad
+        return value
+    if isinstance(shipped, list):
+        if not isinstance(value, (list, tuple)) or len(value) != len(shipped):
+            raise bad
+        return [_number(float, value=v, bad=bad) for v in value]
+    v = _number(type(shipped), value=value, bad=bad)
+    lo, hi = SUPERVISOR_RANGES.get(key, (-math.inf, math.inf))
+    if not lo <= v <= hi:
+        raise ValueError(f"{where}.{key} = {value!r} is out of its range [{lo:g}, {hi:g}]")
+    return v
+
+
+def _number(kind, value, bad):
+    # PyYAML (YAML 1.1) reads 1.0e6 (no exponent sign) as a string
+    if isinstance(value, str) and kind is float:
+        try:
+            value = float(value)
+        except ValueError:
+            raise bad from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or (kind is int and not isinstance(value, int)) or not math.isfinite(value):
+        raise bad
+    return kind(value)
+
+
+def suspension_supervisor(sus):
+    """The supervisor settings a suspension gives (``control.supervisor``), checked.
+
+    Parameters
+    ----------
+    sus : quad_plant_sim.suspension.Suspension
+
+    Returns
+    -------
+    dict
+        ``{setting: value}`` in parameter form (as ``config/suite_params.yaml``: -1 =
+        never); empty when the suspension gives none.
+
+    Raises
+    ------
+    ValueError
+        Naming ``<file>: control.supervisor.<key>``: an unknown setting, one of
+        :data:`SUPERVISOR_NOT_PER_SUSPENSION`, a value of the wrong type or out of its
+        range.
+    """
+    where = f"{sus.path}: control.supervisor"
+    out = {}
+    for key, value in sus.supervisor_settings.items():
+        if key in SUPERVISOR_NOT_PER_SUSPENSION:
+            raise ValueError(f"{where}.{key}: not a suspension's setting: "
+                             f"{SUPERVISOR_NOT_PER_SUSPENSION[key]}")
+        out[key] = _setting(key, value, where)
+    return out
+
+
+def resolve_supervisor(suspension=None, params_file=None, command_line=None, fs=None):
+    """The supervisor's settings and where each came from, layer over layer.
+
+    Parameters
+    ----------
+    suspension, params_file, command_line : dict, optional
+        ``{setting: value}`` of each layer (parameter form), lowest first after the
+        shipped defaults: the suspension's (:func:`suspension_supervisor`), a user's
+        params file's supervisor section (only the keys it sets), the command line's.
+    fs : float, optional
+        The run's sample rate [Hz] (the band is checked against it); default the shipped.
+
+    Returns
+    -------
+    values : dict
+        Every :class:`SupervisorConfig` setting (parameter form).
+    source : dict
+        ``{setting: 'shipped' | 'suspension' | 'params file' | 'command line'}``.
+
+    Raises
+    ------
+    ValueError
+        The settings together are not a valid configuration (e.g. ``settle_rms_m`` not
+        below ``trip_rms_m``), naming the settings and where each came from.
+    """
+    values = {k: SUPERVISOR_DEFAULTS[k] for k in SUPERVISOR_CONFIG_NAMES}
+    source = dict.fromkeys(values, "shipped")
+    for name, layer in (("suspension", suspension), ("params file", params_file),
+                        ("command line", command_line)):
+        for k, v in (layer or {}).items():
+            if k in values:
+                values[k], source[k] = v, name
+    if fs is not None:
+        values["fs"] = float(fs)
+    try:
+        SupervisorConfig.from_dict(supervisor_config_values(values))
+    except (TypeError, ValueError) as exc:
+        given = ", ".join(f"{k} = {values[k]!r} ({source[k]})" for k in sorted(values)
+                          if source[k] != "shipped" and k in str(exc))
+        raise ValueError(f"supervisor settings: {exc}" + (f" [{given}]" if given else "")) \
+            from None
+    return values, source
+
+
+def node_supervisor_settings(suspension, given):
+    """What a supervisor node started with ``suspension`` declares (``ros2 launch``).
+
+    The node cannot tell a value a params file repeats from the shipped one, so a
+    setting whose start-up value (``given``, the node's overrides) is absent or still the
+    shipped default takes the suspension's; any other value was set on purpose and
+    stays.
+
+    Parameters
+    ----------
+    suspension : str
+        A suspension YAML path or a name in ``config/`` ('' = none).
+    given : dict
+        ``{setting: value}`` the node was started with (params files and ``-p``).
+
+    Returns
+    -------
+    dict
+        ``{setting: value}`` to declare instead of the override; empty for ''.
+
+    Raises
+    ------
+    ValueError
+        The suspension does not load or its settings are bad (naming the key).
+    """
+    if not suspension:
+        return {}
+    from quad_plant_sim import suspension as qsus
+    from quad_plant_sim.config import ConfigError
+    try:
+        sus = qsus.load(suspension)
+    except ConfigError as exc:
+        raise ValueError(f"suspension: {exc}") from None
+    own = suspension_supervisor(sus)
+    return {k: v for k, v in own.items()
+            if k not in given or given[k] == SUPERVISOR_DEFAULTS[k]}

@@ -34,6 +34,10 @@ to ``summary_path`` (JSON) when that parameter is set.
 
 Liveness: a silent ``osem`` or ``drive`` stream trips DAMPING, DAMPED or MEASURING and reports
 ERROR (docs/nodes.md, "Liveness").
+
+Channel names: ``osem`` and ``drive`` carry the suspension's own OSEM names (F1..SD on the
+quad, T1 T2 T3 LF RT SD on the small triple); the node takes them from the first message
+of six unique names and keeps them (trips and metrics name channels by them).
 """
 
 import json
@@ -58,6 +62,7 @@ from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_
                                           sample_qos, steady_clock, undeclared_overrides)
 
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
+                                           node_supervisor_settings,
                                            SUPERVISOR_RANGES, SUPERVISOR_RUNTIME, descriptor,
                                            SUPERVISOR_NODE_PARAMS, SUPERVISOR_SAFETY)
 from quad_damping.supervisor import (DAMPING_STATES, BlockAligner, Supervisor,
@@ -89,12 +94,21 @@ class SupervisorNode(Node):
             self.declare_parameter(name, DEFAULTS[name], descriptor(
                 text, True, SUPERVISOR_RANGES.get(name)))
         docs = attribute_docs(SupervisorConfig)
+        # the suspension's thresholds replace those still at the shipped values (ros2
+        # launch: the node cannot tell a repeated shipped value from none given)
+        given = {n: q.value for n, q in (getattr(self, "_parameter_overrides", None)
+                                         or {}).items()}
+        own = node_supervisor_settings(self.get_parameter("suspension").value, given)
         for name in _CONFIG_NAMES:
             text = docs.get(name, f"supervisor setting {name} (quad_damping.supervisor)")
             if name in ("redamp_rms_m", "engage_after_s"):
                 text += " (-1 = never)"
-            self.declare_parameter(name, DEFAULTS[name], descriptor(
-                text, name not in SUPERVISOR_RUNTIME, SUPERVISOR_RANGES.get(name)))
+            self.declare_parameter(name, own.get(name, DEFAULTS[name]), descriptor(
+                text, name not in SUPERVISOR_RUNTIME, SUPERVISOR_RANGES.get(name)),
+                ignore_override=name in own)
+        self.get_logger().info("supervisor thresholds: " + (
+            f"suspension {self.get_parameter('suspension').value!r} for {sorted(own)}"
+            if own else "the quad's defaults"))
         self.config = SupervisorConfig.from_dict(
             self._config_values({n: self.get_parameter(n).value for n in _CONFIG_NAMES}))
         self.sup = Supervisor(self.config)
@@ -119,9 +133,9 @@ class SupervisorNode(Node):
         # raw: the per-sample CDR bytes are read at fixed offsets (qm.JointStateReader),
         # not turned into message objects (about a third of the supervisor's time per
         # sample went to rclpy's deserialization); another layout takes rclpy's path
-        frame = frame_id(self.get_namespace())
-        self._osem_reader = qm.JointStateReader(OSEM_NAMES, "position", frame_id=frame)
-        self._drive_reader = qm.JointStateReader(OSEM_NAMES, "effort", frame_id=frame)
+        self._frame = frame_id(self.get_namespace())
+        self._set_channel_names(OSEM_NAMES)
+        self._names_fixed = False    # set by the first readable osem or drive sample
         self._truth_reader = None    # built from the first truth message's names
         self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos, raw=True)
         sub = self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos,
@@ -206,8 +220,40 @@ class SupervisorNode(Node):
                 f"{q.name}={q.value}" for q in params if q.name in SUPERVISOR_RUNTIME))
 
     # ---------------------------------------------------------------- streams
+    def _set_channel_names(self, names):
+        # osem and drive share one set of names; the watchdog's trips and the metrics
+        # name channels by them
+        self.channel_names = tuple(names)
+        self._osem_reader = qm.JointStateReader(names, "position", frame_id=self._frame)
+        self._drive_reader = qm.JointStateReader(names, "effort", frame_id=self._frame)
+        self.sup.channels = self.channel_names
+
+    def _decode(self, reader, raw):
+        """(stamp [ns] or None, values or None) of one osem or drive message.
+
+        The channel names are the stream's own (the suspension's OSEM layout: the
+        simulator's or a lab bridge's): until the first readable sample a message of six
+        other unique names replaces ``OSEM_NAMES`` for both streams; after it they are
+        fixed and a message with others is a bad sample."""
+        ns, v, _ = reader.decode(raw)
+        if v is None and ns is not None and not self._names_fixed:
+            try:
+                names = tuple(deserialize_message(bytes(raw), JointState).name)
+            except Exception:  # noqa: BLE001 -- not a JointState: a bad sample
+                names = ()
+            if len(names) == len(self.channel_names) and len(set(names)) == len(names):
+                self._set_channel_names(names)
+                reader = self._osem_reader if reader.field == "position" else \
+                    self._drive_reader
+                ns, v, _ = reader.decode(raw)
+        if v is not None and not self._names_fixed:
+            self._names_fixed = True
+            if self.channel_names != tuple(OSEM_NAMES):
+                self.get_logger().info(f"OSEM channels {' '.join(self.channel_names)}")
+        return ns, v
+
     def _on_osem(self, raw):
-        ns, y, _ = self._osem_reader.decode(raw)
+        ns, y = self._decode(self._osem_reader, raw)
         if ns is None or y is None:
             self.bad_samples += 1
             return
@@ -222,7 +268,7 @@ class SupervisorNode(Node):
         self._evaluate_ready()
 
     def _on_drive(self, raw):
-        ns, u, _ = self._drive_reader.decode(raw)
+        ns, u = self._decode(self._drive_reader, raw)
         if ns is None or u is None or not qm.all_finite(u):
             return
         self._alive("drive")

@@ -266,10 +266,28 @@ class Reviewer:
                 except BagError as exc:
                     self.problems.append(f"first truth message does not decode: {exc}")
                     return None
+            else:
+                self.names[role] = self._channel_names(role, raw, msgtype)
             dec = JointStateBatchDecoder(self.names[role], field,
                                          lambda b, mt=msgtype: decode_cdr(b, mt))
             self._decoders[role] = dec
         return dec
+
+    def _channel_names(self, role, raw, msgtype):
+        """The OSEM channel names of ``osem`` or ``drive``: the first message's (the
+        suspension's own layout names; the quad's F1..SD in their order), the other
+        stream's order when it has the same set, ``OSEM_NAMES`` when it does not decode."""
+        try:
+            names = list(decode_cdr(raw, msgtype).name)
+        except BagError:
+            return list(OSEM_NAMES)      # its messages are then counted undecodable
+        peer = "drive" if role == "osem" else "osem"
+        other = self.names[peer] if peer in self._decoders else None
+        if other is not None and set(names) != set(other):
+            self.problems.append(f"{role} channels {names} are not {peer}'s {other}")
+        if set(names) == set(OSEM_NAMES):
+            return list(OSEM_NAMES)
+        return list(other) if other is not None and set(names) == set(other) else names
 
     def _decode(self, role):
         items = self._pending[role]
@@ -674,7 +692,7 @@ class Reviewer:
         return out
 
     def _names_of(self, sig):
-        return {"osem": list(OSEM_NAMES), "drive": list(OSEM_NAMES),
+        return {"osem": self.names["osem"], "drive": self.names["drive"],
                 "testmass": self._tm_names or []}[sig]
 
     def _rms(self):

@@ -130,6 +130,9 @@ class ModalController:
         self.faults = np.zeros(6, bool)
         self._last = np.zeros(6)
         self._uses = np.abs(self.sensing) > 0     # (Euler, OSEM) dependencies
+        self._warm_time = None                    # warm start: cached on first use
+        self._held = False                        # last sample held (non-finite input)
+        self._warm = None
 
     # ---------------------------------------------------------------- inspection
     @property
@@ -219,6 +222,7 @@ class ModalController:
         self._x[:] = 0.0
         self._g = self.gains.copy()
         self._left = 0
+        self._held = False
         self.euler_output = np.zeros(6)
         self.euler_input = np.zeros(6)
         self.saturated = np.zeros(6, bool)
@@ -233,9 +237,9 @@ class ModalController:
         steady state is the static deflection they would infer from a constant ``e``,
         which is a poor estimate while the suspension is moving (the usual case at a
         switch); a zero start gives the smaller switching transient (see
-        ``docs/modal.md``, "Measurements behind the design choices"). The switcher's
-        pre-roll runs the estimators in the shadow long enough for a DC offset's transient
-        to pass. So the state is left as it is (zero for a freshly built law).
+        ``docs/modal.md``, "Measurements behind the design choices"). The switcher then
+        warm-starts the law on its history (:meth:`warm_start`), which replaces the
+        start. So the state is left as it is (zero for a freshly built law).
 
         Parameters
         ----------
@@ -246,6 +250,91 @@ class ModalController:
             e = np.asarray(u_euler, float)
             if e.shape != (6,):
                 raise ValueError(f"Euler input must have shape (6,), got {e.shape}")
+
+    #: e-folds of the slowest state pole that a warm start replays (e^-7 < 1e-3: what
+    #: remains of the start-up error is below 0.1 % of it, under the drive's noise)
+    WARM_START_EFOLDS = 7.0
+    #: Samples per chunk of the warm start's block recursion (one matrix-vector product
+    #: per chunk; 256 keeps the chunk's input matrix at n x 3072)
+    _CHUNK = 256
+
+    @property
+    def warm_start_time_s(self):
+        """History a warm start replays [s]: :data:`WARM_START_EFOLDS` time constants of
+        the slowest pole of the state update told the applied force (the estimators'
+        observer poles and the damping filters, all stable); inf if one is not."""
+        if self._warm_time is None:
+            r = np.abs(np.linalg.eigvals(self._A)).max() if self._A.size else 0.0
+            if r >= 1.0:
+                self._warm_time = np.inf
+            elif r == 0.0:
+                self._warm_time = 0.0
+            else:
+                self._warm_time = self.WARM_START_EFOLDS / (-np.log(r) * self.fs)
+        return self._warm_time
+
+    def _warm_matrices(self):
+        """``(A^m, [A^(m-1) B, ..., A B, B])``, ``B = [By, Bu]``, ``m`` = :data:`_CHUNK`."""
+        if self._warm is None:
+            B = np.hstack([self._By, self._Bu])
+            m, n = self._CHUNK, self._A.shape[0]
+            G = np.empty((n, m, B.shape[1]))
+            P = B
+            for j in range(m - 1, -1, -1):     # column block j carries A^(m-1-j) B
+                G[:, j, :] = P
+                P = self._A @ P
+            self._warm = (np.linalg.matrix_power(self._A, m), G.reshape(n, -1))
+        return self._warm
+
+    def warm_start(self, Y, U):
+        """Run the estimators and filters over past samples, told the force applied.
+
+        The state a copy of this law would have now had it observed the last samples
+        told the Euler force actually applied at each (:meth:`observe_applied`): the
+        state update is then ``x' = A x + By y + Bu u_applied``, linear and stable, so
+        the replay is a block recursion (no per-sample loop). Only the last
+        :attr:`warm_start_time_s` of the history are used. Samples with a non-finite
+        reading or force are skipped, as :meth:`step` skips them.
+
+        Why: this law's own loop (estimator + filters + its own output fed back) is
+        unstable on its own (poles at +0.93 and +0.85 /s for the quad's nominal design):
+        in the shadow of another law, told its own force was applied, its state runs away.
+        Told the applied force, its state converges at the observer's rate (slowest
+        pole -0.16 /s for the quad, 6.3 s), too slowly for a 5 s pre-roll; the replay
+        starts it converged.
+
+        Parameters
+        ----------
+        Y : array_like, shape (k, 6)
+            OSEM readings [m], oldest first.
+        U : array_like, shape (k, 6)
+            Euler force applied at each of them [N, N m].
+        """
+        Y, U = np.asarray(Y, float), np.asarray(U, float)
+        if Y.ndim != 2 or Y.shape[1] != 6 or U.shape != Y.shape:
+            raise ValueError(f"warm start needs (k, 6) readings and forces, got {Y.shape}, {U.shape}")
+        keep = np.all(np.isfinite(Y), axis=1) & np.all(np.isfinite(U), axis=1)
+        Y, U = Y[keep], U[keep]
+        t = self.warm_start_time_s
+        if np.isfinite(t):
+            n = int(np.ceil(t * self.fs))
+            Y, U = Y[len(Y) - min(n, len(Y)):], U[len(U) - min(n, len(U)):]
+        if not len(Y):
+            return
+        W = np.hstack([Y, U])
+        m = self._CHUNK
+        r = len(W) % m
+        x = self._x.copy()
+        for w in W[:r]:                       # the oldest remainder sample by sample
+            x = self._A @ x + self._By @ w[:6] + self._Bu @ w[6:]
+        if len(W) > r:
+            Am, G = self._warm_matrices()
+            for c in W[r:].reshape(-1, m * 12):
+                x = Am @ x + G @ c
+        self._x = x
+        self.euler_input = self.sensing @ Y[-1]
+        self.euler_output = U[-1].copy()
+        self._last = self.actuation @ U[-1]
 
     def _check_shape(self, y):
         y = np.asarray(y, float)
@@ -297,10 +386,12 @@ class ModalController:
         y = self._check_shape(y_osem)
         if not np.all(np.isfinite(y)):
             self.faults = self._uses[:, ~np.isfinite(y)].any(axis=1)
+            self._held = True
             if other is not None:
                 other(y)
             return self._last.copy()
         self.faults = np.zeros(6, bool)
+        self._held = False
         self.euler_input = self.sensing @ y
         u = self._g * (self._C @ self._x)
         if other is not None:
@@ -342,6 +433,8 @@ class ModalController:
         u = np.asarray(u_euler, float)
         if u.shape != (6,) or not np.all(np.isfinite(u)):
             raise ValueError(f"applied Euler force must be 6 finite numbers, got {u}")
+        if self._held:        # the last sample was held: the state did not advance on it
+            return
         self._x += self._Bu @ (u - self.euler_output)
         self.euler_output = u
 
@@ -436,6 +529,17 @@ class HybridController:
         """Steady state of both parts for a constant Euler input."""
         self.modal.settle_to(u_euler)
         self.multimode.settle_to(u_euler)
+
+    @property
+    def warm_start_time_s(self):
+        """History a warm start replays [s] (the modal part's)."""
+        return self.modal.warm_start_time_s
+
+    def warm_start(self, Y, U):
+        """Warm-start the modal part (:meth:`ModalController.warm_start`; the estimator is
+        told the total applied force); the multi-mode filters keep their settled state."""
+        self.modal.warm_start(Y, U)
+        self.euler_output = self.modal.euler_output
 
     def reset(self):
         """Zero both parts' states and the last output."""
