@@ -20,8 +20,12 @@ the swap event) except two figures, each with its margin: the identified damped-
 frequencies (offline, the same campaign's fit lands within 2e-6 of the true plant's on
 the worst mode; 1 % and 0.2 % are asserted, the issue's targets; a 32 s period, coarser
 than the 27 mHz gap of the closest modes, missed the lowest mode by 18 %) and the kicked test
-mass's 1/e time (6-7 s from the re-tuned design's poles on this plant; 10 s asserted,
-the issue's target, measured on the envelope of the truth channel).
+mass's 1/e time: the time after which the 1 s running rms of its L motion stays below
+1/e of its peak. The re-tuned design's slowest closed-loop pole on this plant is 6.6 s;
+the envelope of the L response to the 1e-2 N s kick of the top mass, offline through the
+same law stack, takes 8.85 s (the same with a 10x larger kick, so the ground motion,
+~1e-6 m at the test mass against the kick's ~1e-5 m, moves it by a few per cent); 10 s
+is asserted, the issue's target. The nominal design on this plant is unstable.
 """
 
 import json
@@ -29,7 +33,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -141,7 +144,7 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
             assert res.results[0].successful, res.results[0].reason
             n1 = len(log.arrays["truth"])
             assert h.spin_until(lambda: len(log.arrays["truth"]) > n1 + 20 * RATE, 120)
-            res = h.call(sim.set_parameters([Parameter("kick", value="L:1e-3")]), 30)
+            res = h.call(sim.set_parameters([Parameter("kick", value="L:1e-2")]), 30)
             assert res.results[0].successful, res.results[0].reason
             assert h.spin_until(lambda: log.events("events", "kick"), 30), log.summary()
             n2 = len(log.arrays["truth"])

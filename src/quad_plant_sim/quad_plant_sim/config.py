@@ -25,7 +25,9 @@ above it are left undamped; ``noise_limits_at_10hz``: the lowest stage's noise
 requirement, default Table I of Strain & Shapiro 2012; ``designs``: the directory of
 the suspension's design bundle, relative to the file; ``supervisor``: the supervisor's
 thresholds for this suspension, a mapping of setting -> value read and checked by
-``quad_damping.nodes.parameters.suspension_supervisor``, kept here as given). A stage may give its outer
+``quad_damping.nodes.parameters.suspension_supervisor``, kept here as given; ``damping``:
+the damping node's safety settings for it, likewise, checked by
+``quad_damping.nodes.parameters.suspension_damping``). A stage may give its outer
 ``size_m`` [x, y, z] (the OSEM positions are checked against it; default: the uniform
 box with the stage's mass and inertia).
 
@@ -229,12 +231,17 @@ class ControlSpec:
         The supervisor's settings for this suspension (setting -> number, bool, string
         or list), as given: this package does not know the supervisor, which checks them
         (``quad_damping.nodes.parameters.suspension_supervisor``). Empty: none given.
+    damping : dict
+        The damping node's safety settings for this suspension (setting -> number), as
+        given (``quad_damping.nodes.parameters.suspension_damping`` checks them). Empty:
+        none given.
     """
 
     damped_below_hz: float | None = None
     noise_limits_at_10hz: dict = field(default_factory=lambda: dict(TABLE_I_LIMITS))
     designs: str | None = None
     supervisor: dict = field(default_factory=dict)
+    damping: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -576,7 +583,8 @@ def _control(d):
     w = "control"
     if not isinstance(d, dict):
         raise ConfigError(f"{w}: expected a mapping")
-    unknown = set(d) - {"damped_below_hz", "noise_limits_at_10hz", "designs", "supervisor"}
+    unknown = set(d) - {"damped_below_hz", "noise_limits_at_10hz", "designs", "supervisor",
+                     "damping"}
     if unknown:
         raise ConfigError(f"{w}: unknown entries {sorted(unknown)}")
     cut = d.get("damped_below_hz")
@@ -599,7 +607,10 @@ def _control(d):
     sup = d.get("supervisor") or {}
     if not isinstance(sup, dict) or not all(isinstance(k, str) for k in sup):
         raise ConfigError(f"{w}.supervisor: expected a mapping of supervisor setting -> value")
-    return ControlSpec(cut, limits, designs, dict(sup))
+    damp = d.get("damping") or {}
+    if not isinstance(damp, dict) or not all(isinstance(k, str) for k in damp):
+        raise ConfigError(f"{w}.damping: expected a mapping of damping setting -> value")
+    return ControlSpec(cut, limits, designs, dict(sup), dict(damp))
 
 
 def _perturbation(d, sets, names):

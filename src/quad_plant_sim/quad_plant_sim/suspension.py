@@ -215,6 +215,12 @@ class Suspension:
         return dict(self.spec.control.supervisor)
 
     @property
+    def damping_settings(self):
+        """The ``control.damping`` mapping as given (dict; empty when none): the damping
+        node's safety settings for this suspension, checked by quad_damping."""
+        return dict(self.spec.control.damping)
+
+    @property
     def designs_dir(self):
         """The suspension's own design bundle directory, or None if its file names none."""
         d = self.spec.control.designs

@@ -102,9 +102,16 @@ class _Campaign:
         self.recorder = None
         if a.bag:
             from quad_msgs_tools.recorder_node import RecorderNode
+            # the reader history holds the whole campaign, as bring-up's recorder holds
+            # its run: a recorder that falls behind (a loaded host, a lockstep run faster
+            # than real time) catches up instead of losing what overflows a keep-last
+            # history (at depth 2000 one lost a period's worth); memory grows only with
+            # the actual lag (~0.4 kB per sample and topic)
             rec_over = [Parameter("bag_path", value=a.bag), Parameter("namespace", value=ns),
                         Parameter("topics", value=["osem", "drive", "events", "supervisor_state",
-                                                   "diagnostics"])] + over
+                                                   "diagnostics"]),
+                        Parameter("qos_depth", value=min(
+                            int(plan.duration_s * plan.fs) + 1024, 1 << 20))] + over
             self.recorder = RecorderNode(node_name="measure_recorder", namespace=ns,
                                          context=context, parameter_overrides=rec_over)
 

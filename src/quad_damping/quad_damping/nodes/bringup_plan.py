@@ -10,6 +10,8 @@ command line (``--supervisor-param KEY=VALUE``), a params file the user gives
 ``control.supervisor``, the shipped defaults (``config/suite_params.yaml``, also when it
 is the params file). The supervisor gets every setting that is not the params file's with
 ``-p``; the summary names where each came from (:func:`supervisor_thresholds_text`).
+The damping node's per-suspension safety settings (``control.damping``,
+``--damping-param``) are resolved the same way (:func:`damping_settings`).
 """
 
 
@@ -35,14 +37,16 @@ from quad_plant_sim.config import ConfigError
 from quad_damping.control.bundle import BundleError, bundle_dir, check_bundle
 from quad_damping.control.registry import law_names
 from quad_plant_sim.sim_params import RANGES as SIM_RANGES
-from quad_damping.nodes.parameters import (DAMPING_RANGES, DAMPING_SAFETY, SUPERVISOR_CONFIG_NAMES,
+from quad_damping.nodes.parameters import (DAMPING_PER_SUSPENSION, DAMPING_RANGES,
+                                           DAMPING_SAFETY, SUPERVISOR_CONFIG_NAMES,
                                            SUPERVISOR_NOT_PER_SUSPENSION, SUPERVISOR_RANGES,
-                                           SUPERVISOR_SAFETY, _setting, resolve_supervisor,
-                                           suspension_supervisor)
+                                           SUPERVISOR_SAFETY, _setting, damping_setting,
+                                           resolve_damping, resolve_supervisor,
+                                           suspension_damping, suspension_supervisor)
 
 __all__ = ["parse_args", "build_plan", "summarize", "print_summary", "NodeSpec", "NODES",
            "DEFAULT_KICKS", "DEFAULT_SWITCHES", "BundleError", "resolve_suspension",
-           "supervisor_settings", "supervisor_thresholds_text"]
+           "supervisor_settings", "supervisor_thresholds_text", "damping_settings"]
 
 #: Largest per-sample history bring-up asks for in lockstep [samples]: 17 min at 256 Hz.
 MAX_HISTORY_DEPTH = 262144
@@ -137,6 +141,10 @@ def parse_args(argv=None):
                     help="a supervisor setting (repeatable; a SupervisorConfig name, the value "
                          "as YAML): wins over the params file and the suspension's "
                          "control.supervisor")
+    ap.add_argument("--damping-param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a damping node safety setting (repeatable; one of "
+                         f"{', '.join(DAMPING_PER_SUSPENSION)}, the value as YAML): wins over "
+                         "the params file and the suspension's control.damping")
     ap.add_argument("--expect-trip", action="store_true",
                     help="the scenario expects a watchdog trip (without it a trip makes the "
                          "result a failure; with it, no trip does)")
@@ -189,6 +197,17 @@ def parse_args(argv=None):
                                                 "--supervisor-param")
         except (ValueError, yaml.YAMLError) as exc:
             fail(str(exc).splitlines()[0])
+    a.damping_params = {}
+    for text in a.damping_param:
+        key, eq, value = text.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            fail(f"--damping-param: expected KEY=VALUE, got {text!r}")
+        try:
+            a.damping_params[key] = damping_setting(key, yaml.safe_load(value),
+                                                    "--damping-param")
+        except (ValueError, yaml.YAMLError) as exc:
+            fail(str(exc).splitlines()[0])
     for k in a.kicks:
         if k.t >= a.duration:
             fail(f"kick at {k.t} s is not inside --duration {a.duration} s")
@@ -202,9 +221,10 @@ def _load_params(path, a):
     """The params file's sections, checked against the shipped file: an unknown key under
     a node or a missing safety parameter of a node that runs is a ParamsFileError."""
     shipped = load_params_file(config_path(SUITE_PARAMS_FILE))
-    # the supervisor's safety keys are checked once the suspension is known (its
-    # control.supervisor states them too: supervisor_settings)
-    required = {"damping": DAMPING_SAFETY}
+    # the supervisor's and the damping node's safety keys are checked once the suspension
+    # is known (its control.supervisor / control.damping state them too:
+    # supervisor_settings, damping_settings)
+    required = {}
     ranges = {"damping": DAMPING_RANGES, "supervisor": SUPERVISOR_RANGES, "sim": SIM_RANGES}
     for w in check_params_file(path, shipped, required, ranges):
         print(f"[bringup] WARNING: {w}", file=sys.stderr)
@@ -261,7 +281,7 @@ def _is_shipped(path):
         return False
 
 
-def supervisor_settings(a, sus, params_file, file_params, rate):
+def supervisor_settings(a, sus, params_file, file_params, rate, damping=None):
     """The supervisor's settings for this run and where each came from.
 
     Parameters
@@ -274,6 +294,10 @@ def supervisor_settings(a, sus, params_file, file_params, rate):
         The params file's sections.
     rate : float
         The run's sample rate [Hz].
+    damping : (dict, dict), optional
+        The damping node's settings and sources (:func:`damping_settings`): a coil limit
+        from the suspension or the command line is mirrored into the supervisor's
+        ``output_limit_n`` with the same source.
 
     Returns
     -------
@@ -296,6 +320,11 @@ def supervisor_settings(a, sus, params_file, file_params, rate):
     user = {} if _is_shipped(params_file) else {k: v for k, v in section.items()
                                                  if k in SUPERVISOR_CONFIG_NAMES}
     cli = dict(getattr(a, "supervisor_params", {}) or {})
+    if damping is not None:
+        d_values, d_source = damping
+        layer = {"suspension": own, "command line": cli}.get(d_source["output_limit_n"])
+        if layer is not None:
+            layer["output_limit_n"] = d_values["output_limit_n"]
     # safety settings have no silent default: the file, the suspension or the command
     # line must state each
     missing = sorted(set(SUPERVISOR_SAFETY) - set(section) - set(own) - set(cli))
@@ -306,6 +335,37 @@ def supervisor_settings(a, sus, params_file, file_params, rate):
         return resolve_supervisor(own, user, cli, fs=rate)
     except ValueError as exc:
         raise BundleError(str(exc)) from None
+
+
+def damping_settings(a, sus, params_file, file_params):
+    """The damping node's per-suspension safety settings for this run and where each
+    came from (as :func:`supervisor_settings`).
+
+    Returns
+    -------
+    values, source : dict
+        As :func:`quad_damping.nodes.parameters.resolve_damping`.
+
+    Raises
+    ------
+    BundleError
+        The suspension's ``control.damping`` is bad (the message names the key).
+    ParamsFileError
+        The params file leaves out a safety setting no other layer gives.
+    """
+    try:
+        own = suspension_damping(sus)
+    except ValueError as exc:
+        raise BundleError(str(exc)) from None
+    section = file_params.get("damping", {})
+    user = {} if _is_shipped(params_file) else {k: v for k, v in section.items()
+                                                 if k in DAMPING_PER_SUSPENSION}
+    cli = dict(getattr(a, "damping_params", {}) or {})
+    missing = sorted(set(DAMPING_SAFETY) - set(section) - set(own) - set(cli))
+    if missing:
+        raise ParamsFileError(f"{params_file}: node 'damping' must set {missing} (safety "
+                              "parameters have no code default)")
+    return resolve_damping(own, user, cli)
 
 
 def supervisor_thresholds_text(source, suspension_gives=True):
@@ -343,8 +403,14 @@ def build_plan(a, out_dir):
     file_params = _load_params(params_file, a)
     rate = a.rate or float(file_params.get("sim", {}).get("sample_rate_hz", 256.0))
     sus, designs = resolve_suspension(a, file_params, rate)
+    damp_values, damp_source = damping_settings(a, sus, params_file, file_params)
+    # the damping node gets with -p every setting the params file does not already give
+    damp_args = [x for k in DAMPING_PER_SUSPENSION
+                 if damp_source[k] in ("suspension", "command line")
+                 for x in ("-p", f"{k}:={_ros_value(damp_values[k])}")]
     if not a.no_supervisor:
-        sup_values, sup_source = supervisor_settings(a, sus, params_file, file_params, rate)
+        sup_values, sup_source = supervisor_settings(a, sus, params_file, file_params, rate,
+                                                     (damp_values, damp_source))
         # the supervisor gets with -p every setting the params file does not already
         # give it (fs: the run's rate, set below)
         sup_args = [x for k in SUPERVISOR_CONFIG_NAMES
@@ -390,6 +456,7 @@ def build_plan(a, out_dir):
                  + sim_time + p("sample_rate_hz", rate) + p("control_law", law) + history
                  + (["-p", "law_schedule:='" + ",".join(f"{t!r}:{law_}" for t, law_ in a.switches)
                      + "'"] if a.switches else [])
+                 + damp_args
                  + ([] if a.no_supervisor else p("damping_enabled", False))
                  # a managed node: bring-up configures and activates it (and deactivates
                  # it at the end, the drive ramped to zero before the processes stop)
@@ -415,6 +482,10 @@ def build_plan(a, out_dir):
                 "values": sup_values, "source": sup_source,
                 # the quad's own defaults are no omission: no "(gives none)" for it
                 "text": supervisor_thresholds_text(sup_source, bool(sus.supervisor_settings)
+                                                   or sus.is_default)},
+            "damping_settings": {
+                "values": damp_values, "source": damp_source,
+                "text": supervisor_thresholds_text(damp_source, bool(sus.damping_settings)
                                                    or sus.is_default)},
             "sim_summary": sim_summary,
             "duration_s": a.duration, "seed": a.seed,
@@ -518,6 +589,8 @@ def print_summary(s, out_dir):
           f"max {1e3 * lat['max']:.2f} ms (wall, at the simulator)")
     if s.get("supervisor_settings"):
         p(f"supervisor thresh.: {s['supervisor_settings']['text']}")
+    if s.get("damping_settings"):
+        p(f"damping settings  : {s['damping_settings']['text']}")
     p(f"supervisor states : {' -> '.join(s['states']) or '(none seen)'}")
     for k in s["kicks"]:
         p(f"kick              : t={k['t']:.2f} s {k['dof']} {k['size']:g} ({k['kind']})")

@@ -12,6 +12,11 @@ the user gives (``--params``), the suspension, the shipped defaults
 started by ``ros2 launch`` does not (the shipped file sets every key), so there a setting
 whose start-up value is still the shipped one takes the suspension's
 (:func:`node_supervisor_settings`).
+
+Damping settings per suspension: likewise ``control.damping`` may give the damping node's
+:data:`DAMPING_PER_SUSPENSION` (:func:`suspension_damping`, :func:`resolve_damping`), with
+the same precedence (bring-up's ``--damping-param``). Only bring-up applies them: a damping
+node started by ``ros2 launch`` keeps its params file's values.
 """
 
 import math
@@ -31,7 +36,8 @@ __all__ = ["DAMPING_READ_ONLY", "DAMPING_RUNTIME", "DAMPING_GAINS", "DAMPING_SAF
            "DAMPING_DEFAULTS", "SUPERVISOR_NODE_PARAMS", "SUPERVISOR_CONFIG_NAMES",
            "SUPERVISOR_SAFETY", "SUPERVISOR_DEFAULTS", "SUPERVISOR_RUNTIME", "SUPERVISOR_RANGES",
            "SUPERVISOR_NOT_PER_SUSPENSION", "supervisor_config_values", "suspension_supervisor",
-           "resolve_supervisor", "node_supervisor_settings", "parse_law_schedule",
+           "resolve_supervisor", "node_supervisor_settings", "DAMPING_PER_SUSPENSION",
+           "damping_setting", "suspension_damping", "resolve_damping", "parse_law_schedule",
            "descriptor"]
 
 # ----------------------------------------------------------------- damping node
@@ -377,3 +383,69 @@ def node_supervisor_settings(suspension, given):
     own = suspension_supervisor(sus)
     return {k: v for k, v in own.items()
             if k not in given or given[k] == SUPERVISOR_DEFAULTS[k]}
+
+
+# ---------------------------------------------------- damping settings per suspension
+#: The damping node's settings a suspension may give (``control.damping``): its coil
+#: limit, ramps and OSEM plausibility range, which depend on the plant's coils, masses
+#: and sensors. The others (rates, QoS, timeouts, laws) belong to the run.
+DAMPING_PER_SUSPENSION = ("output_limit_n", "ramp_time_s", "disable_ramp_time_s",
+                          "osem_range_m")
+
+
+def damping_setting(key, value, where):
+    """One damping setting checked against its shipped type and :data:`DAMPING_RANGES`;
+    the value as a float. ``ValueError`` names ``where.key``."""
+    if key not in DAMPING_PER_SUSPENSION:
+        raise ValueError(f"{where}.{key}: not a damping setting a suspension may give; "
+                         f"known: {sorted(DAMPING_PER_SUSPENSION)}")
+    shipped = DAMPING_DEFAULTS[key]
+    bad = ValueError(f"{where}.{key}: expected a {type(shipped).__name__} like {shipped!r}, "
+                     f"got {value!r}")
+    v = _number(float, value=value, bad=bad)
+    lo, hi = DAMPING_RANGES.get(key, (-math.inf, math.inf))
+    if not lo <= v <= hi:
+        raise ValueError(f"{where}.{key} = {value!r} is out of its range [{lo:g}, {hi:g}]")
+    if key == "output_limit_n" and v <= 0:       # the node's on-set check: > 0
+        raise ValueError(f"{where}.{key} = {value!r} must be > 0 N")
+    return v
+
+
+def suspension_damping(sus):
+    """The damping node's settings a suspension gives (``control.damping``), checked.
+
+    Returns
+    -------
+    dict
+        ``{setting: float}``; empty when the suspension gives none.
+
+    Raises
+    ------
+    ValueError
+        Naming ``<file>: control.damping.<key>``: an unknown setting, a value of the wrong
+        type or out of its range.
+    """
+    where = f"{sus.path}: control.damping"
+    return {key: damping_setting(key, value, where)
+            for key, value in sus.damping_settings.items()}
+
+
+def resolve_damping(suspension=None, params_file=None, command_line=None):
+    """The damping node's :data:`DAMPING_PER_SUSPENSION` settings and where each came
+    from, layer over layer (as :func:`resolve_supervisor`: shipped, suspension, a user's
+    params file's damping section, the command line).
+
+    Returns
+    -------
+    values : dict
+    source : dict
+        ``{setting: 'shipped' | 'suspension' | 'params file' | 'command line'}``.
+    """
+    values = {k: DAMPING_DEFAULTS[k] for k in DAMPING_PER_SUSPENSION}
+    source = dict.fromkeys(values, "shipped")
+    for name, layer in (("suspension", suspension), ("params file", params_file),
+                        ("command line", command_line)):
+        for k, v in (layer or {}).items():
+            if k in values:
+                values[k], source[k] = v, name
+    return values, source
