@@ -303,6 +303,18 @@ def suspension_supervisor(sus):
     return out
 
 
+def _layered(shipped, suspension, params_file, command_line):
+    """``shipped`` overlaid by each layer in turn (only the keys it knows):
+    ``(values, source)`` with ``source[k]`` the layer that set ``k``."""
+    values, source = dict(shipped), dict.fromkeys(shipped, "shipped")
+    for name, layer in (("suspension", suspension), ("params file", params_file),
+                        ("command line", command_line)):
+        for k, v in (layer or {}).items():
+            if k in values:
+                values[k], source[k] = v, name
+    return values, source
+
+
 def resolve_supervisor(suspension=None, params_file=None, command_line=None, fs=None):
     """The supervisor's settings and where each came from, layer over layer.
 
@@ -328,13 +340,8 @@ def resolve_supervisor(suspension=None, params_file=None, command_line=None, fs=
         The settings together are not a valid configuration (e.g. ``settle_rms_m`` not
         below ``trip_rms_m``), naming the settings and where each came from.
     """
-    values = {k: SUPERVISOR_DEFAULTS[k] for k in SUPERVISOR_CONFIG_NAMES}
-    source = dict.fromkeys(values, "shipped")
-    for name, layer in (("suspension", suspension), ("params file", params_file),
-                        ("command line", command_line)):
-        for k, v in (layer or {}).items():
-            if k in values:
-                values[k], source[k] = v, name
+    values, source = _layered({k: SUPERVISOR_DEFAULTS[k] for k in SUPERVISOR_CONFIG_NAMES},
+                              suspension, params_file, command_line)
     if fs is not None:
         values["fs"] = float(fs)
     try:
@@ -441,11 +448,6 @@ def resolve_damping(suspension=None, params_file=None, command_line=None):
     source : dict
         ``{setting: 'shipped' | 'suspension' | 'params file' | 'command line'}``.
     """
-    values = {k: DAMPING_DEFAULTS[k] for k in DAMPING_PER_SUSPENSION}
-    source = dict.fromkeys(values, "shipped")
-    for name, layer in (("suspension", suspension), ("params file", params_file),
-                        ("command line", command_line)):
-        for k, v in (layer or {}).items():
-            if k in values:
-                values[k], source[k] = v, name
+    values, source = _layered({k: DAMPING_DEFAULTS[k] for k in DAMPING_PER_SUSPENSION},
+                              suspension, params_file, command_line)
     return values, source
