@@ -78,7 +78,7 @@ def slowest_decay_s(suspension, law):
     from quad_damping.design import lawss
     z = lawss.sampled_closed_loop_poles(suspension.model, suspension.geometry, law)
     z = z[np.abs(z) > 1e-12]          # the laws' pure delays sit at z = 0
-    if np.any(np.abs(z) >= 1.0 + 1e-12) and np.max(np.abs(z)) > 1.0:
+    if np.max(np.abs(z)) >= 1.0 + 1e-12:
         return math.inf
     s = np.log(z) * law.fs
     f = np.abs(s.imag) / (2 * np.pi)
