@@ -20,14 +20,14 @@ the swap event) except two figures, each with its margin: the identified damped-
 frequencies (offline, the same campaign's fit lands within 2e-6 of the true plant's on
 the worst mode; 1 % and 0.2 % are asserted, the issue's targets; a 32 s period, coarser
 than the 27 mHz gap of the closest modes, missed the lowest mode by 18 %) and the kicked test
-mass's 1/e time, fitted to the decay of its L motion's 1 s running rms. The re-tuned
-design's slowest closed-loop pole on this plant is 6.6 s; offline, through the same law
-stack, the fitted decay of the response to the 1e-2 N s kick of the top mass is 5.9-7.4 s
-for four kick times, in the supervisor's damping and damped gain states alike (the first
-crossing of 1/e, a beating mixture of modes, moved between 8.8 and 10.7 s and was not
-used); 10 s is asserted, the issue's target. The ground motion, ~1e-6 m at the test
-mass against the kick's ~1e-5 m, changes it by a few per cent. The nominal design on
-this plant is unstable.
+mass's 1/e time, fitted to the decay of its L motion's 1 s running rms after a 0.1 N s
+kick of the top mass (test-mass peak ~1e-4 m, 1 s rms ~180 times the ground motion's
+floor before the kick). The re-tuned design's slowest closed-loop pole on this plant is
+6.6 s; the fitted decay was 5.7 s in the ROS run here (the first crossing of 1/e, a
+beating mixture of modes, moved between 8.8 and 10.7 s with the kick's phase offline and
+is not used); 10 s is asserted, the issue's target. A 1e-2 N s kick's tail sank into the
+ground motion (~1.4e-6 m rms at the test mass) and gave 16.4 s on one machine: the fit
+now stops at three times that floor. The nominal design on this plant is unstable.
 """
 
 import json
@@ -47,26 +47,42 @@ BIN = Path(sys.executable).parent
 RATE = 256.0
 SEED = 4          # a draw on which the nominal modal design is unstable (Re s = +0.46 /s)
 NS = "/quad"
+#: The ringdown's kick of the top mass in L [N s]: the default scenario's second kick
+#: (bringup_plan.DEFAULT_KICKS), test-mass peak ~1e-4 m, so that its e^-3 tail stands
+#: above the ~1.4e-6 m rms of the ground motion (a 1e-2 N s kick's did not).
+KICK_NS = 0.1
 
 
 def _run(cmd, env, timeout):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
 
 
+def _running_rms(x, n):
+    return np.sqrt(np.convolve(x ** 2, np.ones(n) / n, mode="valid"))
+
+
 def _one_over_e_s(t, x, t_kick):
     """1/e time [s] of the ringdown after ``t_kick``: -1 / slope of a straight-line fit
     to the log of the 1 s running rms of ``x`` (baseline removed), from its peak until it
-    has fallen by e^3 (or the data end). A fit, not the first crossing of 1/e: the
-    crossing of a beating mixture of modes moved between 8.8 and 10.7 s with the kick's
-    phase against the same law, the fitted rate by 6.0-7.4 s."""
-    pre = x[(t > t_kick - 5.0) & (t < t_kick)]
-    sel = t >= t_kick
-    tt, xx = t[sel], x[sel] - (pre.mean() if pre.size else 0.0)
+    has fallen by e^3 or to three times the largest 1 s rms of the 15 s before the kick
+    (the ground motion's floor), whichever comes first. A fit, not the first crossing of
+    1/e: the crossing of a beating mixture of modes moved between 8.8 and 10.7 s with the
+    kick's phase against the same law. The floor matters: with a 1e-2 N s kick (test-mass
+    peak ~1e-5 m against the ~1.4e-6 m rms of the ground motion) the e^-3 level was under
+    the floor, the fit ran into it and gave 16.4 s on one machine for a 6.6 s design."""
     n = int(RATE)
-    rms = np.sqrt(np.convolve(xx ** 2, np.ones(n) / n, mode="valid"))
+    pre = x[(t > t_kick - 15.0) & (t < t_kick)]
+    assert pre.size > 2 * n, "no ground-motion record before the kick"
+    sel = t >= t_kick
+    tt, xx = t[sel], x[sel] - pre.mean()
+    floor = float(_running_rms(pre - pre.mean(), n).max())
+    rms = _running_rms(xx, n)
     tr = tt[n - 1:]
     k = int(np.argmax(rms))
-    below = np.flatnonzero(rms[k:] < rms[k] * np.exp(-3.0))
+    level = max(rms[k] * np.exp(-3.0), 3.0 * floor)
+    assert rms[k] > 3.0 * floor * np.exp(2.0), \
+        f"peak 1 s rms {rms[k]:.3g} stands less than e^2 above 3x the floor {floor:.3g}"
+    below = np.flatnonzero(rms[k:] < level)
     j = k + (int(below[0]) if below.size else rms.size - k)
     assert j - k > 5 * n, f"only {(j - k) / RATE:.1f} s of ringdown to fit"
     slope = np.polyfit(tr[k:j], np.log(rms[k:j]), 1)[0]
@@ -150,7 +166,7 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
             assert res.results[0].successful, res.results[0].reason
             n1 = len(log.arrays["truth"])
             assert h.spin_until(lambda: len(log.arrays["truth"]) > n1 + 20 * RATE, 120)
-            res = h.call(sim.set_parameters([Parameter("kick", value="L:1e-2")]), 30)
+            res = h.call(sim.set_parameters([Parameter("kick", value=f"L:{KICK_NS:g}")]), 30)
             assert res.results[0].successful, res.results[0].reason
             assert h.spin_until(lambda: log.events("events", "kick"), 30), log.summary()
             n2 = len(log.arrays["truth"])
@@ -158,7 +174,9 @@ def test_measure_fit_retune_and_swap_damp_a_plant_the_nominal_modal_law_cannot(t
             x, stamps = log.array("truth")
             kick = log.events("events", "kick")[-1]
             t = stamps * 1e-9
-            tau = _one_over_e_s(t, x[:, names.index(f"{true.stages[-1]}.L")], float(kick["t"]))
+            xl = x[:, names.index(f"{true.stages[-1]}.L")]
+            np.savez(tmp_path / "ringdown.npz", t=t, x=xl, t_kick=float(kick["t"]))
+            tau = _one_over_e_s(t, xl, float(kick["t"]))
             assert tau <= 10.0, tau
             states = [s for s in log.json["supervisor/state"] if isinstance(s, str)]
             assert "TRIPPED" not in states, states

@@ -47,6 +47,7 @@ def test_review_finds_what_the_bringup_commanded(tmp_path):
     assert res["states"][0]["t"] == pytest.approx(0.0, abs=0.1)
     lat = res["latency"]
     assert lat["n_osem_unanswered"] == 0 and lat["n_drive_unmatched"] == 0
+    assert lat["n_drive_repeated"] == 0     # nothing published after the run's last sample
     # keyed by the status name: the simulator's fully qualified name
     sim = res["missed_cycles"]["/quad/sim"]
     assert sim["cycles"] == n

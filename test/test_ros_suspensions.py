@@ -89,6 +89,7 @@ def check_bag(bag, name, sus):
     for sig in ("osem", "drive"):
         assert [c for c in names if c in res["rms"]["all"][sig]] == names
     assert res["latency"]["n_osem_unanswered"] == 0 and res["latency"]["n_drive_unmatched"] == 0
+    assert res["latency"]["n_drive_repeated"] == 0
     assert [(k["t"], k["dof"]) for k in res["kicks"]] == [(5.0, "L")]
     assert res["settling"][0]["primary"] == f"{sus.bottom}.L"
     # both streams decode under the triple's names: the reader gets as far as the

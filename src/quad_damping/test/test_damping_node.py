@@ -417,6 +417,30 @@ def test_a_stopped_node_clock_is_noticed_on_the_wall_clock():
         assert h.spin_until(lambda: any("wall" in d.status[0].message for d in rig.diags), 3.0)
 
 
+def test_the_wall_clock_watchdog_is_a_runtime_setting():
+    # bring-up raises it once a lockstep simulator has ended its run (the recorder's drain
+    # may outlast it): raised before the silence, the node stays quiet past the old value
+    with RosHarness() as h:
+        rig = Rig(h, use_sim_time=True, stale_wall_timeout_s=0.3, ramp_time_s=0.0,
+                  disable_ramp_time_s=0.0)
+        for bad in (0.0, -1.0, math.nan, math.inf):
+            res = rig.node.set_parameters([Parameter("stale_wall_timeout_s", value=bad)])[0]
+            assert not res.successful and "stale_wall_timeout_s" in res.reason, bad
+        assert rig.node.guard.wall_timeout_s == 0.3
+        assert rig.node.set_parameters([Parameter("stale_wall_timeout_s",
+                                                  value=3600.0)])[0].successful
+        assert rig.node.guard.wall_timeout_s == 3600.0
+        rig.send(np.full(6, 0.1))
+        rig.wait_drives(1)
+        h.spin_for(1.5)                 # five times the old timeout
+        assert not rig.node.guard.stale and len(rig.drives) == 1
+        # lowered again, the same silence is noticed at once
+        assert rig.node.set_parameters([Parameter("stale_wall_timeout_s",
+                                                  value=0.3)])[0].successful
+        assert h.spin_until(lambda: rig.node.guard.stale, 5.0)
+        assert rig.node.guard.stale_cause == "wall clock"
+
+
 def test_an_exception_in_the_law_zeroes_the_drive_and_the_node_lives_on():
     with RosHarness() as h:
         rig = Rig(h)

@@ -359,3 +359,32 @@ def test_a_layouts_own_channel_names_are_reviewed_under_them(tmp_path):
     for x, y in zip(a["settling"], b["settling"]):
         assert _flat(x) == pytest.approx(_flat(y), rel=1e-9)
     assert _flat(a["latency"]) == pytest.approx(_flat(b["latency"]), rel=1e-9)
+
+
+def test_drives_repeating_an_answered_stamp_are_counted_not_matched(tmp_path):
+    """The damping node's stale ramp after a lockstep clock stopped is stamped on the last
+    osem's stamp: each such drive is a repeat, not an answer, and is counted as one."""
+    from quad_msgs_tools.conventions import OSEM_NAMES
+    from quad_msgs_tools.messages import JointStateBatchEncoder
+    fs, n, extra = 256.0, 512, 4
+    stamps = np.round(np.arange(n) * 1e9 / fs).astype(np.int64)
+    y = np.zeros((n, 6))
+    enc_o = JointStateBatchEncoder(OSEM_NAMES, "position")
+    enc_d = JointStateBatchEncoder(OSEM_NAMES, "effort")
+    p = tmp_path / "bag"
+    with BagWriter(p) as w:
+        w.add_topic("/quad/osem", "sensor_msgs/msg/JointState")
+        w.add_topic("/quad/drive", "sensor_msgs/msg/JointState")
+        for k, (ro, rd) in enumerate(zip(enc_o.encode(stamps, y), enc_d.encode(stamps, y))):
+            w.write("/quad/osem", int(stamps[k]) + 1000, ro)
+            w.write("/quad/drive", int(stamps[k]) + 2000, rd)
+        last = np.full(extra, stamps[-1])
+        for j, rd in enumerate(enc_d.encode(last, np.zeros((extra, 6)))):
+            w.write("/quad/drive", int(stamps[-1]) + 10**8 * (j + 1), rd)
+    res, _rv = review_bag(p)
+    lat = res["latency"]
+    assert res["topics"]["/quad/drive"]["count"] == n + extra
+    assert (lat["n_drive_matched"], lat["n_drive_repeated"], lat["n_drive_unmatched"],
+            lat["n_osem_unanswered"]) == (n, extra, 0, 0)
+    assert lat["n"] == n            # the latency of first answers only
+    assert f"drives repeating an answered osem stamp: {extra}" in summary_text(res)

@@ -30,6 +30,7 @@ from quad_msgs_tools.node_runtime import (StopFlag, event_qos, install_signal_ha
 
 from quad_damping.nodes.bringup_plan import (NODES, BundleError, build_plan, parse_args,
                                             print_summary, run_result, summarize)
+from quad_damping.nodes.parameters import DAMPING_RANGES
 
 __all__ = ["main", "parse_args", "build_plan", "OBSERVERS"]
 
@@ -184,6 +185,53 @@ def _wait_recorder(a, ex, mon, info, counts, timeout_s=60.0, failed=None):
     return {**got, "expected": n, "complete": bool(ok)}
 
 
+#: ``stale_wall_timeout_s`` for the drain after a lockstep run (its range's maximum).
+DRAIN_WALL_TIMEOUT_S = DAMPING_RANGES["stale_wall_timeout_s"][1]
+
+
+def _quiet_after_lockstep(a, set_param):
+    """A lockstep simulator that ended its run (exit 0) leaves the damping node's input
+    silent on the wall clock while the recorder drains (it may lag the loop by more than
+    ``stale_wall_timeout_s`` on a loaded host). Its wall-clock watchdog would then ramp
+    the drive from the timer: drives stamped after the run's last sample, which no osem
+    asked for, in the bag. There is no plant left to protect, so the watchdog is raised
+    to its maximum first. ``set_param(name, value) -> str`` returns '' or the refusal.
+    Realtime runs (a hardware bridge among them) keep it."""
+    if a.mode != "lockstep":
+        return
+    reason = set_param("stale_wall_timeout_s", float(DRAIN_WALL_TIMEOUT_S))
+    if reason:
+        _log(a, f"stale_wall_timeout_s not raised for the drain: {reason}")
+
+
+def _remote_param_setter(ex, node, timeout_s=5.0):
+    """``set_param(name, value) -> str`` on the damping node through its parameter
+    services, asked from ``node``."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    client = AsyncParameterClient(node, "damping")
+
+    def set_param(name, value):
+        if not spin_until(ex, client.services_are_ready, timeout_s):
+            return "parameter services not ready"
+        fut = client.set_parameters([Parameter(name, value=value)])
+        if not spin_until(ex, fut.done, timeout_s):
+            return f"no answer in {timeout_s:g} s"
+        res = fut.result().results[0]
+        return "" if res.successful else res.reason
+    return set_param
+
+
+def _local_param_setter(node):
+    """``set_param(name, value) -> str`` on an in-process damping node."""
+    from rclpy.parameter import Parameter
+
+    def set_param(name, value):
+        res = node.set_parameters([Parameter(name, value=value)])[0]
+        return "" if res.successful else res.reason
+    return set_param
+
+
 def _lifecycle_service(ex, node, dead=None):
     """``step(label, timeout_s=30) -> bool``: one transition of the damping node through
     its ``change_state`` service (lifecycle_msgs/ChangeState), asked from ``node``;
@@ -270,6 +318,7 @@ def _run_processes(a, plan, info, out_dir, stop, timeout_s):
             _wait_run(a, ex, mon, stop, timeout_s, alive=dead, sim_done=sim_done)
         wall = time.monotonic() - t0
         if reason == "complete":
+            _quiet_after_lockstep(a, _remote_param_setter(ex, mon.node))
             rec = procs.procs.get("recorder")
             mon.recording = _wait_recorder(a, ex, mon, info, _recorder_counts_from(mon),
                                            failed=lambda: rec is not None and rec.poll() is not None)
@@ -362,6 +411,8 @@ def _run_single(a, plan, info, out_dir, stop, timeout_s):
             _wait_run(a, ex, mon, stop, timeout_s, sim_done=lambda: nodes["sim"].done,
                       alive=lambda: _recorder_failure(nodes.get("recorder")))
         wall = time.monotonic() - t0
+        if reason == "complete":
+            _quiet_after_lockstep(a, _local_param_setter(damping))
         if reason == "complete" and "recorder" in nodes:
             mon.recording = _wait_recorder(a, ex, mon, info, lambda: nodes["recorder"].counts,
                                            failed=lambda: nodes["recorder"].finished)

@@ -23,7 +23,8 @@ changed; applied in the post-set callback):
 ``gain.L`` ... ``gain.Y``    per-DOF gain multipliers (finite, >= 0)
 ``stale_timeout_s``          no ``osem`` for this long: drives ramp to zero [s], > 0
 ``stale_wall_timeout_s``     the same on the wall clock (a dead lockstep simulator stops
-                             the node clock), read-only [s]
+                             the node clock) [s], > 0; bring-up raises it to its maximum
+                             once a lockstep simulator has ended its run
 ``stamp_window_s``           osem stamps out of step with the node clock by more are
                              dropped, read-only [s]
 ``osem_range_m``             readings beyond +-range are implausible: held at the last
@@ -289,7 +290,7 @@ class DampingNode(LifecycleNode):
                                 ramp_time_s=self._settings["ramp_time_s"],
                                 sample_rate_hz=self.fs, stamp_window_s=p["stamp_window_s"],
                                 osem_range_m=p["osem_range_m"],
-                                wall_timeout_s=p["stale_wall_timeout_s"])
+                                wall_timeout_s=self._settings["stale_wall_timeout_s"])
         self.switcher.switch(self._request, ramp_time_s=0.0)    # 'off' until activated
         self.switcher.reset()
         qos_out = _with_reliability(sample_qos(int(p["history_depth"])), p["drive_reliability"])
@@ -439,6 +440,9 @@ class DampingNode(LifecycleNode):
                                            s["ramp_time_s"])
         if reason:
             return reason
+        w = s["stale_wall_timeout_s"]
+        if not _finite(w) or w <= 0:
+            return f"stale_wall_timeout_s must be a finite number > 0 s, got {w!r}"
         if not _finite(s["disable_ramp_time_s"]) or s["disable_ramp_time_s"] < 0:
             return (f"disable_ramp_time_s must be a finite number >= 0 s, got "
                     f"{s['disable_ramp_time_s']!r}")
@@ -489,6 +493,7 @@ class DampingNode(LifecycleNode):
             return
         self.guard.configure(output_limit_n=s["output_limit_n"],
                              stale_timeout_s=s["stale_timeout_s"], ramp_time_s=s["ramp_time_s"])
+        self.guard.wall_timeout_s = float(s["stale_wall_timeout_s"])
         law_changed = self._effective_law(s) != self._effective_law(old)
         gains_changed = s["gain_state"] != old["gain_state"] or self._gains(s) != self._gains(old)
         ramp = float(s["disable_ramp_time_s"] if old["damping_enabled"] and

@@ -56,8 +56,6 @@ DAMPING_READ_ONLY = {
     "law_schedule": ("scheduled law switches 'T:LAW[,T:LAW...]' [s after the first answered "
                      "sample's stamp]: the first answered sample stamped at or after it sets "
                      "control_law (exact to the sample, lockstep or realtime)"),
-    "stale_wall_timeout_s": ("osem silence on the wall (steady) clock after which drives ramp "
-                             "to zero [s] (a dead lockstep simulator stops the node clock)"),
     "stamp_window_s": ("an osem stamp out of step with the node clock by more than this, "
                        "against the offset learnt from the stream, is dropped [s]"),
     "osem_range_m": ("plausibility range of an OSEM reading [m]: |y| beyond it is replaced "
@@ -77,6 +75,10 @@ DAMPING_RUNTIME = {
                             "watchdog trip must cut the drive fast)"),
     "output_limit_n": "coil force limit [N]",
     "stale_timeout_s": "osem silence after which drives ramp to zero [s]",
+    "stale_wall_timeout_s": ("osem silence on the wall (steady) clock after which drives ramp "
+                             "to zero [s] (a dead lockstep simulator stops the node clock); "
+                             "bring-up raises it to its maximum once a lockstep simulator "
+                             "has ended its run (exit 0), while the recorder drains"),
     "designs": ("design bundle directory ('' = the suspension's own); its fingerprint must be "
                 "the suspension's (or the bundle is for a fit of it: docs/suspensions.md), "
                 "else the configure fails; a change at run time swaps the bundle (cross-faded "

@@ -221,6 +221,8 @@ class Reviewer:
                                     int(lat["histogram_bins"]))
         self.n_drive_matched = 0
         self.n_drive_unmatched = 0
+        self.n_drive_repeated = 0
+        self._last_answered = None   # stamp of the most recent osem a drive answered [ns]
         self.n_nonfinite = defaultdict(int)
 
     # ------------------------------------------------------------------ input
@@ -564,9 +566,19 @@ class Reviewer:
             return
         pos = np.clip(np.searchsorted(s, stamps), 0, s.size - 1)
         match = s[pos] == stamps
-        self.n_drive_matched += int(match.sum())
+        # A drive stamped on an osem already answered (or an earlier one) is a repeat, not
+        # an answer: e.g. the damping node's stale ramp, stamped on the last osem's clock
+        # once a lockstep clock has stopped. Drives answer in stamp order.
+        m = stamps[match]
+        last = np.iinfo(np.int64).min if self._last_answered is None else self._last_answered
+        seen = np.maximum.accumulate(np.concatenate([np.array([last], np.int64), m]))
+        first = m > seen[:-1]
+        self._last_answered = int(seen[-1]) if m.size else self._last_answered
+        idx = np.flatnonzero(match)[first]
+        self.n_drive_matched += int(first.sum())
+        self.n_drive_repeated += int((~first).sum())
         self.n_drive_unmatched += int((~match).sum())
-        self.latency.add((logs[match] - lg[pos[match]]) * 1e-9)
+        self.latency.add((logs[idx] - lg[pos[idx]]) * 1e-9)
 
     # -------------------------------------------------------------- settling
     def _close_windows(self, t_now):
@@ -671,6 +683,7 @@ class Reviewer:
                     self.problems.append(p)
         res["latency"] = dict(self.latency.summary(), n_drive_matched=self.n_drive_matched,
                               n_drive_unmatched=self.n_drive_unmatched,
+                              n_drive_repeated=self.n_drive_repeated,
                               n_osem_unanswered=max(0, self.n_msgs["osem"] - self.n_drive_matched)
                               if self.n_msgs["drive"] else None)
         res["missed_cycles"] = self._missed()

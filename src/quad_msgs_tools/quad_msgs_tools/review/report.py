@@ -139,7 +139,8 @@ def summary_text(res):
                  f"p99 {_fmt(lat['p99'] * 1e3, ' ms')}, max {_fmt(lat['max'] * 1e3, ' ms')} "
                  f"over {lat['n']} replies{zero}; unanswered osem samples: "
                  f"{_fmt(lat['n_osem_unanswered'])}, drives without a recorded osem: "
-                 f"{_fmt(lat['n_drive_unmatched'])}")
+                 f"{_fmt(lat['n_drive_unmatched'])}, drives repeating an answered "
+                 f"osem stamp: {_fmt(lat.get('n_drive_repeated'))}")
     for name, m in (res.get("missed_cycles") or {}).items():
         L.append(f"missed cycles ({name}): {_fmt(m.get('missed_cycles'))} of {_fmt(m.get('cycles'))}")
     for name, d in (res.get("diagnostics") or {}).items():
