@@ -12,6 +12,10 @@ within minutes, so the rows are interleaved round by round):
 * ``suite``: + the recorder and its bag (the README's example);
 * ``suite_nice0``: the suite with the observers (supervisor, recorder) at the control
   path's priority (``--observer-nice 0``), to measure what the default niceness buys;
+* ``suite_callbacks``: the suite with the observers taking every per-sample message in
+  its own executor callback (supervisor ``block_intake: false``, recorder
+  ``intake_period_s: 0``, through a copy of config/suite_params.yaml), to measure what
+  the block-wise intake (``node_runtime.SampleIntake``) buys;
 
 each across processes and, for ``loop`` and ``suite``, in one process
 (``--single-process``), at 256, 512 and 1024 Hz. Reported per run: missed cycles and
@@ -45,8 +49,22 @@ ROWS = {
     "supervised": ["--no-bag"],
     "suite": [],
     "suite_nice0": ["--observer-nice", "0"],
+    "suite_callbacks": ["--params", "{callbacks_params}"],
 }
+
+
+def callbacks_params(directory):
+    """A copy of the shipped suite parameters with per-message intake for the observers."""
+    import yaml
+    src = HERE.parent / "config" / "suite_params.yaml"
+    doc = yaml.safe_load(src.read_text())
+    doc["/**/supervisor"]["ros__parameters"]["block_intake"] = False
+    doc["/**/recorder"]["ros__parameters"]["intake_period_s"] = 0.0
+    path = Path(directory) / "suite_params_callbacks.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
 SINGLE_ROWS = ("loop", "suite")
+CALLBACKS_PARAMS = None        # written by main()
 
 
 def bringup(row, rate, seconds, single, domain):
@@ -56,7 +74,9 @@ def bringup(row, rate, seconds, single, domain):
     cmd = [sys.executable, "-m", "quad_damping.nodes.bringup", "--mode", "realtime",
            "--rate", str(rate), "--duration", str(seconds), "--kick", "2:L:1e-3",
            "--switch-at", f"{t_switch}:hybrid", "--out", str(out), "--quiet",
-           "--domain-id", str(domain), *ROWS[row]] + (["--single-process"] if single else [])
+           "--domain-id", str(domain),
+           *(x.format(callbacks_params=CALLBACKS_PARAMS) for x in ROWS[row])] \
+        + (["--single-process"] if single else [])
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 180)
     wall = time.perf_counter() - t0
@@ -88,6 +108,8 @@ def main(argv=None):
         a.rates, a.seconds, a.rounds = [512], 20.0, 1
     from quad_msgs_tools.ros_testing import unique_domain_id
     domain = unique_domain_id(17)
+    global CALLBACKS_PARAMS
+    CALLBACKS_PARAMS = callbacks_params(tempfile.mkdtemp(prefix="bench-rt-params-"))
     res = {"machine": {"cpus": os.cpu_count(), "loadavg_start": os.getloadavg()},
            "settings": {"seconds": a.seconds, "rates": a.rates, "rounds": a.rounds,
                         "rows": ROWS, "single_process_rows": SINGLE_ROWS},

@@ -179,6 +179,10 @@
     summary_path: ""              # JSON summary at shutdown ('' = none; bring-up sets it)
     history_depth: 1000           # samples kept by its osem/drive/truth subscriptions for a
                                   #   lag (bring-up sets the run's length in lockstep)
+    block_intake: true            # realtime: osem, drive and truth taken in blocks once per
+                                  #   evaluate_period_s, not one executor wake-up per message
+                                  #   (bench/bench_intake.py; issue 18); under use_sim_time,
+                                  #   and with false, one callback per message
     silence_timeout_s: 2.0        # s wall without osem (or, while osem flows, without drive):
                                   #   trip and ERROR (design choice: 4x the damping node's
                                   #   stale_timeout_s, 512 samples at 256 Hz)
@@ -197,3 +201,6 @@
     queue_size: 100000            # messages buffered for the writer thread (bounded memory:
                                   #   ~20 s of all suite topics at 256 Hz; design choice)
     flush_period_s: 1.0           # s; a killed recorder loses at most this much
+    intake_period_s: 0.02         # s; realtime: the per-sample topics taken in blocks this
+                                  #   often and logged at the middleware's receive time
+                                  #   (0, and under use_sim_time: one callback per message)

@@ -164,8 +164,11 @@ def start_suite(procs, ns, mode, recorder_bag=None, sim_extra=(), history=None,
 def wait_damping(probe, procs, n_after=int(2 * FS)):
     """Until the supervisor is in DAMPING and ``n_after`` drives have come since
     (the law is ramped in: ramp_time_s = 1 s = 256 samples)."""
-    probe.wait(lambda: probe.state() == "DAMPING", "supervisor DAMPING", procs)
-    t = probe.states[-1][0]
+    # DAMPING seen at all, not as the latest state: in lockstep it lasts ~0.5 s of wall
+    # time, and the probe can receive DAMPING and DAMPED in one spin (a fresh-clone run
+    # saw only DAMPED as "latest" and waited 60 s)
+    probe.wait(lambda: any(s == "DAMPING" for _, s in probe.states), "supervisor DAMPING", procs)
+    t = next(t for t, s in probe.states if s == "DAMPING")
     probe.wait(lambda: probe.drive_count_since(t) >= n_after, f"{n_after} drives in DAMPING",
                procs)
 
@@ -358,7 +361,10 @@ def test_kill_recorder_then_supervisor(tmp_path, mode):
     assert len(later) >= 4 * FS
     ks = np.array([d[1] for d in later]) / NS_PER_SAMPLE
     bad = np.flatnonzero(np.diff(ks) <= 0)
-    assert np.all(np.abs(ks - np.round(ks)) * NS_PER_SAMPLE <= 0.5)
+    off = np.flatnonzero(np.abs(ks - np.round(ks)) * NS_PER_SAMPLE > 0.5)
+    assert not off.size, (f"{off.size} drives off the sample grid (a stale ramp): first at "
+                          f"{later[off[0]][0] - t_kill_sup:.3f} s after the supervisor's kill, "
+                          f"stamps {ks[off[:5]].tolist()}", logs.get("damping", "")[-1500:])
     assert not bad.size, [(int(i), ks[max(i - 3, 0):i + 4].tolist(), later[i][0] - t_kill_sup)
                           for i in bad[:5]]
     # not stale, no error (in realtime a loaded machine may WARN: samples the simulator

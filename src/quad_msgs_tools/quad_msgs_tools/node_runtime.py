@@ -32,7 +32,7 @@ __all__ = [
     "EXECUTOR_KINDS", "make_executor", "StopFlag", "install_signal_handlers",
     "spin_loop", "spin_until", "spin_until_future", "init_context", "shutdown_context",
     "run_nodes_main", "add_runtime_arguments", "sample_qos", "event_qos", "PeriodicThread",
-    "publish_status", "raw_publish", "steady_clock", "flush_publishers",
+    "publish_status", "raw_publish", "steady_clock", "flush_publishers", "SampleIntake",
     "node_usage", "attribute_docs", "user_arguments", "check_command_line",
 ]
 
@@ -279,6 +279,112 @@ class PeriodicThread:
             with self.lock:
                 if self._stop.is_set() or self.callback(late) is False:
                     return
+
+
+class SampleIntake:
+    """Per-sample subscriptions of an observer node (supervisor, recorder), read in blocks.
+
+    One executor callback per message costs the receiving process ~88 us of CPU per
+    message with the EventsExecutor on this 2-core host, against ~38-48 us when the same
+    messages are taken in blocks (``bench/bench_intake.py``: the remainder is Fast DDS's
+    own receive path). At 512 Hz the supervisor takes three such topics and the recorder
+    four, and on two cores that CPU is taken from the control loop (issue 18). So, when
+    ``period_s`` is given, the subscriptions live on a hidden node that no executor
+    spins (``_<name>_intake``, no global arguments, no parameter services): DDS keeps
+    arriving messages in each reader's keep-last history, and a timer of the owning
+    node on its own clock takes all of them every ``period_s`` and hands each to its
+    handler, in arrival order per topic. Handlers get ``(raw, received_ns)``:
+    the CDR bytes and the middleware's receive time [ns, system clock]. Without a
+    period each message is an ordinary raw subscription callback on the owning node,
+    and ``received_ns`` is None (lockstep: the observers must keep in step with a loop
+    that runs faster than real time, one sample at a time).
+
+    Topic names are resolved on the owning node (its namespace and remappings), so both
+    ways subscribe the same topics. A keep-last history holds ``depth`` samples: a drain
+    later than that loses the oldest, which the handlers' stamp-gap counts report.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The owning node (its timer, namespace, remappings and context).
+    period_s : float or None
+        Drain period [s] on the owning node's clock; None for per-message callbacks.
+    """
+
+    def __init__(self, node, period_s=None):
+        self.node = node
+        self.period_s = None if period_s is None else float(period_s)
+        self._subs = []                   # (subscription, handler)
+        self._rx = None
+        self._timer = None
+        if self.period_s is not None:
+            if not self.period_s > 0:
+                raise ValueError(f"intake period must be > 0 s, got {period_s!r}")
+            self._rx = rclpy.create_node(
+                f"_{node.get_name()}_intake", namespace=node.get_namespace(),
+                context=node.context, use_global_arguments=False,
+                start_parameter_services=False, enable_rosout=False)
+            self._timer = node.create_timer(self.period_s, self.drain)
+
+    @property
+    def drained(self):
+        """True when messages are taken in blocks from the timer."""
+        return self._rx is not None
+
+    def subscribe(self, msg_type, topic, handler, qos):
+        """Subscribe ``topic`` (raw CDR); ``handler(raw, received_ns)`` per message.
+
+        Returns
+        -------
+        rclpy.subscription.Subscription
+        """
+        if self._rx is None:
+            return self.node.create_subscription(msg_type, topic,
+                                                 lambda raw: handler(raw, None), qos, raw=True)
+        name = self.node.resolve_topic_name(topic)
+        sub = self._rx.create_subscription(msg_type, name, _never_called, qos, raw=True)
+        self._subs.append((sub, handler))
+        return sub
+
+    def drain(self):
+        """Take every waiting message of every subscription and hand it to its handler.
+
+        Returns
+        -------
+        int
+            Messages taken.
+        """
+        n = 0
+        for sub, handler in list(self._subs):
+            h = sub.handle
+            while True:
+                with h:
+                    got = h.take_message(sub.msg_type, True)
+                if got is None:
+                    break
+                n += 1
+                handler(got[0], got[1].get("received_timestamp"))
+        return n
+
+    def destroy(self):
+        """Destroy the timer, the subscriptions and the hidden node (idempotent)."""
+        if self._timer is not None:
+            try:
+                self.node.destroy_timer(self._timer)
+            except Exception:  # noqa: BLE001 -- the owning node is already going down
+                pass
+            self._timer = None
+        if self._rx is not None:
+            self._subs = []
+            try:
+                self._rx.destroy_node()
+            except Exception:  # noqa: BLE001
+                pass
+            self._rx = None
+
+
+def _never_called(_msg):
+    """Callback of a drained subscription (its node is never spun)."""
 
 
 class StopFlag:

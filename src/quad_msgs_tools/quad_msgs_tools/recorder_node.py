@@ -53,6 +53,10 @@ Parameters (read-only after start unless noted):
 - ``queue_size`` (int > 0): bound of the writer queue [messages].
 - ``flush_period_s`` (float > 0, changeable): how often the bag is flushed [s].
 - ``qos_depth`` (int > 0): reader history of the per-sample topics [messages].
+- ``intake_period_s`` (float in [0, 1], default 0.02): in realtime the per-sample topics
+  are taken in blocks this often (``node_runtime.SampleIntake``: no executor wake-up per
+  message) and logged at the middleware's receive time; 0, and always under
+  ``use_sim_time``, one callback per message logged on the node clock [s].
 """
 
 import argparse
@@ -71,7 +75,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .bag import BagError, BagWriter, COMPRESSIONS, bag_qos, check_compression, normalize_msgtype
 from .conventions import DEFAULT_NAMESPACE, TOPICS
 from .messages import diagnostic_status
-from .node_runtime import publish_status, steady_clock
+from .node_runtime import SampleIntake, publish_status, steady_clock
 
 __all__ = ["RecorderNode", "SUITE_TYPES", "StampGapCounter", "header_stamp_ns",
            "resolve_topics", "main", "EXIT_WRITE_ERROR"]
@@ -108,7 +112,10 @@ MATCH_WAIT_S = 10.0
 # Per-sample topics: their first field is a std_msgs/Header whose stamp is the sample time
 _STAMPED = _PACING + _ANSWERS
 _READ_ONLY = ("bag_path", "namespace", "topics", "storage", "compression", "queue_size",
-              "qos_depth")
+              "qos_depth", "intake_period_s")
+#: Period of the block-wise intake of the per-sample topics in realtime [s] (0: one
+#: callback per message, as in lockstep).
+INTAKE_PERIOD_S = 0.02
 #: custom_data key of the bag: where each topic's offered_qos_profiles came from
 QOS_SOURCE_KEY = "quad_record.offered_qos_source"
 _STAMP_LE = struct.Struct("<iI")
@@ -291,9 +298,10 @@ class RecorderNode(Node):
         self.declare_parameter("queue_size", 100000)
         self.declare_parameter("flush_period_s", 1.0)
         self.declare_parameter("qos_depth", 2000)
+        self.declare_parameter("intake_period_s", INTAKE_PERIOD_S)
         p = {n: self.get_parameter(n).value for n in
              ("bag_path", "namespace", "topics", "storage", "compression", "queue_size",
-              "flush_period_s", "qos_depth")}
+              "flush_period_s", "qos_depth", "intake_period_s")}
         err = self._check(p)
         if err:
             raise ValueError(err)
@@ -303,6 +311,12 @@ class RecorderNode(Node):
         self._topics = resolve_topics(p["topics"], p["namespace"])
         self._types = {name: mt for name, mt, _key in self._topics}
         self._qos_depth = int(p["qos_depth"])
+        # Realtime: the per-sample topics are taken in blocks (SampleIntake), logged at
+        # the middleware's receive time; lockstep (sim time): one callback per message,
+        # logged on the node clock, so the recorder keeps in step with the loop.
+        self._sim_time = bool(self.get_parameter("use_sim_time").value)
+        period = float(p["intake_period_s"])
+        self._intake = SampleIntake(self, period if period > 0 and not self._sim_time else None)
         # What the bag gets for a topic no publisher was known for: the QoS the recorder
         # subscribes with (reliable/transient-local for the sparse topics, as the suite
         # publishes them, so a replay keeps their latching).
@@ -365,8 +379,12 @@ class RecorderNode(Node):
         return EXIT_WRITE_ERROR if self._write_error else 0
 
     def _subscribe(self, name, mt, key):
-        sub = self.create_subscription(_msg_class(mt), name, self._make_cb(name, key),
-                                       _qos_for(key, self._qos_depth), raw=True)
+        cb, qos = self._make_cb(name, key), _qos_for(key, self._qos_depth)
+        if key in _STAMPED:
+            sub = self._intake.subscribe(_msg_class(mt), name, cb, qos)
+        else:
+            sub = self.create_subscription(_msg_class(mt), name, lambda raw: cb(raw, None),
+                                           qos, raw=True)
         self._subs.append(sub)
         return sub
 
@@ -416,6 +434,8 @@ class RecorderNode(Node):
             return f"queue_size must be > 0, got {p['queue_size']}"
         if p.get("qos_depth") is not None and not int(p["qos_depth"]) > 0:
             return f"qos_depth must be > 0, got {p['qos_depth']}"
+        if p.get("intake_period_s") is not None and not 0 <= float(p["intake_period_s"]) <= 1.0:
+            return f"intake_period_s must be in [0, 1] s, got {p['intake_period_s']}"
         if p.get("flush_period_s") is not None and not float(p["flush_period_s"]) > 0:
             return f"flush_period_s must be > 0, got {p['flush_period_s']}"
         if p.get("topics") is not None and p.get("namespace") is not None:
@@ -452,7 +472,9 @@ class RecorderNode(Node):
         if key in _STAMPED:
             gaps = self.gaps[topic] = StampGapCounter()
 
-        def cb(raw):
+        sim_time = self._sim_time
+
+        def cb(raw, received_ns):
             self.n_received += 1
             counts[topic] += 1
             if topic not in offered:
@@ -463,7 +485,8 @@ class RecorderNode(Node):
                 if n:
                     self._log_gap(topic, gaps, n)
             try:
-                q.put_nowait((topic, clock.now().nanoseconds, raw))
+                log_ns = received_ns if received_ns and not sim_time else clock.now().nanoseconds
+                q.put_nowait((topic, log_ns, raw))
             except queue.Full:
                 self.n_dropped += 1
                 now = time.monotonic()
@@ -598,6 +621,10 @@ class RecorderNode(Node):
         """
         if self._closed:
             return
+        try:
+            self._intake.drain()          # what DDS holds for the recorder goes in too
+        except Exception as exc:  # noqa: BLE001 -- a context going down: nothing more to take
+            self.get_logger().warning(f"last intake drain failed: {exc}")
         self._closed = True
         # topics without a message yet: their publishers' QoS, if any is known by now
         for name, _mt, _key in self._topics:
@@ -606,11 +633,13 @@ class RecorderNode(Node):
                 if qos[1] == "publishers":
                     self._offered[name] = qos
         for s in self._subs:
-            try:
-                self.destroy_subscription(s)
-            except Exception:
-                pass
+            if s in self.subscriptions:
+                try:
+                    self.destroy_subscription(s)
+                except Exception:
+                    pass
         self._subs = []
+        self._intake.destroy()
         old = {}
         if threading.current_thread() is threading.main_thread():
             def _hurry(_signum, _frame):

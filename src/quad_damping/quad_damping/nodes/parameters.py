@@ -147,6 +147,9 @@ SUPERVISOR_NODE_PARAMS = {
     "summary_path": "JSON metrics summary written at shutdown ('' = none)",
     "history_depth": ("history of the osem, drive and truth subscriptions [samples]: the "
                       "supervisor may lag by that many without losing any"),
+    "block_intake": ("realtime: take osem, drive and truth in blocks once per "
+                     "evaluate_period_s (no executor wake-up per message); false, and always "
+                     "under use_sim_time: one callback per message"),
     "silence_timeout_s": ("osem, or drive while osem flows, silent for this long on the wall "
                           "clock: TRIPPED (if damping) and ERROR [s]"),
     "silence_timeout_sim_s": ("the same when the node runs on simulated time (use_sim_time, "

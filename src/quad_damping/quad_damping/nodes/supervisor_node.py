@@ -58,8 +58,9 @@ from std_srvs.srv import Trigger
 from quad_msgs_tools import messages as qm
 from quad_msgs_tools.conventions import OSEM_NAMES, TOPICS, frame_id
 from quad_msgs_tools.node_runtime import (accept_integers_for_floats, attribute_docs,
-                                          event_qos, publish_status, run_nodes_main,
-                                          sample_qos, steady_clock, undeclared_overrides)
+                                          SampleIntake, event_qos, publish_status,
+                                          run_nodes_main, sample_qos, steady_clock,
+                                          undeclared_overrides)
 
 from quad_damping.nodes.parameters import (SUPERVISOR_CONFIG_NAMES, SUPERVISOR_DEFAULTS,
                                            node_supervisor_settings,
@@ -137,11 +138,16 @@ class SupervisorNode(Node):
         self._set_channel_names(OSEM_NAMES)
         self._names_fixed = False    # set by the first readable osem or drive sample
         self._truth_reader = None    # built from the first truth message's names
-        self.create_subscription(JointState, TOPICS["osem"], self._on_osem, qos, raw=True)
-        sub = self.create_subscription(JointState, TOPICS["drive"], self._on_drive, qos,
-                                       raw=True)
+        # Realtime: the per-sample topics are taken in blocks once per evaluation period
+        # (SampleIntake: no executor wake-up per message, about half the CPU per message
+        # on two cores that the control loop shares). Lockstep: one callback per message,
+        # so that the supervisor keeps in step with a loop running faster than real time.
+        blocks = p["block_intake"] and not self.get_parameter("use_sim_time").value
+        self._intake = SampleIntake(self, self.block / self.config.fs if blocks else None)
+        self._intake.subscribe(JointState, TOPICS["osem"], self._on_osem, qos)
+        sub = self._intake.subscribe(JointState, TOPICS["drive"], self._on_drive, qos)
         self._drive_topic = sub.topic_name
-        self.create_subscription(JointState, TOPICS["truth"], self._on_truth, qos, raw=True)
+        self._intake.subscribe(JointState, TOPICS["truth"], self._on_truth, qos)
         self.create_subscription(String, TOPICS["events"], self._on_event, event_qos())
         self.create_subscription(String, "supervisor/request", self._on_request, 10)
         self.create_service(Trigger, "~/engage", lambda q, r: self._serve(r, "DAMPING"))
@@ -252,7 +258,7 @@ class SupervisorNode(Node):
                 self.get_logger().info(f"OSEM channels {' '.join(self.channel_names)}")
         return ns, v
 
-    def _on_osem(self, raw):
+    def _on_osem(self, raw, _received_ns=None):
         ns, y = self._decode(self._osem_reader, raw)
         if ns is None or y is None:
             self.bad_samples += 1
@@ -267,7 +273,7 @@ class SupervisorNode(Node):
         self.aligner.add_osem(t, y)
         self._evaluate_ready()
 
-    def _on_drive(self, raw):
+    def _on_drive(self, raw, _received_ns=None):
         ns, u = self._decode(self._drive_reader, raw)
         if ns is None or u is None or not qm.all_finite(u):
             return
@@ -275,7 +281,7 @@ class SupervisorNode(Node):
         self.aligner.add_drive(ns * 1e-9, u)
         self._evaluate_ready()
 
-    def _on_truth(self, raw):
+    def _on_truth(self, raw, _received_ns=None):
         if self._truth_reader is None:
             try:
                 msg = deserialize_message(bytes(raw), JointState)
@@ -299,6 +305,7 @@ class SupervisorNode(Node):
             self._truth = []
 
     def _on_event(self, msg):
+        self._intake.drain()         # the samples that came before the event come first
         try:
             ev = qm.string_to_json(msg)
         except qm.MessageError:
@@ -332,6 +339,10 @@ class SupervisorNode(Node):
         return time.monotonic() - last
 
     def _check_liveness(self):
+        # a desired damping-node state decided while a set was in flight goes out from
+        # here too: block-wise intake evaluates many blocks in one callback, and the
+        # data (which drives the other calls) may stop right after
+        self._service_params()
         for stream in ("osem", "drive"):
             if stream == "drive" and "osem" in self.sup.silent:
                 break                    # no osem, no drive: the osem silence says it all
@@ -348,6 +359,7 @@ class SupervisorNode(Node):
             self.publish_diagnostics()
 
     def _on_request(self, msg):
+        self._intake.drain()
         try:
             self.sup.request(msg.data.strip())
         except ValueError as exc:
@@ -356,6 +368,7 @@ class SupervisorNode(Node):
 
     def _serve(self, response, state, only_from=None):
         """A Trigger service: request ``state`` (if the state is ``only_from``)."""
+        self._intake.drain()         # the samples that came before the request come first
         now = self.sup.state
         if only_from is not None and now != only_from:
             response.success = False
@@ -513,6 +526,11 @@ class SupervisorNode(Node):
         """Final metrics on the topic and in the JSON summary."""
         self.publish_metrics()
         self.write_summary()
+
+    def destroy_node(self):
+        """Destroy the intake's hidden node with this one."""
+        self._intake.destroy()
+        return super().destroy_node()
 
 
 def _json_safe(obj):
