@@ -16,6 +16,12 @@ within minutes, so the rows are interleaved round by round):
   its own executor callback (supervisor ``block_intake: false``, recorder
   ``intake_period_s: 0``, through a copy of config/suite_params.yaml), to measure what
   the block-wise intake (``node_runtime.SampleIntake``) buys;
+* ``loop_2readers``: the loop with two foreign processes reading every osem and drive
+  sample through the intake (``bench/_reader.py intake``): the cost of more readers on
+  the control path's writers (fan-out) alone;
+* ``suite_echo``: the suite with one foreign reader that takes osem and drive one
+  deserialized message per callback on the default executor (``_reader.py echo``: what
+  ``ros2 topic echo`` or a lab's own script costs; issue 14's "one extra subscriber");
 
 each across processes and, for ``loop`` and ``suite``, in one process
 (``--single-process``), at 256, 512 and 1024 Hz. Reported per run: missed cycles and
@@ -50,7 +56,11 @@ ROWS = {
     "suite": [],
     "suite_nice0": ["--observer-nice", "0"],
     "suite_callbacks": ["--params", "{callbacks_params}"],
+    "loop_2readers": ["--no-supervisor", "--no-bag"],
+    "suite_echo": [],
 }
+#: Foreign reader processes started beside a row's bring-up (bench/_reader.py kinds).
+READERS = {"loop_2readers": ("intake", "intake"), "suite_echo": ("echo",)}
 
 
 def callbacks_params(directory):
@@ -77,8 +87,23 @@ def bringup(row, rate, seconds, single, domain):
            "--domain-id", str(domain),
            *(x.format(callbacks_params=CALLBACKS_PARAMS) for x in ROWS[row])] \
         + (["--single-process"] if single else [])
+    readers = [subprocess.Popen([sys.executable, str(HERE / "_reader.py"), str(domain), "/quad",
+                                 kind, str(seconds * 4 + 120)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+               for kind in READERS.get(row, ())]
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 180)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 180)
+    finally:
+        reader_stats = []
+        for r in readers:
+            r.send_signal(2)
+            try:
+                out_r, _ = r.communicate(timeout=30)
+                reader_stats.append(json.loads(out_r.strip().splitlines()[-1]))
+            except (subprocess.TimeoutExpired, ValueError, IndexError):
+                r.kill()
+                reader_stats.append({"error": "reader did not report"})
     wall = time.perf_counter() - t0
     try:
         s = json.loads((out / "summary.json").read_text())
@@ -93,7 +118,7 @@ def bringup(row, rate, seconds, single, domain):
             "missed_fraction": (float(missed) / n) if n and missed is not None else None,
             "late_ticks": s.get("late_ticks"), "latency_s": s.get("latency_s"),
             "cpu_s": s.get("cpu_s"), "switch_late_s": late_switch, "wall_s": wall,
-            "states": s.get("states")}
+            "states": s.get("states"), "readers": reader_stats}
 
 
 def main(argv=None):
@@ -112,7 +137,7 @@ def main(argv=None):
     CALLBACKS_PARAMS = callbacks_params(tempfile.mkdtemp(prefix="bench-rt-params-"))
     res = {"machine": {"cpus": os.cpu_count(), "loadavg_start": os.getloadavg()},
            "settings": {"seconds": a.seconds, "rates": a.rates, "rounds": a.rounds,
-                        "rows": ROWS, "single_process_rows": SINGLE_ROWS},
+                        "rows": ROWS, "readers": READERS, "single_process_rows": SINGLE_ROWS},
            "rounds": []}
     t_start = time.time()
     for i in range(a.rounds):
@@ -145,7 +170,9 @@ def main(argv=None):
                           f"{'':>6} {1e3 * (v['latency_p99_s'] or 0):7.2f} {'':>7} {pct(floor)}")
                     continue
                 lat = (v.get("latency_s") or {}).get("p99")
-                cpu = ", ".join(f"{k} {c:.1f}" for k, c in (v.get("cpu_s") or {}).items())
+                cpu = ", ".join([f"{k} {c:.1f}" for k, c in (v.get("cpu_s") or {}).items()]
+                                + [f"reader:{r['kind']} {r['cpu_s']:.1f}"
+                                   for r in v.get("readers") or [] if "cpu_s" in r])
                 late = v.get("late_ticks")
                 late_f = late / v["samples"] if late is not None and v.get("samples") else None
                 sw = v.get("switch_late_s")
