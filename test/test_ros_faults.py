@@ -465,6 +465,13 @@ def test_glitches_are_survived_and_named(tmp_path):
             probe.wait(lambda p=p, probe=probe: p.get_subscription_count() > 0 and
                        probe.node.count_publishers(f"{probe.ns}/drive") > 0,
                        "damping nodes up", procs)
+            # and the nodes' readers have matched the test's writers: a writer that sees
+            # the reader may still send before the reader's side of discovery is done,
+            # and volatile samples sent then are never delivered (a fresh-clone CI run
+            # lost the first, sec = -1, message: bad_stamp 0 of 1)
+            probe.wait(lambda probe=probe: any(int(v.get("osem_publishers", 0)) > 0
+                                               for *_, v in probe.status("damping")),
+                       "damping node's osem reader matched", procs)
         rng = np.random.default_rng(14)
         Y = 1e-8 * rng.standard_normal((GL_N, 6))      # white, OSEM-noise-like: the law
         #                                                 stays below the limit (0.1 N)

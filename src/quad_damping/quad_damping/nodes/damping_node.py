@@ -809,7 +809,11 @@ class DampingNode(LifecycleNode):
                   "designs": self._designs_dir(),
                   "bundle_swapping": bool(getattr(self.switcher, "swapping", False)),
                   "excitation": self._excitation_state(),
-                  "excitation_progress": 0.0 if self._exc is None else self._exc.progress}
+                  "excitation_progress": 0.0 if self._exc is None else self._exc.progress,
+                  # osem writers this node's reader has matched (its own side of discovery:
+                  # a sample sent before this is > 0 may never arrive)
+                  "osem_publishers": (0 if self.sub_osem is None
+                                      else self.sub_osem.get_publisher_count())}
         if self.guard is None:           # not configured: nothing to judge
             level = "ERROR" if self.failure else "OK"
             msg = self.failure or f"{self.lifecycle_state}: not answering osem"
