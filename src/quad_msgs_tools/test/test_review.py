@@ -363,7 +363,8 @@ def test_a_layouts_own_channel_names_are_reviewed_under_them(tmp_path):
 
 def test_drives_repeating_an_answered_stamp_are_counted_not_matched(tmp_path):
     """The damping node's stale ramp after a lockstep clock stopped is stamped on the last
-    osem's stamp: each such drive is a repeat, not an answer, and is counted as one."""
+    osem's stamp: each such drive is a repeat, not an answer, and is counted as one; two
+    answers out of stamp order are still answers."""
     from quad_msgs_tools.conventions import OSEM_NAMES
     from quad_msgs_tools.messages import JointStateBatchEncoder
     fs, n, extra = 256.0, 512, 4
@@ -375,9 +376,12 @@ def test_drives_repeating_an_answered_stamp_are_counted_not_matched(tmp_path):
     with BagWriter(p) as w:
         w.add_topic("/quad/osem", "sensor_msgs/msg/JointState")
         w.add_topic("/quad/drive", "sensor_msgs/msg/JointState")
-        for k, (ro, rd) in enumerate(zip(enc_o.encode(stamps, y), enc_d.encode(stamps, y))):
-            w.write("/quad/osem", int(stamps[k]) + 1000, ro)
-            w.write("/quad/drive", int(stamps[k]) + 2000, rd)
+        ro_all, rd_all = enc_o.encode(stamps, y), enc_d.encode(stamps, y)
+        order = list(range(n))
+        order[10], order[11] = 11, 10     # two answers out of stamp order (log-time ties)
+        for k in range(n):
+            w.write("/quad/osem", int(stamps[k]) + 1000, ro_all[k])
+            w.write("/quad/drive", int(stamps[k]) + 2000, rd_all[order[k]])
         last = np.full(extra, stamps[-1])
         for j, rd in enumerate(enc_d.encode(last, np.zeros((extra, 6)))):
             w.write("/quad/drive", int(stamps[-1]) + 10**8 * (j + 1), rd)

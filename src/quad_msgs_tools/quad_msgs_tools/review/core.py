@@ -96,6 +96,10 @@ def _param_value(v):
     return val
 
 
+#: How many of the most recently answered osem stamps the review remembers to tell a
+#: repeated drive from an answer (as its osem index: ~2 min at 512 Hz).
+ANSWERED_WINDOW = 65536
+
 class _Window:
     """Full-rate test-mass response around one disturbance."""
 
@@ -222,7 +226,7 @@ class Reviewer:
         self.n_drive_matched = 0
         self.n_drive_unmatched = 0
         self.n_drive_repeated = 0
-        self._last_answered = None   # stamp of the most recent osem a drive answered [ns]
+        self._answered = np.zeros(0, np.int64)   # osem stamps a drive has answered [ns]
         self.n_nonfinite = defaultdict(int)
 
     # ------------------------------------------------------------------ input
@@ -566,14 +570,16 @@ class Reviewer:
             return
         pos = np.clip(np.searchsorted(s, stamps), 0, s.size - 1)
         match = s[pos] == stamps
-        # A drive stamped on an osem already answered (or an earlier one) is a repeat, not
-        # an answer: e.g. the damping node's stale ramp, stamped on the last osem's clock
-        # once a lockstep clock has stopped. Drives answer in stamp order.
+        # A drive stamped on an osem already answered is a repeat, not an answer: e.g. the
+        # damping node's stale ramp, stamped on the last osem's stamp once a lockstep
+        # clock has stopped. Drives need not come in stamp order (the bag is in log-time
+        # order, and lockstep log times tie), so the answered stamps are remembered
+        # (the most recent ANSWERED_WINDOW of them, as the osem index).
         m = stamps[match]
-        last = np.iinfo(np.int64).min if self._last_answered is None else self._last_answered
-        seen = np.maximum.accumulate(np.concatenate([np.array([last], np.int64), m]))
-        first = m > seen[:-1]
-        self._last_answered = int(seen[-1]) if m.size else self._last_answered
+        first = np.zeros(m.size, dtype=bool)
+        first[np.unique(m, return_index=True)[1]] = True
+        first &= ~np.isin(m, self._answered)
+        self._answered = np.concatenate([self._answered, m[first]])[-ANSWERED_WINDOW:]
         idx = np.flatnonzero(match)[first]
         self.n_drive_matched += int(first.sum())
         self.n_drive_repeated += int((~first).sum())
