@@ -472,8 +472,6 @@ class RecorderNode(Node):
         if key in _STAMPED:
             gaps = self.gaps[topic] = StampGapCounter()
 
-        sim_time = self._sim_time
-
         def cb(raw, received_ns):
             self.n_received += 1
             counts[topic] += 1
@@ -485,7 +483,8 @@ class RecorderNode(Node):
                 if n:
                     self._log_gap(topic, gaps, n)
             try:
-                log_ns = received_ns if received_ns and not sim_time else clock.now().nanoseconds
+                # received_ns only comes from the drained (realtime) intake
+                log_ns = received_ns or clock.now().nanoseconds
                 q.put_nowait((topic, log_ns, raw))
             except queue.Full:
                 self.n_dropped += 1
